@@ -1,0 +1,24 @@
+cmake_minimum_required(VERSION 3.25)
+project(caerl VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(CAERL_WERROR "Treat warnings as errors" OFF)
+option(CAERL_BUILD_TESTS "Build the Catch2 tests" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(CaerlDependencies)
+include(CaerlWarnings)
+include(GNUInstallDirs)
+
+add_subdirectory(src)
+if(CAERL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,28 @@
+# caerl_core: everything but the CLI, compiled once, linked by `caerl` and the tests.
+add_library(caerl_core STATIC
+  core/strings.cpp
+  envs/env.cpp
+  envs/mujoco_env.cpp
+  envs/hopper.cpp
+  envs/walker2d.cpp
+  envs/ant.cpp
+  envs/inverted_pendulum.cpp
+  envs/pendulum.cpp
+  envs/observation.cpp
+  envs/agent_env.cpp
+  envs/assets.cpp
+  envs/registry.cpp
+  bench/env_bench.cpp
+)
+target_include_directories(caerl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(caerl_core PRIVATE
+  CAERL_SOURCE_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/envs/assets")
+target_link_libraries(caerl_core
+  PUBLIC spdlog::spdlog
+  PRIVATE mujoco::mujoco yaml-cpp Threads::Threads caerl_warnings caerl_sanitizers)
+
+add_executable(caerl cli/main.cpp cli/rollout.cpp cli/bench.cpp)
+target_link_libraries(caerl PRIVATE caerl_core CLI11::CLI11 caerl_warnings caerl_sanitizers)
+
+install(TARGETS caerl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY envs/assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/caerl/assets FILES_MATCHING PATTERN "*.xml")

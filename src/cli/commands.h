@@ -1,0 +1,15 @@
+// The `caerl` subcommands; each registers itself on the app and returns the process exit code
+// through the callback it installs.
+#pragma once
+
+namespace CLI {
+class App;
+}
+
+namespace caerl::cli {
+
+void add_envs_command(CLI::App& app);
+void add_rollout_command(CLI::App& app);
+void add_bench_command(CLI::App& app);
+
+}  // namespace caerl::cli

@@ -1,0 +1,38 @@
+// caerl: the command line. Subcommands live in cli/*.cpp; errors become one line on stderr.
+#include <malloc.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "cli/commands.h"
+#include "core/error.h"
+
+int main(int argc, char** argv) {
+  // glibc's default trim/mmap thresholds cause page-fault storms with LibTorch's allocation
+  // pattern (run-to-run swings of 2x on small VMs): keep freed memory in the heap instead
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);  // glibc maximum on 64-bit
+  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
+  mallopt(M_TOP_PAD, 64 * 1024 * 1024);
+
+  CLI::App app{"caerl: reinforcement learning under partial observability (CAE-TD3 and baselines)"};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "Show help for every subcommand");
+  caerl::cli::add_envs_command(app);
+  caerl::cli::add_rollout_command(app);
+  caerl::cli::add_bench_command(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const caerl::Error& e) {
+    std::fprintf(stderr, "caerl: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "caerl: internal error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,172 @@
+// `caerl envs` and `caerl rollout`.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "core/strings.h"
+#include "envs/agent_env.h"
+#include "envs/observation.h"
+#include "envs/registry.h"
+
+namespace caerl::cli {
+
+namespace {
+
+std::string bounds_text(const envs::EnvSpec& s) {
+  // all our envs have identical bounds on every actuator
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "[%g, %g]", s.act_low[0], s.act_high[0]);
+  return buf;
+}
+
+void print_envs() {
+  std::printf("%-20s %5s %9s %9s %4s %10s %8s %6s\n", "id", "full", "position", "velocity", "act",
+              "act bounds", "dt (s)", "limit");
+  for (const auto& id : envs::env_ids()) {
+    const envs::EnvSpec& s = envs::env_spec(id);
+    std::printf("%-20s %5d %9d %9d %4d %10s %8g %6d\n", id.c_str(), s.obs_dim, s.position.size,
+                s.velocity.size, s.act_dim, bounds_text(s).c_str(), s.dt, s.max_episode_steps);
+  }
+}
+
+// rows of comma-separated actions in [-1, 1]; errors name file:line
+std::vector<std::vector<double>> read_actions(const std::string& path, int act_dim) {
+  std::ifstream in(path);
+  CAERL_CHECK(in, path, ": cannot open actions file");
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const std::string t = trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    const auto fields = split(t, ',');
+    const std::string where = path + ":" + std::to_string(lineno);
+    CAERL_CHECK(static_cast<int>(fields.size()) == act_dim, where, ": expected ", act_dim,
+                " comma-separated actions, got ", fields.size());
+    std::vector<double> row;
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      const std::string f = trim(fields[i]);
+      char* end = nullptr;
+      const double v = std::strtod(f.c_str(), &end);
+      CAERL_CHECK(!f.empty() && end && *end == '\0', where, ": column ", i + 1, ": '", f,
+                  "' is not a number");
+      CAERL_CHECK(std::isfinite(v) && v >= -1.0 && v <= 1.0, where, ": column ", i + 1,
+                  ": action ", f, " is outside [-1, 1]");
+      row.push_back(v);
+    }
+    rows.push_back(std::move(row));
+  }
+  CAERL_CHECK(!rows.empty(), path, ": no actions in file");
+  return rows;
+}
+
+struct RolloutArgs {
+  std::string env_id;
+  std::string obs = "full";
+  std::uint64_t seed = 0;
+  bool no_reset_noise = false;
+  std::string actions_file;
+  std::string policy;
+  long steps = -1;
+  int episodes = 0;
+  std::string out;
+  std::string assets;
+};
+
+void run_rollout(const RolloutArgs& a) {
+  envs::EnvOptions opts;
+  opts.asset_dir = a.assets;
+  auto env = envs::make_env(a.env_id, opts);
+  env->set_reset_noise(!a.no_reset_noise);
+  auto model = envs::ObsModel::parse(a.obs, env->spec());
+  envs::AgentEnv agent(std::move(env), std::move(model), a.seed);
+  const int na = agent.act_dim();
+
+  std::vector<std::vector<double>> file_actions;
+  if (!a.actions_file.empty()) file_actions = read_actions(a.actions_file, na);
+  long steps = a.steps;
+  if (steps < 0) {
+    steps = file_actions.empty() ? static_cast<long>(agent.env().spec().max_episode_steps) *
+                                       std::max(1, a.episodes)
+                                 : static_cast<long>(file_actions.size());
+  }
+  CAERL_CHECK(file_actions.empty() || steps <= static_cast<long>(file_actions.size()),
+              a.actions_file, ": --steps ", steps, " but the file has only ",
+              file_actions.size(), " action rows");
+
+  std::FILE* out = std::fopen(a.out.c_str(), "w");
+  CAERL_CHECK(out, a.out, ": cannot open for writing");
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> guard(out, std::fclose);
+  std::fprintf(out, "t,reward,terminated,truncated");
+  for (int i = 0; i < agent.obs_dim(); ++i) std::fprintf(out, ",obs_%d", i);
+  std::fprintf(out, "\n");
+
+  Rng policy_rng(derive_seed(a.seed, "policy"));
+  std::vector<double> action(static_cast<std::size_t>(na), 0.0);
+  agent.reset();
+  int ended = 0;
+  for (long t = 0; t < steps; ++t) {
+    if (!file_actions.empty()) {
+      action = file_actions[static_cast<std::size_t>(t)];
+    } else if (a.policy == "random") {
+      for (double& v : action) v = policy_rng.uniform(-1.0, 1.0);
+    }
+    const envs::StepResult r = agent.step(action);
+    std::fprintf(out, "%ld,%.17g,%d,%d", t, r.reward, r.terminated ? 1 : 0, r.truncated ? 1 : 0);
+    for (double v : agent.observation()) std::fprintf(out, ",%.17g", v);
+    std::fprintf(out, "\n");
+    if (r.terminated || r.truncated) {
+      ++ended;
+      if (ended >= std::max(1, a.episodes)) break;
+      agent.reset();
+    }
+  }
+  CAERL_CHECK(std::ferror(out) == 0, a.out, ": write failed");
+}
+
+}  // namespace
+
+void add_envs_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("envs", "List the environments: observation and action sizes");
+  cmd->callback(print_envs);
+}
+
+void add_rollout_command(CLI::App& app) {
+  auto a = std::make_shared<RolloutArgs>();
+  auto* cmd = app.add_subcommand(
+      "rollout", "Step one environment and write t,reward,terminated,truncated,obs_* per step (CSV)");
+  cmd->add_option("--env", a->env_id, "Environment id (see `caerl envs`)")->required();
+  cmd->add_option("--obs", a->obs, "Observation model: full|position|velocity[+flicker:P][+noise:S][+missing:P]")
+      ->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed of reset noise, observation noise and random policy")
+      ->capture_default_str();
+  cmd->add_flag("--no-reset-noise", a->no_reset_noise, "Start from the exact initial state");
+  auto* act = cmd->add_option("--actions", a->actions_file,
+                              "CSV file: row k holds the action at step k, in [-1, 1]");
+  auto* pol = cmd->add_option("--policy", a->policy, "Built-in policy instead of --actions")
+                  ->check(CLI::IsMember({"random", "zero"}));
+  act->excludes(pol);
+  pol->excludes(act);
+  cmd->add_option("--steps", a->steps, "Steps to take (default: the rows of --actions, or the time limit)");
+  cmd->add_option("--episodes", a->episodes,
+                  "Keep stepping across episode ends until this many episodes ended (default: stop at the first)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--assets", a->assets, "Directory of the MJCF assets (default: $CAERL_ASSETS or built-in)");
+  cmd->add_option("--out", a->out, "Output CSV file")->required();
+  cmd->callback([a, act, pol] {
+    if (act->count() == 0 && pol->count() == 0) {
+      throw CLI::RequiredError("rollout: one of --actions FILE or --policy random|zero");
+    }
+    run_rollout(*a);
+  });
+}
+
+}  // namespace caerl::cli

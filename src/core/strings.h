@@ -1,0 +1,21 @@
+// Small string helpers shared by the registries and the config layer.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace caerl {
+
+// Levenshtein distance
+std::size_t edit_distance(const std::string& a, const std::string& b);
+// the candidate nearest to `word`, or "" when none is reasonably close
+std::string nearest(const std::string& word, const std::vector<std::string>& candidates);
+// "a, b, c"
+std::string join(const std::vector<std::string>& items, const std::string& sep = ", ");
+// splits on `sep`, keeping empty fields
+std::vector<std::string> split(const std::string& s, char sep);
+std::string trim(const std::string& s);
+// "unknown X 'foo'; did you mean 'fob'? known: a, b" pieces
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
+
+}  // namespace caerl

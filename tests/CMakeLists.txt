@@ -1,0 +1,37 @@
+# One Catch2 executable (the main is its own object library), registered with ctest per tag so
+# that `ctest -L <label>` selects: unit, parity, behaviour, smoke, slow.
+add_library(caerl_test_main OBJECT support/test_main.cpp)
+target_link_libraries(caerl_test_main PUBLIC Catch2::Catch2 caerl_core)
+
+add_executable(caerl_tests
+  core/rng_test.cpp
+  core/strings_test.cpp
+  envs/env_spec_test.cpp
+  envs/hopper_test.cpp
+  envs/walker2d_test.cpp
+  envs/ant_test.cpp
+  envs/inverted_pendulum_test.cpp
+  envs/pendulum_test.cpp
+  envs/observation_test.cpp
+  envs/registry_test.cpp
+  envs/model_parity_test.cpp
+)
+target_link_libraries(caerl_tests PRIVATE caerl_test_main caerl_core mujoco::mujoco Catch2::Catch2
+  caerl_warnings)
+target_include_directories(caerl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(caerl_tests PRIVATE
+  CAERL_DEFAULT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/../shared/reference")
+
+# ctest entries: one per tag; the parity entry exits 77 (ctest: skipped) without ../shared
+function(caerl_catch_test name tags labels)
+  add_test(NAME ${name} COMMAND caerl_tests "${tags}" --order lex)
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" SKIP_RETURN_CODE 77)
+endfunction()
+caerl_catch_test(unit "[unit]" "unit")
+caerl_catch_test(parity "[parity]" "parity")
+
+# CLI smoke tests: the real binary, real files
+add_test(NAME cli_smoke
+  COMMAND ${CMAKE_COMMAND} -DCAERL=$<TARGET_FILE:caerl> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_smoke
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_smoke.cmake)
+set_tests_properties(cli_smoke PROPERTIES LABELS "smoke")
