@@ -12,7 +12,6 @@ packages=(
   libspdlog-dev           # logging
   libcli11-dev            # command line
   catch2                  # tests (v2)
-  libbenchmark-dev        # micro-benchmarks
   python3-torch python3-numpy python3-matplotlib  # Python reference benchmarks and plots (/usr/bin/python3)
 )
 
