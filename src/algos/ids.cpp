@@ -1,0 +1,10 @@
+#include "algos/ids.h"
+
+namespace caerl::algos {
+
+const std::vector<std::string>& algo_ids() {
+  static const std::vector<std::string> ids = {"td3", "fw_td3"};
+  return ids;
+}
+
+}  // namespace caerl::algos

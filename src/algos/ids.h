@@ -1,0 +1,12 @@
+// The algorithm ids, torch-free (the config layer validates against them; algos/registry.cpp
+// must provide a factory for each).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace caerl::algos {
+
+const std::vector<std::string>& algo_ids();
+
+}  // namespace caerl::algos

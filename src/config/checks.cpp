@@ -1,0 +1,123 @@
+#include "config/checks.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "algos/ids.h"
+#include "core/error.h"
+#include "core/strings.h"
+#include "envs/env.h"
+#include "envs/observation.h"
+#include "envs/registry.h"
+
+namespace caerl::config {
+
+std::string format_double(double v) {
+  if (std::isnan(v)) return ".nan";
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
+  char buf[32];
+  for (int precision : {15, 16, 17}) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+bool NumberCheck::holds(double v) const {
+  if (std::isnan(v)) return false;
+  if (lo_ && (lo_open_ ? !(v > *lo_) : !(v >= *lo_))) return false;
+  if (hi_ && (hi_open_ ? !(v < *hi_) : !(v <= *hi_))) return false;
+  return true;
+}
+
+std::string NumberCheck::describe() const {
+  if (lo_ && hi_) {
+    return std::string("in ") + (lo_open_ ? "(" : "[") + format_double(*lo_) + ", " +
+           format_double(*hi_) + (hi_open_ ? ")" : "]");
+  }
+  if (lo_) return (lo_open_ ? "> " : ">= ") + format_double(*lo_);
+  if (hi_) return (hi_open_ ? "< " : "<= ") + format_double(*hi_);
+  return "";
+}
+
+std::string NumberCheck::expectation(const char* kind) const {
+  const std::string article = kind[0] == 'i' ? "an " : "a ";
+  // "a positive integer" reads better than "an integer > 0"
+  if (lo_ && !hi_ && lo_open_ && *lo_ == 0.0) return std::string("a positive ") + kind;
+  return article + kind + " " + describe();
+}
+
+std::string NumberCheck::operator()(std::int64_t v) const {
+  if (holds(static_cast<double>(v))) return {};
+  return "expected " + expectation("integer") + ", got " + std::to_string(v);
+}
+
+std::string NumberCheck::operator()(double v) const {
+  if (holds(v)) return {};
+  return "expected " + expectation("number") + ", got " + format_double(v);
+}
+
+std::string ChoiceCheck::operator()(const std::string& v) const {
+  for (const auto& c : choices_) {
+    if (c == v) return {};
+  }
+  return "unknown value '" + v + "'; " + did_you_mean(v, choices_);
+}
+
+std::string ChoiceCheck::describe() const { return "one of: " + join(choices_); }
+
+std::string EachPositiveCheck::operator()(const std::vector<std::int64_t>& v) const {
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (v[i] <= 0) {
+      return "expected positive integers, got " + std::to_string(v[i]) + " at [" +
+             std::to_string(i) + "]";
+    }
+  }
+  return {};
+}
+
+std::string IdentifierCheck::operator()(const std::string& v) const {
+  const char* expected = "expected a non-empty name of letters, digits, '_', '.', '-'";
+  if (v.empty()) return std::string(expected) + ", got an empty string";
+  for (char ch : v) {
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
+                    (ch >= '0' && ch <= '9') || ch == '_' || ch == '.' || ch == '-';
+    if (!ok) return std::string(expected) + ", got '" + v + "'";
+  }
+  // it becomes a directory name
+  if (v == "." || v == "..") return std::string(expected) + " other than '.' and '..', got '" + v + "'";
+  return {};
+}
+
+std::string ObservationModelCheck::operator()(const std::string& v) const {
+  try {
+    // the syntax does not depend on the env: any spec will do
+    envs::ObsModel::parse(v, envs::EnvSpec{});
+  } catch (const Error& e) {
+    // drop ObsModel's own "observation model '...': " context: the key path says it
+    std::string msg = e.what();
+    const std::string ctx = "observation model '" + v + "': ";
+    if (msg.compare(0, ctx.size(), ctx) == 0) msg.erase(0, ctx.size());
+    return msg;
+  }
+  return {};
+}
+
+NumberCheck positive() { return NumberCheck(0.0, true, std::nullopt, false); }
+NumberCheck at_least(double x) { return NumberCheck(x, false, std::nullopt, false); }
+
+NumberCheck in_range(double lo, double hi, Bounds bounds) {
+  const bool lo_open = bounds == Bounds::kLeftOpen || bounds == Bounds::kOpen;
+  const bool hi_open = bounds == Bounds::kRightOpen || bounds == Bounds::kOpen;
+  return NumberCheck(lo, lo_open, hi, hi_open);
+}
+
+ChoiceCheck one_of(std::vector<std::string> choices) { return ChoiceCheck(std::move(choices)); }
+ChoiceCheck one_of_env_ids() { return ChoiceCheck(envs::env_ids()); }
+ChoiceCheck one_of_algo_ids() { return ChoiceCheck(algos::algo_ids()); }
+EachPositiveCheck each_positive() { return {}; }
+IdentifierCheck identifier() { return {}; }
+ObservationModelCheck observation_model() { return {}; }
+
+}  // namespace caerl::config

@@ -1,0 +1,324 @@
+// Composition: YAML files (with include:) and --set overrides into one located tree.
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <utility>
+
+#include "config/yaml_tree.h"
+#include "core/strings.h"
+
+namespace caerl::config::detail {
+
+namespace fs = std::filesystem;
+
+Tree Tree::map(Source where) {
+  Tree t;
+  t.kind = Kind::kMap;
+  t.where = std::move(where);
+  return t;
+}
+
+const Tree::Entry* Tree::find(const std::string& key) const {
+  for (const auto& e : entries) {
+    if (e.key == key) return &e;
+  }
+  return nullptr;
+}
+
+Tree::Entry* Tree::find(const std::string& key) {
+  for (auto& e : entries) {
+    if (e.key == key) return &e;
+  }
+  return nullptr;
+}
+
+std::string Tree::describe() const {
+  switch (kind) {
+    case Kind::kNull: return "null";
+    case Kind::kMap: return "a map";
+    case Kind::kList: return "a list";
+    case Kind::kScalar: break;
+  }
+  std::string shown = text.size() > 60 ? text.substr(0, 57) + "..." : text;
+  return plain ? shown : "\"" + shown + "\"";
+}
+
+void merge(Tree& base, Tree over) {
+  if (base.kind != Tree::Kind::kMap || over.kind != Tree::Kind::kMap) {
+    base = std::move(over);
+    return;
+  }
+  for (auto& e : over.entries) {
+    if (Tree::Entry* mine = base.find(e.key)) {
+      mine->key_at = std::move(e.key_at);
+      merge(mine->value, std::move(e.value));
+    } else {
+      base.entries.push_back(std::move(e));
+    }
+  }
+  base.where = std::move(over.where);
+}
+
+namespace {
+
+std::string join_path(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? key : prefix + "." + key;
+}
+
+Source source_of(const YAML::Mark& m, const std::string& file) {
+  return Source{file, m.line, m.column};
+}
+
+// the located copy of a yaml-cpp node; `path` names it in messages
+Tree convert(const YAML::Node& n, const std::string& file, const std::string& path,
+             Diagnostics& d) {
+  Tree t;
+  t.where = source_of(n.Mark(), file);
+  switch (n.Type()) {
+    case YAML::NodeType::Scalar:
+      t.kind = Tree::Kind::kScalar;
+      t.text = n.Scalar();
+      // yaml-cpp tags plain scalars "?", quoted ones "!", explicit tags verbatim
+      t.plain = n.Tag() == "?";
+      break;
+    case YAML::NodeType::Sequence: {
+      t.kind = Tree::Kind::kList;
+      std::size_t i = 0;
+      for (const auto& item : n) {
+        t.items.push_back(convert(item, file, path + "[" + std::to_string(i++) + "]", d));
+      }
+      break;
+    }
+    case YAML::NodeType::Map:
+      t.kind = Tree::Kind::kMap;
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        const Source key_at = source_of(it->first.Mark(), file);
+        if (!it->first.IsScalar()) {
+          d.add(key_at, path, "expected a plain key, got " + convert(it->first, file, path, d).describe());
+          continue;
+        }
+        const std::string key = it->first.Scalar();
+        const std::string key_path = join_path(path, key);
+        if (const Tree::Entry* first = t.find(key)) {
+          d.add(key_at, key_path,
+                "duplicate key (first set at line " + std::to_string(first->key_at.line + 1) + ")");
+          continue;
+        }
+        Tree::Entry e{key, key_at, convert(it->second, file, key_path, d)};
+        // an empty value ("key:" then a newline) is marked where the next token starts
+        if (e.value.kind == Tree::Kind::kNull && e.value.where.line != key_at.line) {
+          e.value.where = key_at;
+        }
+        t.entries.push_back(std::move(e));
+      }
+      break;
+    case YAML::NodeType::Null:
+    case YAML::NodeType::Undefined:
+      break;
+  }
+  return t;
+}
+
+void restamp(Tree& t, const Source& where) {
+  t.where = where;
+  for (auto& item : t.items) restamp(item, where);
+  for (auto& e : t.entries) {
+    e.key_at = where;
+    restamp(e.value, where);
+  }
+}
+
+bool read_text(const std::string& path, std::string& out, std::string& why) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    why = "no such file";
+    return false;
+  }
+  if (fs::is_directory(path, ec)) {
+    why = "is a directory";
+    return false;
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    why = std::strerror(errno);
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  out = ss.str();
+  return true;
+}
+
+// an include relative to the directory of the including file
+std::string include_path(const std::string& includer, const std::string& path) {
+  fs::path p(path);
+  if (p.is_relative()) p = fs::path(includer).parent_path() / p;
+  return p.lexically_normal().generic_string();
+}
+
+// identity of a file for cycle detection (symlinks, "a/../b")
+std::string identity(const std::string& path) {
+  std::error_code ec;
+  fs::path p = fs::weakly_canonical(path, ec);
+  if (ec) p = fs::absolute(path, ec).lexically_normal();
+  return p.generic_string();
+}
+
+class Composer {
+ public:
+  explicit Composer(Diagnostics& d) : d_(d) {}
+
+  // `from`: the include: entry naming the file, or null for the config file itself
+  Tree file(const std::string& path, const Source* from) {
+    d_.open(path);
+    std::string text, why;
+    if (!read_text(path, text, why)) {
+      if (from) {
+        d_.add(*from, "include", "cannot read '" + path + "': " + why);
+      } else {
+        d_.add(Source{path}, "", "cannot read the config file: " + why);
+      }
+      return Tree::map(Source{path});
+    }
+    stack_.push_back({identity(path), path});
+    Tree t = text_tree(text, path);
+    stack_.pop_back();
+    return t;
+  }
+
+  Tree text_tree(const std::string& text, const std::string& name) {
+    std::vector<YAML::Node> docs;
+    try {
+      docs = YAML::LoadAll(text);
+    } catch (const YAML::Exception& e) {
+      d_.add(source_of(e.mark, name), "", "YAML syntax error: " + e.msg);
+      return Tree::map(Source{name});
+    }
+    // YAML::Load would drop every document after the first without a word
+    if (docs.size() > 1) {
+      d_.add(source_of(docs[1].Mark(), name), "",
+             "expected one YAML document, got " + std::to_string(docs.size()) +
+                 " (a second '---'?)");
+    }
+    const YAML::Node node = docs.empty() ? YAML::Node() : docs[0];
+    Tree t = convert(node, name, "", d_);
+    if (t.kind == Tree::Kind::kNull) return Tree::map(Source{name});  // an empty file
+    if (t.kind != Tree::Kind::kMap) {
+      d_.add(t.where, "", "expected a map of keys at the top level, got " + t.describe());
+      return Tree::map(Source{name});
+    }
+
+    // included files first, in the order listed, then this file's own keys
+    Tree out = Tree::map(t.where);
+    for (auto it = t.entries.begin(); it != t.entries.end(); ++it) {
+      if (it->key != "include") continue;
+      for (const Tree* item : include_items(it->value)) {
+        const std::string path = include_path(name, item->text);
+        if (in_cycle(path, item->where)) continue;
+        merge(out, file(path, &item->where));
+      }
+      t.entries.erase(it);
+      break;
+    }
+    merge(out, std::move(t));
+    return out;
+  }
+
+ private:
+  // `include: a.yaml` or `include: [a.yaml, b.yaml]`
+  std::vector<const Tree*> include_items(const Tree& v) {
+    std::vector<const Tree*> items;
+    const auto take = [&](const Tree& item) {
+      if (item.kind == Tree::Kind::kScalar && !item.text.empty()) {
+        items.push_back(&item);
+      } else {
+        d_.add(item.where, "include", "expected a file path, got " + item.describe());
+      }
+    };
+    if (v.kind == Tree::Kind::kList) {
+      for (const Tree& item : v.items) take(item);
+    } else if (v.kind == Tree::Kind::kScalar) {
+      take(v);
+    } else {
+      d_.add(v.where, "include", "expected a file path or a list of paths, got " + v.describe());
+    }
+    return items;
+  }
+
+  bool in_cycle(const std::string& path, const Source& from) {
+    const std::string id = identity(path);
+    for (std::size_t i = 0; i < stack_.size(); ++i) {
+      if (stack_[i].first != id) continue;
+      std::vector<std::string> chain;
+      for (std::size_t j = i; j < stack_.size(); ++j) chain.push_back(stack_[j].second);
+      chain.push_back(path);
+      d_.add(from, "include", "include cycle: " + join(chain, " -> "));
+      return true;
+    }
+    return false;
+  }
+
+  Diagnostics& d_;
+  std::vector<std::pair<std::string, std::string>> stack_;  // {identity, path as opened}
+};
+
+}  // namespace
+
+Tree compose_file(const std::string& path, Diagnostics& d) {
+  return Composer(d).file(path, nullptr);
+}
+
+Tree compose_string(const std::string& yaml_text, const std::string& name, Diagnostics& d) {
+  d.open(name);
+  return Composer(d).text_tree(yaml_text, name);
+}
+
+void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d) {
+  for (const std::string& set : sets) {
+    const Source where{"--set " + set};
+    d.open(where.file);
+    const auto eq = set.find('=');
+    if (eq == std::string::npos) {
+      d.add(where, "", "expected key=value, e.g. --set algo.tau=0.01");
+      continue;
+    }
+    const std::string key = trim(set.substr(0, eq));
+    const std::vector<std::string> parts = split(key, '.');
+    bool well_formed = true;
+    for (const auto& p : parts) well_formed = well_formed && !p.empty();
+    if (!well_formed) {
+      d.add(where, "", "expected a key path like algo.tau before '=', got '" + key + "'");
+      continue;
+    }
+    if (parts[0] == "include") {
+      d.add(where, "include", "includes go in a config file, not in --set");
+      continue;
+    }
+
+    YAML::Node node;
+    try {
+      node = YAML::Load(set.substr(eq + 1));
+    } catch (const YAML::Exception& e) {
+      d.add(where, key, "YAML syntax error in the value: " + e.msg);
+      continue;
+    }
+    Tree value = convert(node, where.file, key, d);
+    restamp(value, where);
+
+    // {a: {b: {c: value}}}, merged like one more file
+    Tree over = Tree::map(where);
+    Tree* at = &over;
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      at->entries.push_back(Tree::Entry{parts[i], where, Tree::map(where)});
+      at = &at->entries.back().value;
+    }
+    at->entries.push_back(Tree::Entry{parts.back(), where, std::move(value)});
+    merge(root, std::move(over));
+  }
+}
+
+}  // namespace caerl::config::detail

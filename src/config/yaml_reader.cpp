@@ -1,0 +1,197 @@
+// The typed read: a located tree (compose.cpp) into RunConfig through visit(), every problem
+// collected.
+#include "config/yaml_reader.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <optional>
+#include <utility>
+
+#include "config/yaml_tree.h"
+#include "core/strings.h"
+
+namespace caerl::config {
+
+std::string Source::str() const {
+  if (line < 0) return file;
+  return file + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1);
+}
+
+std::string Diagnostic::str() const {
+  return where.str() + ": " + (path.empty() ? "" : path + ": ") + message;
+}
+
+namespace {
+
+std::string join_lines(const std::vector<Diagnostic>& ds) {
+  std::string out;
+  for (const auto& d : ds) {
+    if (!out.empty()) out += '\n';
+    out += d.str();
+  }
+  return out;
+}
+
+}  // namespace
+
+ConfigError::ConfigError(std::vector<Diagnostic> diagnostics)
+    : Error(join_lines(diagnostics)), diagnostics_(std::move(diagnostics)) {}
+
+namespace detail {
+
+void Diagnostics::open(const std::string& file) {
+  if (std::find(files_.begin(), files_.end(), file) == files_.end()) files_.push_back(file);
+}
+
+void Diagnostics::add(Source where, std::string path, std::string message) {
+  items_.push_back(Diagnostic{std::move(where), std::move(path), std::move(message)});
+}
+
+void Diagnostics::throw_if_any() const {
+  if (items_.empty()) return;
+  const auto rank = [&](const std::string& file) {
+    return std::find(files_.begin(), files_.end(), file) - files_.begin();
+  };
+  std::vector<Diagnostic> sorted = items_;
+  std::stable_sort(sorted.begin(), sorted.end(), [&](const Diagnostic& a, const Diagnostic& b) {
+    const auto ra = rank(a.where.file), rb = rank(b.where.file);
+    if (ra != rb) return ra < rb;
+    if (a.where.line != b.where.line) return a.where.line < b.where.line;
+    return a.where.column < b.where.column;
+  });
+  // a file included along two paths reports its syntax errors once
+  sorted.erase(std::unique(sorted.begin(), sorted.end(),
+                           [](const Diagnostic& a, const Diagnostic& b) {
+                             return a.str() == b.str();
+                           }),
+               sorted.end());
+  throw ConfigError(std::move(sorted));
+}
+
+namespace {
+
+// scalar parsing: YAML 1.2 core schema spellings, plain (unquoted) scalars only for non-strings
+
+bool digits(const std::string& s, std::size_t& i) {
+  const std::size_t start = i;
+  while (i < s.size() && s[i] >= '0' && s[i] <= '9') ++i;
+  return i > start;
+}
+
+bool is_int_literal(const std::string& s) {
+  std::size_t i = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? 1 : 0;
+  return digits(s, i) && i == s.size();
+}
+
+// [-+]? ( \.[0-9]+ | [0-9]+ ( \.[0-9]* )? ) ( [eE] [-+]? [0-9]+ )?
+bool is_float_literal(const std::string& s) {
+  std::size_t i = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? 1 : 0;
+  if (i < s.size() && s[i] == '.') {
+    ++i;
+    if (!digits(s, i)) return false;
+  } else {
+    if (!digits(s, i)) return false;
+    if (i < s.size() && s[i] == '.') {
+      ++i;
+      digits(s, i);
+    }
+  }
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
+    if (!digits(s, i)) return false;
+  }
+  return i == s.size();
+}
+
+}  // namespace
+
+bool parse_scalar(const Tree& t, bool& out, std::string&) {
+  if (t.kind != Tree::Kind::kScalar || !t.plain) return false;
+  if (t.text == "true") {
+    out = true;
+  } else if (t.text == "false") {
+    out = false;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+bool parse_scalar(const Tree& t, std::int64_t& out, std::string& note) {
+  if (t.kind != Tree::Kind::kScalar || !t.plain || !is_int_literal(t.text)) return false;
+  errno = 0;
+  const long long v = std::strtoll(t.text.c_str(), nullptr, 10);
+  if (errno == ERANGE) {
+    note = " (outside the 64-bit range)";
+    return false;
+  }
+  out = v;
+  return true;
+}
+
+bool parse_scalar(const Tree& t, double& out, std::string& note) {
+  if (t.kind != Tree::Kind::kScalar || !t.plain) return false;
+  const std::string& s = t.text;
+  const bool negative = !s.empty() && s[0] == '-';
+  const std::string unsigned_part = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? s.substr(1) : s;
+  if (unsigned_part == ".inf" || unsigned_part == ".Inf" || unsigned_part == ".INF") {
+    out = negative ? -HUGE_VAL : HUGE_VAL;
+    return true;
+  }
+  if (s == ".nan" || s == ".NaN" || s == ".NAN") {
+    out = std::numeric_limits<double>::quiet_NaN();
+    return true;
+  }
+  if (!is_float_literal(s)) return false;
+  errno = 0;
+  const double v = std::strtod(s.c_str(), nullptr);
+  if (errno == ERANGE && (v == HUGE_VAL || v == -HUGE_VAL)) {
+    note = " (outside the double range)";
+    return false;
+  }
+  out = v;
+  return true;
+}
+
+bool parse_scalar(const Tree& t, std::string& out, std::string& note) {
+  if (t.kind == Tree::Kind::kNull) note = " (write \"\" for an empty string)";
+  if (t.kind != Tree::Kind::kScalar) return false;
+  out = t.text;
+  return true;
+}
+
+RunConfig read_run_config(const Tree& root, Diagnostics& d) {
+  RunConfig c;
+  read_struct(root, c, d, {"include"});
+  return c;
+}
+
+}  // namespace detail
+
+RunConfig load_run_config(const std::string& path, const std::vector<std::string>& sets) {
+  detail::Diagnostics d;
+  detail::Tree t = detail::compose_file(path, d);
+  detail::apply_sets(t, sets, d);
+  RunConfig c = detail::read_run_config(t, d);
+  d.throw_if_any();
+  resolve(c);
+  return c;
+}
+
+RunConfig parse_run_config_string(const std::string& yaml_text, const std::string& name_for_errors,
+                                  const std::vector<std::string>& sets) {
+  const std::string name = name_for_errors.empty() ? "<string>" : name_for_errors;
+  detail::Diagnostics d;
+  detail::Tree t = detail::compose_string(yaml_text, name, d);
+  detail::apply_sets(t, sets, d);
+  RunConfig c = detail::read_run_config(t, d);
+  d.throw_if_any();
+  resolve(c);
+  return c;
+}
+
+}  // namespace caerl::config

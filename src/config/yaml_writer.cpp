@@ -1,0 +1,149 @@
+// Writing a RunConfig as YAML through visit(), and its hash (declared in config/yaml_reader.h).
+#include "config/yaml_reader.h"
+
+#include <cstdio>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "config/checks.h"
+#include "core/strings.h"
+
+namespace caerl::config {
+
+namespace {
+
+// a plain scalar that every YAML reader takes for this same string
+bool plain_ok(const std::string& s) {
+  static const std::vector<std::string> reserved = {
+      "null", "Null", "NULL", "true", "True", "TRUE", "false", "False", "FALSE", "yes", "Yes",
+      "YES",  "no",   "No",   "NO",   "on",   "On",   "ON",   "off",   "Off",   "OFF", "y",
+      "Y",    "n",    "N",    "auto"};
+  if (s.empty()) return false;
+  const auto letter = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); };
+  if (!letter(s[0]) && s[0] != '_' && s[0] != '/') return false;
+  for (char c : s) {
+    const bool ok = letter(c) || (c >= '0' && c <= '9') || c == '_' || c == '.' || c == '/' ||
+                    c == '+' || c == ':' || c == '-';
+    if (!ok) return false;
+  }
+  if (s.back() == ':') return false;
+  for (const auto& r : reserved) {
+    if (s == r) return false;
+  }
+  return true;
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (u < 0x20 || u == 0x7f) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned>(u));
+          out += buf;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+[[maybe_unused]] std::string format(bool v) { return v ? "true" : "false"; }  // no bool field yet
+std::string format(std::int64_t v) { return std::to_string(v); }
+std::string format(double v) {
+  std::string s = format_double(v);
+  // "1" would read as an integer elsewhere: keep doubles visibly floating-point
+  if (s.find_first_not_of("-0123456789") == std::string::npos) s += ".0";
+  return s;
+}
+std::string format(const std::string& v) { return plain_ok(v) ? v : quoted(v); }
+std::string format(const std::vector<std::int64_t>& v) {
+  std::vector<std::string> items;
+  for (std::int64_t x : v) items.push_back(format(x));
+  return "[" + join(items) + "]";
+}
+template <class T>
+std::string format(const std::optional<T>& v) {
+  return v ? format(*v) : "null";
+}
+
+class Writer {
+ public:
+  Writer(bool docs, std::string skip) : docs_(docs), skip_(std::move(skip)) {}
+
+  template <class T>
+  void field(const char* name, T& ref, const char* doc) {
+    emit(name, format(ref), doc, "");
+  }
+  template <class T, class C>
+  void field(const char* name, T& ref, const char* doc, const C& check) {
+    emit(name, format(ref), doc, check.describe());
+  }
+  template <class S>
+  void section(const char* name, S& sub, const char* doc) {
+    if (docs_ && prefix_.empty() && !out_.empty()) out_ += '\n';
+    comment(doc);
+    out_ += pad() + name + ":\n";
+    const std::string saved = prefix_;
+    prefix_ += std::string(name) + ".";
+    sub.visit(*this);
+    prefix_ = saved;
+  }
+
+  std::string str() && { return std::move(out_); }
+
+ private:
+  void emit(const char* name, const std::string& value, const std::string& doc,
+            const std::string& constraint) {
+    if (prefix_ + name == skip_) return;
+    comment(constraint.empty() ? doc : doc + "; " + constraint);
+    out_ += pad() + name + ": " + value + "\n";
+  }
+  void comment(const std::string& text) {
+    if (!docs_ || text.empty()) return;
+    for (const auto& line : split(text, '\n')) out_ += pad() + "# " + line + "\n";
+  }
+  std::string pad() const {
+    std::size_t depth = 0;
+    for (char c : prefix_) depth += c == '.' ? 1 : 0;
+    return std::string(2 * depth, ' ');
+  }
+
+  bool docs_;
+  std::string skip_;  // a key path left out
+  std::string prefix_;
+  std::string out_;
+};
+
+std::string write(const RunConfig& c, bool with_docs, const std::string& skip) {
+  RunConfig copy = c;  // visit() is not const
+  Writer w(with_docs, skip);
+  copy.visit(w);
+  return std::move(w).str();
+}
+
+}  // namespace
+
+std::string to_yaml(const RunConfig& c, bool with_docs) { return write(c, with_docs, ""); }
+
+std::uint64_t config_hash(const RunConfig& c) {
+  // excluded: train.total_steps (a resumed run may extend it)
+  const std::string text = write(c, false, "train.total_steps");
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
+  for (char ch : text) {
+    h ^= static_cast<unsigned char>(ch);
+    h *= 1099511628211ull;  // FNV-1a 64 prime
+  }
+  return h;
+}
+
+}  // namespace caerl::config

@@ -1,0 +1,502 @@
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "algos/ids.h"
+#include "config/checks.h"
+#include "config/schema.h"
+#include "config/yaml_reader.h"
+#include "config/yaml_tree.h"
+#include "core/strings.h"
+#include "envs/registry.h"
+
+using namespace caerl;
+using namespace caerl::config;
+
+namespace {
+
+// the what() of the ConfigError `f` throws
+template <class F>
+std::string errors_of(F&& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  FAIL("no ConfigError thrown");
+  return {};
+}
+
+std::string errors_of_text(const std::string& yaml, const std::vector<std::string>& sets = {}) {
+  return errors_of([&] { parse_run_config_string(yaml, "t.yaml", sets); });
+}
+
+RunConfig resolved_defaults() {
+  RunConfig c;
+  resolve(c);
+  return c;
+}
+
+// a scratch directory under the current one (ctest: the build tree), removed at scope exit;
+// paths in messages are relative to the current directory, as a user would write them
+class TempDir {
+ public:
+  TempDir() : path_("config_test_tmp_" + std::to_string(::getpid())) {
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  // writes `text` to <dir>/<rel> and returns that path
+  std::string write(const std::string& rel, const std::string& text) const {
+    const std::string p = path_ + "/" + rel;
+    std::filesystem::create_directories(std::filesystem::path(p).parent_path());
+    std::ofstream(p) << text;
+    return p;
+  }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace
+
+TEST_CASE("format_double writes the shortest round-tripping digits", "[unit][config]") {
+  CHECK(format_double(0.1) == "0.1");
+  CHECK(format_double(3e-4) == "0.0003");
+  CHECK(format_double(0.1 + 0.2) == "0.30000000000000004");
+  CHECK(format_double(1.0) == "1");
+  CHECK(format_double(-0.0) == "-0");
+  CHECK(format_double(std::numeric_limits<double>::infinity()) == ".inf");
+  CHECK(format_double(-std::numeric_limits<double>::infinity()) == "-.inf");
+}
+
+TEST_CASE("defaults round-trip through to_yaml", "[unit][config]") {
+  const RunConfig d = resolved_defaults();
+  for (bool docs : {true, false}) {
+    const std::string text = to_yaml(d, docs);
+    const RunConfig back = parse_run_config_string(text, "defaults.yaml");
+    CHECK(back == d);
+    CHECK(to_yaml(back, docs) == text);
+  }
+  const std::string text = to_yaml(d, true);
+  CHECK_THAT(text, Catch::Contains("seed: 0\n"));
+  CHECK_THAT(text, Catch::Contains("\nenv:\n  # environment id"));
+  CHECK_THAT(text, Catch::Contains(
+                       "  # Polyak averaging rate of the target networks; in (0, 1]\n  tau: 0.005\n"));
+  CHECK_THAT(text, Catch::Contains("  hidden: [256, 256]\n"));
+  CHECK_THAT(text, Catch::Contains("  actor_lr: 0.0003\n"));
+  CHECK_THAT(text, Catch::Contains("  assets: \"\"\n"));
+  CHECK_THAT(to_yaml(d, false), !Catch::Contains("#"));
+
+  RunConfig absent;  // not resolved: start_steps is written as null
+  CHECK_THAT(to_yaml(absent, false), Catch::Contains("  start_steps: null\n"));
+}
+
+TEST_CASE("unusual values round-trip through to_yaml", "[unit][config]") {
+  RunConfig c = resolved_defaults();
+  c.algo.tau = 0.1 + 0.2;
+  c.algo.gamma = 1.0;
+  c.algo.actor_lr = 1e-300;
+  c.algo.critic_lr = 123456789.125;
+  c.algo.policy_noise = 0.0;
+  c.algo.hidden = {};
+  c.env.obs = "position+flicker:0.1+noise:0.05";
+  c.experiment = "a.b-c_1";
+  c.seed = 9'000'000'000'000'000'000;
+  c.train.start_steps = 0;
+  for (const std::string assets :
+       {"", "null", "true", "123", "1e5", "auto", "a: b # c", "x\"y\\z\nw\t", "- x", "~", "é/ü",
+        "/abs/path", "dir:", "[a]"}) {
+    c.env.assets = assets;
+    const std::string text = to_yaml(c, false);
+    INFO(text);
+    const RunConfig back = parse_run_config_string(text, "t.yaml");
+    CHECK(back.env.assets == assets);
+    CHECK(back == c);
+  }
+  CHECK_THAT(to_yaml(c, false), Catch::Contains("  gamma: 1.0\n"));
+  CHECK_THAT(to_yaml(c, false), Catch::Contains("  tau: 0.30000000000000004\n"));
+  CHECK_THAT(to_yaml(c, false), Catch::Contains("  hidden: []\n"));
+  CHECK_THAT(to_yaml(c, false), Catch::Contains("  obs: position+flicker:0.1+noise:0.05\n"));
+}
+
+namespace {
+// the env ids after "one of:" depend on what the process registered (toy envs of other tests)
+std::string without_env_list(std::string text) {
+  const std::string marker = "environment id, Gymnasium's verbatim (caerl envs); one of: ";
+  const auto at = text.find(marker);
+  if (at != std::string::npos) {
+    const auto begin = at + marker.size();
+    text.erase(begin, text.find('\n', begin) - begin);
+  }
+  return text;
+}
+}  // namespace
+
+TEST_CASE("docs/config.md holds the current `caerl print-config` output", "[unit][config]") {
+  std::ifstream in(std::string(CAERL_DOCS_DIR) + "/config.md");
+  REQUIRE(in.good());
+  std::stringstream ss;
+  ss << in.rdbuf();
+  // regenerate with: caerl print-config, pasted into the fenced block of docs/config.md
+  CHECK_THAT(without_env_list(ss.str()),
+             Catch::Contains("```yaml\n" + without_env_list(to_yaml(resolved_defaults(), true)) +
+                             "```"));
+}
+
+TEST_CASE("the stable public schema paths exist", "[unit][config]") {
+  const std::vector<std::string> paths = field_paths();
+  for (const char* p : {"seed", "env.id", "env.obs", "algo.name", "train.total_steps",
+                        "train.start_steps", "train.batch_size", "train.threads",
+                        "train.checkpoint_every", "eval.every", "eval.episodes"}) {
+    INFO(p);
+    CHECK(std::find(paths.begin(), paths.end(), p) != paths.end());
+  }
+  CHECK(paths.front() == "seed");
+}
+
+TEST_CASE("includes merge in order: included files first, then the file's own keys",
+          "[unit][config]") {
+  TempDir dir;
+  dir.write("base.yaml",
+            "seed: 1\n"
+            "algo:\n"
+            "  tau: 0.01\n"
+            "  gamma: 0.9\n"
+            "  hidden: [1, 2, 3]\n"
+            "train:\n"
+            "  batch_size: 128\n");
+  // included from sub/: its own include is relative to sub/
+  dir.write("sub/algo.yaml",
+            "include: deeper.yaml\n"
+            "algo:\n"
+            "  tau: 0.02\n"
+            "  hidden: [64]\n");
+  dir.write("sub/deeper.yaml", "buffer:\n  capacity: 5000\nalgo:\n  tau: 0.03\n");
+  const std::string main = dir.write("exp.yaml",
+                                     "include: [base.yaml, sub/algo.yaml]\n"
+                                     "seed: 3\n"
+                                     "algo:\n"
+                                     "  gamma: 0.95\n");
+  const RunConfig c = load_run_config(main, {});
+  CHECK(c.seed == 3);                                  // own key over the include
+  CHECK(c.algo.gamma == 0.95);                         // own key, maps merged
+  CHECK(c.algo.tau == 0.02);                           // the later include over the earlier
+  CHECK(c.algo.hidden == std::vector<std::int64_t>{64});  // sequences replace
+  CHECK(c.train.batch_size == 128);                    // from base, untouched
+  CHECK(c.buffer.capacity == 5000);                    // nested include, relative to sub/
+  CHECK(c.algo.critic_lr == AlgoConfig{}.critic_lr);   // defaults where nobody set a key
+
+  // a single path; a bad value in an include is fine when a later file replaces it
+  dir.write("bad_tau.yaml", "algo:\n  tau: 7\n");
+  const std::string fixed = dir.write("fixed.yaml", "include: bad_tau.yaml\nalgo:\n  tau: 0.5\n");
+  CHECK(load_run_config(fixed, {}).algo.tau == 0.5);
+
+  // the same file reached along two paths is not a cycle
+  dir.write("left.yaml", "include: base.yaml\n");
+  dir.write("right.yaml", "include: base.yaml\n");
+  const std::string diamond = dir.write("diamond.yaml", "include: [left.yaml, right.yaml]\n");
+  CHECK(load_run_config(diamond, {}).train.batch_size == 128);
+}
+
+TEST_CASE("--set overrides apply after the files, in order", "[unit][config]") {
+  TempDir dir;
+  const std::string main = dir.write("exp.yaml", "algo:\n  tau: 0.01\n  hidden: [32]\n");
+  const RunConfig c = load_run_config(
+      main, {"algo.hidden=[64,64]", "env.id=Hopper-v4", "algo.tau=0.2", "algo.tau=0.3",
+             "train.start_steps=auto", "algo={gamma: 0.5}", "env.obs=position+flicker:0.2",
+             " seed = 7"});
+  CHECK(c.algo.hidden == std::vector<std::int64_t>{64, 64});
+  CHECK(c.env.id == "Hopper-v4");
+  CHECK(c.algo.tau == 0.3);      // the last one wins
+  CHECK(c.algo.gamma == 0.5);    // a map value merges like one more file
+  CHECK(c.train.start_steps == 25'000);  // auto, resolved for Hopper
+  CHECK(c.env.obs == "position+flicker:0.2");
+  CHECK(c.seed == 7);
+
+  // no file: the defaults plus the overrides
+  CHECK(parse_run_config_string("", "", {"train.batch_size=64"}).train.batch_size == 64);
+}
+
+TEST_CASE("unknown keys are rejected with the nearest key", "[unit][config]") {
+  CHECK(errors_of_text("algo:\n  tua: 0.1\n") ==
+        "t.yaml:2:3: algo.tua: unknown key 'tua'; did you mean 'tau'? known: name, hidden, "
+        "history, gamma, tau, actor_lr, critic_lr, policy_noise, noise_clip, policy_delay, "
+        "exploration_noise");
+  CHECK(errors_of_text("includes: a.yaml\n") ==
+        "t.yaml:1:1: includes: unknown key 'includes'; did you mean 'include'? known: seed, "
+        "experiment, env, algo, buffer, train, eval, include");
+  CHECK(errors_of_text("eval:\n  xyz: 1\n") ==
+        "t.yaml:2:3: eval.xyz: unknown key 'xyz'; known: every, episodes");
+}
+
+TEST_CASE("wrong types name the key, the expected type and the value", "[unit][config]") {
+  CHECK(errors_of_text("seed: abc\n") == "t.yaml:1:7: seed: expected an integer, got abc");
+  CHECK(errors_of_text("seed: \"5\"\n") == "t.yaml:1:7: seed: expected an integer, got \"5\"");
+  CHECK(errors_of_text("train:\n  batch_size: 1.5\n") ==
+        "t.yaml:2:15: train.batch_size: expected an integer, got 1.5");
+  CHECK(errors_of_text("seed: 99999999999999999999\n") ==
+        "t.yaml:1:7: seed: expected an integer, got 99999999999999999999 (outside the 64-bit "
+        "range)");
+  CHECK(errors_of_text("algo:\n  tau: [0.1]\n") ==
+        "t.yaml:2:8: algo.tau: expected a number, got a list");
+  CHECK(errors_of_text("algo:\n  tau: 0x10\n") ==
+        "t.yaml:2:8: algo.tau: expected a number, got 0x10");
+  CHECK(errors_of_text("env:\n  id: {a: 1}\n") ==
+        "t.yaml:2:7: env.id: expected a string, got a map");
+  CHECK(errors_of_text("env:\n  assets:\neval: {}\n") ==
+        "t.yaml:2:3: env.assets: expected a string, got null (write \"\" for an empty string)");
+  CHECK(errors_of_text("algo: 5\n") == "t.yaml:1:7: algo: expected a map of keys, got 5");
+  CHECK(errors_of_text("algo:\n  hidden: 64\n") ==
+        "t.yaml:2:11: algo.hidden: expected a list of integers, e.g. [256, 256], got 64");
+  CHECK(errors_of_text("algo:\n  hidden: [64, x]\n") ==
+        "t.yaml:2:16: algo.hidden[1]: expected an integer, got x");
+  CHECK(errors_of_text("train:\n  start_steps: many\n") ==
+        "t.yaml:2:16: train.start_steps: expected an integer or auto, got many");
+  CHECK(errors_of_text("- a\n- b\n") ==
+        "t.yaml:1:1: expected a map of keys at the top level, got a list");
+  CHECK(errors_of_text("seed: 1\n---\nseed: 2\n") ==
+        "t.yaml:3:1: expected one YAML document, got 2 (a second '---'?)");
+  CHECK(errors_of_text("seed: 1\nseed: 2\n") ==
+        "t.yaml:2:1: seed: duplicate key (first set at line 1)");
+}
+
+namespace {
+struct Flags {
+  bool flag = false;
+  template <class V>
+  void visit(V& v) {
+    v.field("flag", flag, "a switch");
+  }
+};
+
+std::string read_flags(const std::string& yaml, bool& out) {
+  config::detail::Diagnostics d;
+  config::detail::Tree t = config::detail::compose_string(yaml, "f.yaml", d);
+  Flags f;
+  config::detail::read_struct(t, f, d);
+  out = f.flag;
+  try {
+    d.throw_if_any();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return {};
+}
+}  // namespace
+
+TEST_CASE("bool fields accept true and false only", "[unit][config]") {
+  bool v = false;
+  CHECK(read_flags("flag: true\n", v).empty());
+  CHECK(v);
+  CHECK(read_flags("flag: false\n", v).empty());
+  CHECK(!v);
+  CHECK(read_flags("flag: yes\n", v) == "f.yaml:1:7: flag: expected true or false, got yes");
+  CHECK(read_flags("flag: 1\n", v) == "f.yaml:1:7: flag: expected true or false, got 1");
+  CHECK(read_flags("flag: \"true\"\n", v) ==
+        "f.yaml:1:7: flag: expected true or false, got \"true\"");
+}
+
+TEST_CASE("range and choice checks", "[unit][config]") {
+  CHECK(errors_of_text("algo:\n  tau: 1.5\n") ==
+        "t.yaml:2:8: algo.tau: expected a number in (0, 1], got 1.5");
+  CHECK(errors_of_text("algo:\n  tau: 0\n") ==
+        "t.yaml:2:8: algo.tau: expected a number in (0, 1], got 0");
+  CHECK(errors_of_text("algo:\n  gamma: .nan\n") ==
+        "t.yaml:2:10: algo.gamma: expected a number in [0, 1], got .nan");
+  CHECK(errors_of_text("algo:\n  actor_lr: -1e-3\n") ==
+        "t.yaml:2:13: algo.actor_lr: expected a positive number, got -0.001");
+  CHECK(errors_of_text("algo:\n  history: -2\n") ==
+        "t.yaml:2:12: algo.history: expected an integer >= -1, got -2");
+  CHECK(errors_of_text("train:\n  batch_size: 0\n") ==
+        "t.yaml:2:15: train.batch_size: expected a positive integer, got 0");
+  CHECK(errors_of_text("train:\n  start_steps: -1\n") ==
+        "t.yaml:2:16: train.start_steps: expected an integer >= 0, got -1");
+  CHECK(errors_of_text("algo:\n  hidden: [64, 0]\n") ==
+        "t.yaml:2:11: algo.hidden: expected positive integers, got 0 at [1]");
+  CHECK(errors_of_text("experiment: a/b\n") ==
+        "t.yaml:1:13: experiment: expected a non-empty name of letters, digits, '_', '.', '-', "
+        "got 'a/b'");
+  CHECK(errors_of_text("experiment: ..\n") ==
+        "t.yaml:1:13: experiment: expected a non-empty name of letters, digits, '_', '.', '-' "
+        "other than '.' and '..', got '..'");
+  CHECK(errors_of_text("buffer:\n  episode_start: zero_padd\n") ==
+        "t.yaml:2:18: buffer.episode_start: unknown value 'zero_padd'; did you mean 'zero_pad'? "
+        "known: zero_pad, random_prefix");
+  CHECK(errors_of_text("env:\n  obs: positon\n") ==
+        "t.yaml:2:8: env.obs: unknown base 'positon'; did you mean 'position'? known: full, "
+        "position, velocity (then optional +flicker:P, +noise:S, +missing:P)");
+}
+
+TEST_CASE("unknown env ids and algorithm names suggest the nearest", "[unit][config]") {
+  CHECK(errors_of_text("env:\n  id: Hoper-v4\n") ==
+        "t.yaml:2:7: env.id: unknown value 'Hoper-v4'; did you mean 'Hopper-v4'? known: " +
+            join(envs::env_ids()));
+  CHECK(errors_of_text("algo:\n  name: td4\n") ==
+        "t.yaml:2:9: algo.name: unknown value 'td4'; did you mean 'td3'? known: " +
+            join(algos::algo_ids()));
+}
+
+TEST_CASE("malformed YAML reports the line", "[unit][config]") {
+  // yaml-cpp's position: where it gave up (an unclosed flow list: the end of the input)
+  CHECK(errors_of_text("algo:\n  tau: [0.1,\nseed: 1\n") ==
+        "t.yaml:4:1: YAML syntax error: end of sequence flow not found");
+  CHECK(errors_of_text("algo:\n  tau: 0.1\n gamma: 0.9\nseed: 1\n") ==
+        "t.yaml:3:2: YAML syntax error: end of map not found");
+  CHECK(errors_of_text("seed: 1\nenv: {id: Hopper-v4]\n") ==
+        "t.yaml:2:20: YAML syntax error: illegal flow end");
+}
+
+TEST_CASE("include problems name the file and the including line", "[unit][config]") {
+  TempDir dir;
+  const std::string& d = dir.path();
+
+  const std::string a = dir.write("a.yaml", "include: b.yaml\nseed: 1\n");
+  dir.write("b.yaml", "seed: 2\ninclude: [c.yaml]\n");
+  dir.write("c.yaml", "include: a.yaml\n");
+  CHECK(errors_of([&] { load_run_config(a, {}); }) ==
+        d + "/c.yaml:1:10: include: include cycle: " + d + "/a.yaml -> " + d + "/b.yaml -> " +
+            d + "/c.yaml -> " + d + "/a.yaml");
+
+  const std::string self = dir.write("self.yaml", "include: ./self.yaml\n");
+  CHECK(errors_of([&] { load_run_config(self, {}); }) ==
+        d + "/self.yaml:1:10: include: include cycle: " + d + "/self.yaml -> " + d +
+            "/self.yaml");
+
+  dir.write("ok.yaml", "seed: 5\n");
+  const std::string missing = dir.write("missing.yaml", "seed: 1\ninclude: [ok.yaml, nope.yaml]\n");
+  CHECK(errors_of([&] { load_run_config(missing, {}); }) ==
+        d + "/missing.yaml:2:20: include: cannot read '" + d + "/nope.yaml': no such file");
+
+  CHECK(errors_of([&] { load_run_config(d + "/absent.yaml", {}); }) ==
+        d + "/absent.yaml: cannot read the config file: no such file");
+  CHECK(errors_of([&] { load_run_config(d, {}); }) ==
+        d + ": cannot read the config file: is a directory");
+
+  const std::string bad = dir.write("bad_include.yaml", "include: {a: 1}\n");
+  CHECK(errors_of([&] { load_run_config(bad, {}); }) ==
+        d + "/bad_include.yaml:1:10: include: expected a file path or a list of paths, got a map");
+}
+
+TEST_CASE("all errors of all files are reported together, sorted by file and line",
+          "[unit][config]") {
+  TempDir dir;
+  const std::string& d = dir.path();
+  // visit order is algo before train; the report follows the lines
+  dir.write("base.yaml",
+            "train:\n"
+            "  batch_size: -4\n"
+            "algo:\n"
+            "  tau: 2\n"
+            "  broken: [\n");  // a syntax error: this file contributes nothing else
+  dir.write("inc.yaml",
+            "train:\n"
+            "  threads: lots\n"
+            "algo:\n"
+            "  tau: 2\n");
+  const std::string main = dir.write("exp.yaml",
+                                     "include: [base.yaml, inc.yaml]\n"
+                                     "eval:\n"
+                                     "  episodes: 0\n"
+                                     "  evry: 10\n"
+                                     "seed: -1\n"
+                                     "env:\n"
+                                     "  id: hopper-v4\n");
+  const std::string what = errors_of([&] {
+    load_run_config(main, {"algo.gamma=2", "algo.tua=0.1", "nokey"});
+  });
+  const std::string known_envs = join(envs::env_ids());
+  CHECK(what == d + "/exp.yaml:3:13: eval.episodes: expected a positive integer, got 0\n" +
+                    d + "/exp.yaml:4:3: eval.evry: unknown key 'evry'; did you mean 'every'? "
+                        "known: every, episodes\n" +
+                    d + "/exp.yaml:5:7: seed: expected an integer >= 0, got -1\n" + d +
+                    "/exp.yaml:7:7: env.id: unknown value 'hopper-v4'; did you mean "
+                    "'Hopper-v4'? known: " +
+                    known_envs + "\n" + d +
+                    "/base.yaml:6:1: YAML syntax error: end of sequence flow not found\n" + d +
+                    "/inc.yaml:2:12: train.threads: expected an integer, got lots\n" + d +
+                    "/inc.yaml:4:8: algo.tau: expected a number in (0, 1], got 2\n"
+                    "--set algo.gamma=2: algo.gamma: expected a number in [0, 1], got 2\n"
+                    "--set algo.tua=0.1: algo.tua: unknown key 'tua'; did you mean 'tau'? "
+                    "known: name, hidden, history, gamma, tau, actor_lr, critic_lr, "
+                    "policy_noise, noise_clip, policy_delay, exploration_noise\n"
+                    "--set nokey: expected key=value, e.g. --set algo.tau=0.01");
+}
+
+TEST_CASE("--set problems name the argument", "[unit][config]") {
+  CHECK(errors_of_text("", {"algo.tau=1.5"}) ==
+        "--set algo.tau=1.5: algo.tau: expected a number in (0, 1], got 1.5");
+  CHECK(errors_of_text("", {"trian.batch_size=5"}) ==
+        "--set trian.batch_size=5: trian: unknown key 'trian'; did you mean 'train'? known: "
+        "seed, experiment, env, algo, buffer, train, eval, include");
+  CHECK(errors_of_text("", {"algo.tau"}) ==
+        "--set algo.tau: expected key=value, e.g. --set algo.tau=0.01");
+  CHECK(errors_of_text("", {"algo..tau=1"}) ==
+        "--set algo..tau=1: expected a key path like algo.tau before '=', got 'algo..tau'");
+  CHECK(errors_of_text("", {"algo.hidden=[64,"}) ==
+        "--set algo.hidden=[64,: algo.hidden: YAML syntax error in the value: end of sequence "
+        "flow not found");
+  CHECK(errors_of_text("", {"seed.x=1"}) == "--set seed.x=1: seed: expected an integer, got a map");
+  CHECK(errors_of_text("", {"include=a.yaml"}) ==
+        "--set include=a.yaml: include: includes go in a config file, not in --set");
+}
+
+TEST_CASE("optional fields take null, ~ and auto as absent", "[unit][config]") {
+  for (const char* absent : {"null", "~", "auto", ""}) {
+    INFO(absent);
+    CHECK(parse_run_config_string(std::string("train:\n  start_steps: ") + absent + "\n", "t.yaml")
+              .train.start_steps == 1'000);
+  }
+  CHECK(parse_run_config_string("train:\n  start_steps: 123\n", "t.yaml").train.start_steps ==
+        123);
+  // a quoted "auto" is a string, not the keyword
+  CHECK(errors_of_text("train:\n  start_steps: \"auto\"\n") ==
+        "t.yaml:2:16: train.start_steps: expected an integer or auto, got \"auto\"");
+}
+
+TEST_CASE("resolve fills start_steps from the env id", "[unit][config]") {
+  const auto start = [](const std::string& env) {
+    return *parse_run_config_string("env:\n  id: " + env + "\n", "t.yaml").train.start_steps;
+  };
+  CHECK(start("Pendulum-v1") == 1'000);
+  CHECK(start("InvertedPendulum-v4") == 1'000);
+  CHECK(start("Hopper-v4") == 25'000);
+  CHECK(start("Walker2d-v4") == 25'000);
+  CHECK(start("Ant-v4") == 25'000);
+
+  RunConfig c;
+  c.env.id = "Ant-v4";
+  c.train.start_steps = 77;
+  resolve(c);
+  CHECK(c.train.start_steps == 77);  // an explicit value stays
+  c.train.start_steps.reset();
+  resolve(c);
+  resolve(c);
+  CHECK(c.train.start_steps == 25'000);
+}
+
+TEST_CASE("config_hash ignores train.total_steps only", "[unit][config]") {
+  const RunConfig a = resolved_defaults();
+  RunConfig b = a;
+  b.train.total_steps = 2 * a.train.total_steps;
+  CHECK(config_hash(a) == config_hash(b));
+  CHECK(a != b);
+  b.algo.tau = 0.006;
+  CHECK(config_hash(a) != config_hash(b));
+  RunConfig s = a;
+  s.seed = 1;
+  CHECK(config_hash(a) != config_hash(s));
+}
