@@ -1,0 +1,264 @@
+#include "buffer/replay_buffer.h"
+
+#include <algorithm>
+#include <cstring>
+#include <istream>
+#include <ostream>
+
+#include "core/error.h"
+
+namespace caerl::buffer {
+
+EpisodeStart parse_episode_start(const std::string& name) {
+  if (name == "zero_pad") return EpisodeStart::kZeroPad;
+  if (name == "random_prefix") return EpisodeStart::kRandomPrefix;
+  throw Error("unknown buffer.episode_start '" + name + "'; known: zero_pad, random_prefix");
+}
+
+ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, std::int64_t capacity)
+    : obs_dim_(obs_dim),
+      act_dim_(act_dim),
+      capacity_(capacity),
+      slots_(capacity + capacity / 64 + 2) {
+  CAERL_CHECK(obs_dim > 0 && act_dim > 0, "replay buffer: dimensions must be positive");
+  CAERL_CHECK(capacity > 0, "replay buffer: capacity must be positive");
+  const auto n = static_cast<std::size_t>(slots_);
+  obs_.assign(n * static_cast<std::size_t>(obs_dim_), 0.0f);
+  act_.assign(n * static_cast<std::size_t>(act_dim_), 0.0f);
+  reward_.assign(n, 0.0f);
+  flags_.assign(n, 0);
+  t_in_ep_.assign(n, 0);
+}
+
+std::size_t ReplayBuffer::bytes() const {
+  return obs_.size() * sizeof(float) + act_.size() * sizeof(float) +
+         reward_.size() * sizeof(float) + flags_.size() + t_in_ep_.size() * sizeof(std::int32_t);
+}
+
+std::int64_t ReplayBuffer::size() const { return stored_; }
+
+void ReplayBuffer::write_obs(std::int64_t g, const float* obs, std::int32_t t_in_episode) {
+  const std::size_t s = slot(g);
+  if (flags_[s] & kHasStep) --stored_;  // overwriting the oldest step of the ring
+  std::memcpy(&obs_[s * static_cast<std::size_t>(obs_dim_)], obs,
+              sizeof(float) * static_cast<std::size_t>(obs_dim_));
+  flags_[s] = 0;
+  t_in_ep_[s] = t_in_episode;
+}
+
+void ReplayBuffer::start_episode(const float* obs0) {
+  write_obs(head_, obs0, 0);
+  ++head_;
+  in_episode_ = true;
+}
+
+void ReplayBuffer::add_step(const float* action, float reward, bool terminated, bool truncated,
+                            const float* next_obs) {
+  CAERL_CHECK(in_episode_, "replay buffer: add_step() without start_episode()");
+  const std::int64_t g = head_ - 1;  // the slot holding the current observation
+  const std::size_t s = slot(g);
+  std::memcpy(&act_[s * static_cast<std::size_t>(act_dim_)], action,
+              sizeof(float) * static_cast<std::size_t>(act_dim_));
+  reward_[s] = reward;
+  flags_[s] = static_cast<std::uint8_t>(kHasStep | (terminated ? kTerminated : 0) |
+                                        (truncated ? kTruncated : 0));
+  write_obs(head_, next_obs, t_in_ep_[s] + 1);
+  ++head_;
+  ++steps_;
+  ++stored_;
+  if (terminated || truncated) in_episode_ = false;
+}
+
+int ReplayBuffer::available_history(std::int64_t g, int history, EpisodeStart mode) const {
+  const std::size_t s = slot(g);
+  if (!(flags_[s] & kHasStep)) return -1;
+  const std::int64_t behind = std::min<std::int64_t>(t_in_ep_[s], g - oldest());
+  const int h = static_cast<int>(std::min<std::int64_t>(history, behind));
+  if (mode == EpisodeStart::kRandomPrefix && h < history) return -1;
+  return h;
+}
+
+void ReplayBuffer::sample(int batch, int history, EpisodeStart mode, Rng& rng, Batch& out) const {
+  CAERL_CHECK(batch > 0 && history >= 0, "replay buffer: bad sample request");
+  const std::int64_t lo = oldest();
+  const std::int64_t n = head_ - 1 - lo;  // candidate slots [lo, head - 1)
+  CAERL_CHECK(steps_ > 0 && n > 0, "replay buffer: sample() on an empty buffer");
+  const int W = history + 1;
+  out.resize(batch, W, obs_dim_, act_dim_);
+  const auto od = static_cast<std::size_t>(obs_dim_), ad = static_cast<std::size_t>(act_dim_);
+  const auto Wz = static_cast<std::size_t>(W);
+  std::fill(out.obs.begin(), out.obs.end(), 0.0f);
+  std::fill(out.next_obs.begin(), out.next_obs.end(), 0.0f);
+  std::fill(out.act.begin(), out.act.end(), 0.0f);
+  std::fill(out.mask.begin(), out.mask.end(), 0.0f);
+  std::fill(out.next_mask.begin(), out.next_mask.end(), 0.0f);
+
+  const long max_tries = 1000L * batch + 100000;
+  long tries = 0;
+  for (int b = 0; b < batch; ++b) {
+    std::int64_t g;
+    int h;
+    do {
+      CAERL_CHECK(++tries <= max_tries, "replay buffer: no sampleable window with history ", history,
+                  " (", size(), " steps stored; with random_prefix, episodes must be longer than N)");
+      g = lo + static_cast<std::int64_t>(rng.below(static_cast<std::uint64_t>(n)));
+      h = available_history(g, history, mode);
+    } while (h < 0);
+
+    const auto bz = static_cast<std::size_t>(b);
+    const std::size_t s = slot(g);
+    out.index[bz] = g;
+    out.reward[bz] = reward_[s];
+    out.done[bz] = (flags_[s] & kTerminated) ? 1.0f : 0.0f;
+    // window position j holds step t - N + j; real for j >= N - h
+    for (int j = history - h; j < W; ++j) {
+      const std::size_t src = slot(g - (history - j));
+      const auto jz = static_cast<std::size_t>(j);
+      std::memcpy(&out.obs[(bz * Wz + jz) * od], &obs_[src * od], sizeof(float) * od);
+      std::memcpy(&out.act[(bz * Wz + jz) * ad], &act_[src * ad], sizeof(float) * ad);
+      out.mask[bz * Wz + jz] = 1.0f;
+    }
+    // the next window ends at g + 1 and has one more real step (up to W)
+    const int hn = std::min(history, h + 1);
+    for (int j = history - hn; j < W; ++j) {
+      const std::size_t src = slot(g + 1 - (history - j));
+      const auto jz = static_cast<std::size_t>(j);
+      std::memcpy(&out.next_obs[(bz * Wz + jz) * od], &obs_[src * od], sizeof(float) * od);
+      out.next_mask[bz * Wz + jz] = 1.0f;
+    }
+  }
+}
+
+void ReplayBuffer::sample_sequences(int batch, int length, Rng& rng, SequenceBatch& out) const {
+  CAERL_CHECK(batch > 0 && length > 0, "replay buffer: bad sequence request");
+  const std::int64_t lo = oldest();
+  const std::int64_t n = head_ - 1 - lo;
+  CAERL_CHECK(steps_ > 0 && n > 0, "replay buffer: sample_sequences() on an empty buffer");
+  const auto od = static_cast<std::size_t>(obs_dim_), ad = static_cast<std::size_t>(act_dim_);
+  const auto B = static_cast<std::size_t>(batch), L = static_cast<std::size_t>(length);
+  out.batch = batch;
+  out.length = length;
+  out.obs_dim = obs_dim_;
+  out.act_dim = act_dim_;
+  out.obs.assign(B * L * od, 0.0f);
+  out.next_obs.assign(B * L * od, 0.0f);
+  out.act.assign(B * L * ad, 0.0f);
+  out.prev_act.assign(B * L * ad, 0.0f);
+  out.reward.assign(B * L, 0.0f);
+  out.prev_reward.assign(B * L, 0.0f);
+  out.done.assign(B * L, 0.0f);
+  out.mask.assign(B * L, 0.0f);
+
+  long tries = 0;
+  for (std::size_t b = 0; b < B; ++b) {
+    std::int64_t g;
+    do {
+      CAERL_CHECK(++tries <= 1000L * batch + 100000, "replay buffer: no sampleable sequence start");
+      g = lo + static_cast<std::int64_t>(rng.below(static_cast<std::uint64_t>(n)));
+    } while (!(flags_[slot(g)] & kHasStep));
+    for (std::size_t k = 0; k < L; ++k) {
+      const std::int64_t gk = g + static_cast<std::int64_t>(k);
+      const std::size_t s = slot(gk);
+      if (gk >= head_ - 1 || !(flags_[s] & kHasStep)) break;  // the episode ended
+      const std::size_t row = b * L + k;
+      std::memcpy(&out.obs[row * od], &obs_[s * od], sizeof(float) * od);
+      std::memcpy(&out.next_obs[row * od], &obs_[slot(gk + 1) * od], sizeof(float) * od);
+      std::memcpy(&out.act[row * ad], &act_[s * ad], sizeof(float) * ad);
+      out.reward[row] = reward_[s];
+      out.done[row] = (flags_[s] & kTerminated) ? 1.0f : 0.0f;
+      out.mask[row] = 1.0f;
+      if (t_in_ep_[s] > 0 && gk - 1 >= lo) {
+        const std::size_t p = slot(gk - 1);
+        std::memcpy(&out.prev_act[row * ad], &act_[p * ad], sizeof(float) * ad);
+        out.prev_reward[row] = reward_[p];
+      }
+    }
+  }
+}
+
+namespace {
+
+constexpr char kMagic[8] = {'C', 'A', 'E', 'R', 'L', 'B', 'U', 'F'};
+constexpr std::uint32_t kVersion = 1;
+
+template <class T>
+void put(std::ostream& os, const T& v) {
+  os.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+T get(std::istream& is) {
+  T v{};
+  is.read(reinterpret_cast<char*>(&v), sizeof(T));
+  CAERL_CHECK(is.good(), "replay buffer: checkpoint data is truncated");
+  return v;
+}
+
+// writes/reads the ring range [lo, hi) of an array with `width` elements per slot
+template <class T>
+void put_range(std::ostream& os, const std::vector<T>& a, std::size_t width, std::int64_t lo,
+               std::int64_t hi, std::int64_t slots) {
+  for (std::int64_t g = lo; g < hi;) {
+    const std::int64_t s = g % slots;
+    const std::int64_t run = std::min(hi - g, slots - s);
+    os.write(reinterpret_cast<const char*>(&a[static_cast<std::size_t>(s) * width]),
+             static_cast<std::streamsize>(sizeof(T) * width * static_cast<std::size_t>(run)));
+    g += run;
+  }
+}
+template <class T>
+void get_range(std::istream& is, std::vector<T>& a, std::size_t width, std::int64_t lo,
+               std::int64_t hi, std::int64_t slots) {
+  for (std::int64_t g = lo; g < hi;) {
+    const std::int64_t s = g % slots;
+    const std::int64_t run = std::min(hi - g, slots - s);
+    is.read(reinterpret_cast<char*>(&a[static_cast<std::size_t>(s) * width]),
+            static_cast<std::streamsize>(sizeof(T) * width * static_cast<std::size_t>(run)));
+    CAERL_CHECK(is.good(), "replay buffer: checkpoint data is truncated");
+    g += run;
+  }
+}
+
+}  // namespace
+
+void ReplayBuffer::save(std::ostream& os) const {
+  os.write(kMagic, sizeof kMagic);
+  put(os, kVersion);
+  put(os, obs_dim_);
+  put(os, act_dim_);
+  put(os, capacity_);
+  put(os, head_);
+  put(os, steps_);
+  put(os, stored_);
+  put(os, static_cast<std::uint8_t>(in_episode_));
+  const std::int64_t lo = oldest();
+  put_range(os, obs_, static_cast<std::size_t>(obs_dim_), lo, head_, slots_);
+  put_range(os, act_, static_cast<std::size_t>(act_dim_), lo, head_, slots_);
+  put_range(os, reward_, 1, lo, head_, slots_);
+  put_range(os, flags_, 1, lo, head_, slots_);
+  put_range(os, t_in_ep_, 1, lo, head_, slots_);
+}
+
+void ReplayBuffer::load(std::istream& is) {
+  char magic[8];
+  is.read(magic, sizeof magic);
+  CAERL_CHECK(is.good() && std::memcmp(magic, kMagic, sizeof kMagic) == 0,
+              "replay buffer: not a caerl replay buffer (bad magic)");
+  CAERL_CHECK(get<std::uint32_t>(is) == kVersion, "replay buffer: unsupported format version");
+  const int od = get<int>(is), ad = get<int>(is);
+  const auto cap = get<std::int64_t>(is);
+  CAERL_CHECK(od == obs_dim_ && ad == act_dim_ && cap == capacity_,
+              "replay buffer: checkpoint holds obs_dim ", od, ", act_dim ", ad, ", capacity ", cap,
+              "; this run has ", obs_dim_, ", ", act_dim_, ", ", capacity_);
+  head_ = get<std::int64_t>(is);
+  steps_ = get<std::int64_t>(is);
+  stored_ = get<std::int64_t>(is);
+  in_episode_ = get<std::uint8_t>(is) != 0;
+  const std::int64_t lo = oldest();
+  get_range(is, obs_, static_cast<std::size_t>(obs_dim_), lo, head_, slots_);
+  get_range(is, act_, static_cast<std::size_t>(act_dim_), lo, head_, slots_);
+  get_range(is, reward_, 1, lo, head_, slots_);
+  get_range(is, flags_, 1, lo, head_, slots_);
+  get_range(is, t_in_ep_, 1, lo, head_, slots_);
+}
+
+}  // namespace caerl::buffer
