@@ -13,16 +13,37 @@ add_library(caerl_core STATIC
   envs/assets.cpp
   envs/registry.cpp
   bench/env_bench.cpp
+  bench/update_bench.cpp
+  bench/buffer_bench.cpp
+  algos/ids.cpp
+  config/checks.cpp
+  config/schema.cpp
+  config/compose.cpp
+  config/yaml_reader.cpp
+  config/yaml_writer.cpp
+  buffer/replay_buffer.cpp
+  train/checkpoint.cpp
+  train/trainer.cpp
+  # torch translation units (keep them few: ~15 s each to compile)
+  nets/mlp.cpp
+  nets/flat.cpp
+  algos/td3_core.cpp
+  algos/td3.cpp
+  algos/registry.cpp
+  algos/torch_runtime.cpp
 )
 target_include_directories(caerl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(caerl_core PRIVATE
   CAERL_SOURCE_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/envs/assets")
 target_link_libraries(caerl_core
   PUBLIC spdlog::spdlog
+  PUBLIC torch
   PRIVATE mujoco::mujoco yaml-cpp Threads::Threads caerl_warnings caerl_sanitizers)
 
-add_executable(caerl cli/main.cpp cli/rollout.cpp cli/bench.cpp)
+add_executable(caerl cli/main.cpp cli/rollout.cpp cli/bench.cpp cli/train_cmd.cpp
+  cli/config_cmd.cpp)
 target_link_libraries(caerl PRIVATE caerl_core CLI11::CLI11 caerl_warnings caerl_sanitizers)
+target_compile_definitions(caerl PRIVATE CAERL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 install(TARGETS caerl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY envs/assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/caerl/assets FILES_MATCHING PATTERN "*.xml")

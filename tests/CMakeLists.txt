@@ -15,12 +15,17 @@ add_executable(caerl_tests
   envs/observation_test.cpp
   envs/registry_test.cpp
   envs/model_parity_test.cpp
+  config/config_test.cpp
+  buffer/replay_buffer_test.cpp
+  algos/td3_core_test.cpp
+  train/trainer_test.cpp
 )
 target_link_libraries(caerl_tests PRIVATE caerl_test_main caerl_core mujoco::mujoco Catch2::Catch2
   caerl_warnings)
 target_include_directories(caerl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(caerl_tests PRIVATE
-  CAERL_DEFAULT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/../shared/reference")
+  CAERL_DEFAULT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/../shared/reference"
+  CAERL_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 
 # ctest entries: one per tag; the parity entry exits 77 (ctest: skipped) without ../shared
 function(caerl_catch_test name tags labels)
@@ -29,9 +34,16 @@ function(caerl_catch_test name tags labels)
 endfunction()
 caerl_catch_test(unit "[unit]" "unit")
 caerl_catch_test(parity "[parity]" "parity")
+caerl_catch_test(behaviour "[behaviour]" "behaviour")
 
 # CLI smoke tests: the real binary, real files
 add_test(NAME cli_smoke
   COMMAND ${CMAKE_COMMAND} -DCAERL=$<TARGET_FILE:caerl> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_smoke
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_smoke.cmake)
 set_tests_properties(cli_smoke PROPERTIES LABELS "smoke")
+
+# kill -9 mid-run, resume, compare with an uninterrupted run
+add_test(NAME resume_after_kill
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train/resume_after_kill.sh $<TARGET_FILE:caerl>
+          ${CMAKE_CURRENT_BINARY_DIR}/resume_after_kill)
+set_tests_properties(resume_after_kill PROPERTIES LABELS "smoke;slow" TIMEOUT 600)

@@ -1,10 +1,18 @@
 // `caerl bench ...`: benchmarks that report ratios measured side by side in one run.
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 
+#include "algos/torch_runtime.h"
+#include "bench/buffer_bench.h"
 #include "bench/env_bench.h"
+#include "bench/update_bench.h"
 #include "cli/commands.h"
 #include "envs/registry.h"
 
@@ -44,6 +52,89 @@ void run_env_bench(const EnvBenchArgs& a) {
   }
 }
 
+// the same benchmark in a child process with OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE unset
+struct UnsetRun {
+  double updates_per_s = 0;
+  double python_updates_per_s = 0;
+  std::vector<double> losses;
+};
+UnsetRun run_unset_child(const bench::UpdateBenchOptions& o) {
+  std::string cmd = "env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE /proc/" + std::to_string(getpid()) +
+                    "/exe bench update --fingerprint --python '" + o.python + "' --algo " + o.algo + " --env " + o.env +
+                    " --obs '" + o.obs + "' --updates " + std::to_string(o.updates) + " --rounds " +
+                    std::to_string(o.rounds) + (o.batch > 0 ? " --batch " + std::to_string(o.batch) : "");
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> p(popen(cmd.c_str(), "r"), pclose);
+  UnsetRun u;
+  if (!p) return u;
+  char line[4096];
+  while (std::fgets(line, sizeof line, p.get())) {
+    double v = 0;
+    if (std::sscanf(line, "fingerprint-rate %lf", &v) == 1) u.updates_per_s = v;
+    if (std::sscanf(line, "fingerprint-python %lf", &v) == 1) u.python_updates_per_s = v;
+    if (std::strncmp(line, "fingerprint-losses", 18) == 0) {
+      char* s = line + 18;
+      char* end = nullptr;
+      for (double x = std::strtod(s, &end); end != s; x = std::strtod(s, &end)) {
+        u.losses.push_back(x);
+        s = end;
+      }
+    }
+  }
+  return u;
+}
+
+void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
+  algos::set_torch_threads(1);
+  const auto r = bench::bench_update(o);
+  if (fingerprint) {
+    std::printf("fingerprint-rate %.3f\nfingerprint-python %.3f\nfingerprint-losses", r.updates_per_s,
+                r.python_updates_per_s);
+    for (double l : r.warmup_losses) std::printf(" %.17g", l);
+    std::printf("\n");
+    return;
+  }
+  std::printf("BLAS: %s\n", algos::blas_library().c_str());
+  std::printf("%s on %s (%s): obs %d, act %d, history N = %d, batch %d, %d rounds of %d updates, 1 thread\n",
+              o.algo.c_str(), o.env.c_str(), o.obs.c_str(), r.obs_dim, r.act_dim, r.history, r.batch,
+              o.rounds, o.updates);
+  std::printf("caerl %s: %.1f updates/s (sample + update; update alone %.1f/s)\n", o.algo.c_str(),
+              r.updates_per_s, r.update_only_per_s);
+  const double update_us = 1e6 / r.update_only_per_s;
+  std::printf("sampling: %.1f us per batch = %.2f%% of one update (%.0f us)\n", r.sample_us,
+              100.0 * r.sample_us / update_us, update_us);
+  if (r.python_updates_per_s > 0) {
+    std::printf("%s", r.python_line.c_str());
+    std::printf("ratio caerl/python: %.2fx\n", r.updates_per_s / r.python_updates_per_s);
+  } else if (!o.python.empty()) {
+    std::printf("python: no reference for %s\n", o.algo.c_str());
+  }
+  const char* core = std::getenv("OPENBLAS_CORETYPE");
+  const char* l2 = std::getenv("OPENBLAS_L2_SIZE");
+  if (core || l2) {
+    // a second measurement in this one command, with both OpenBLAS variables unset, once the
+    // two agree numerically (same seeds, same batches: the losses of the warm-up updates)
+    const UnsetRun u = run_unset_child(o);
+    double worst = u.losses.size() == r.warmup_losses.size() ? 0.0 : 1.0;
+    for (std::size_t i = 0; i < u.losses.size() && i < r.warmup_losses.size(); ++i) {
+      worst = std::max(worst, std::abs(u.losses[i] - r.warmup_losses[i]) /
+                                  std::max(1e-12, std::abs(r.warmup_losses[i])));
+    }
+    std::printf("with OPENBLAS_CORETYPE=%s OPENBLAS_L2_SIZE=%s unset (second measurement, this command):\n",
+                core ? core : "", l2 ? l2 : "");
+    if (worst < 1e-3 && u.updates_per_s > 0) {
+      std::printf("  numerics agree (max relative difference of %zu warm-up critic losses: %.2g)\n",
+                  u.losses.size(), worst);
+      std::printf("  caerl %s: %.1f updates/s\n", o.algo.c_str(), u.updates_per_s);
+      if (u.python_updates_per_s > 0) {
+        std::printf("  python %s: %.1f updates/s\n", o.algo.c_str(), u.python_updates_per_s);
+        std::printf("  ratio caerl/python: %.2fx\n", u.updates_per_s / u.python_updates_per_s);
+      }
+    } else {
+      std::printf("  not reported: the results differ (max relative difference %.3g) or the run failed\n", worst);
+    }
+  }
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
@@ -58,6 +149,39 @@ void add_bench_command(CLI::App& app) {
   env->add_option("--rounds", a->rounds, "Timed rounds per side")->capture_default_str()->check(CLI::PositiveNumber);
   env->add_option("--seed", a->seed, "Seed of the random actions")->capture_default_str();
   env->callback([a] { run_env_bench(*a); });
+
+  auto steps = std::make_shared<std::int64_t>(1'000'000);
+  auto dims = std::make_shared<std::vector<int>>(std::vector<int>{27, 8});
+  auto* buf = bench->add_subcommand("buffer", "Resident memory of a full replay buffer and window sampling cost");
+  buf->add_option("--steps", *steps, "Steps stored")->capture_default_str();
+  buf->add_option("--dims", *dims, "obs_dim act_dim (default: Ant-v4 full observation)")
+      ->expected(2)->capture_default_str();
+  buf->callback([steps, dims] {
+    const auto r = bench::bench_buffer(*steps, (*dims)[0], (*dims)[1], {0, 3, 5, 64}, 256);
+    std::printf("replay buffer: %lld steps of obs %d + act %d float32\n", static_cast<long long>(r.steps),
+                r.obs_dim, r.act_dim);
+    std::printf("allocated %.1f MB; resident %.1f MB before, %.1f MB after filling (+%.1f MB)\n",
+                r.allocated_mb, r.rss_before_mb, r.rss_after_mb, r.rss_after_mb - r.rss_before_mb);
+    for (const auto& s : r.samples) {
+      std::printf("sample batch 256, history N = %d: %.1f us\n", s.history, s.us_per_batch);
+    }
+  });
+
+  auto u = std::make_shared<bench::UpdateBenchOptions>();
+  u->python = "/usr/bin/python3";
+  u->script_dir = CAERL_SOURCE_DIR "/scripts/bench";
+  auto* upd = bench->add_subcommand("update", "Updates/s of an algorithm next to its Python reference");
+  upd->add_option("--algo", u->algo, "Algorithm id")->capture_default_str();
+  upd->add_option("--env", u->env, "Environment id (sets the observation and action sizes)")->capture_default_str();
+  upd->add_option("--obs", u->obs, "Observation model")->capture_default_str();
+  upd->add_option("--batch", u->batch, "Batch size (default: the algorithm's)");
+  upd->add_option("--updates", u->updates, "Updates per round")->capture_default_str()->check(CLI::PositiveNumber);
+  upd->add_option("--rounds", u->rounds, "Rounds (median reported)")->capture_default_str()->check(CLI::PositiveNumber);
+  upd->add_option("--python", u->python, "Python interpreter with torch for the reference ('' = skip)")->capture_default_str();
+  auto fingerprint = std::make_shared<bool>(false);
+  upd->add_flag("--fingerprint", *fingerprint, "Machine-readable rate and warm-up losses (internal)")
+      ->group("");
+  upd->callback([u, fingerprint] { run_update_bench(*u, *fingerprint); });
 }
 
 }  // namespace caerl::cli

@@ -11,5 +11,7 @@ namespace caerl::cli {
 void add_envs_command(CLI::App& app);
 void add_rollout_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_config_commands(CLI::App& app);
+void add_train_commands(CLI::App& app);
 
 }  // namespace caerl::cli

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   caerl::cli::add_envs_command(app);
   caerl::cli::add_rollout_command(app);
   caerl::cli::add_bench_command(app);
+  caerl::cli::add_config_commands(app);
+  caerl::cli::add_train_commands(app);
 
   try {
     app.parse(argc, argv);

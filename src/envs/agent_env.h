@@ -18,6 +18,8 @@ class AgentEnv {
   // seeds the reset noise and the observation model from `seed` (independent streams)
   AgentEnv(std::unique_ptr<Env> env, ObsModel model, std::uint64_t seed);
 
+  // re-seeds the reset noise and the observation model (independent streams derived from seed)
+  void seed(std::uint64_t seed);
   const std::vector<double>& reset();
   // action in [-1, 1]^act_dim (clipped); throws caerl::Error for a wrong size or non-finite entry
   StepResult step(const double* action, std::size_t size);
@@ -33,6 +35,10 @@ class AgentEnv {
   const std::vector<double>& env_action() const { return env_action_; }
 
   Rng& obs_rng() { return obs_rng_; }
+
+  // env state, observation-model RNG and the current observation (checkpoints)
+  std::string save_state() const;
+  void load_state(const std::string& bytes);
 
  private:
   std::unique_ptr<Env> env_;

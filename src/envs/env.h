@@ -71,12 +71,20 @@ class Env {
 
   Rng& reset_rng() { return rng_; }
 
+  // the complete dynamic state (simulator, episode counters, observation, reset-noise RNG), so
+  // that a restored env continues bit for bit (checkpoints)
+  std::string save_state() const;
+  // throws caerl::Error when the bytes do not come from this env
+  void load_state(const std::string& bytes);
+
  protected:
   // draws the initial state (no noise when `noise` is false) and writes obs_
   virtual void reset_model(Rng& rng, bool noise) = 0;
   virtual void set_model_state(const std::vector<double>& state) = 0;
   // advances by one env step and writes obs_; returns reward and termination (not truncation)
   virtual StepResult step_model(const double* action) = 0;
+  virtual std::string save_model_state() const = 0;
+  virtual void load_model_state(const std::string& bytes) = 0;
 
   std::vector<double> obs_;
 

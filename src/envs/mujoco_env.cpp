@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <mutex>
 
 #include "core/error.h"
@@ -87,6 +88,22 @@ void MujocoEnv::set_model_state(const std::vector<double>& state) {
   mj_resetData(model_.get(), data_.get());
   set_state(state.data(), state.data() + nq);
   write_observation();
+}
+
+// mjData keeps every array in one buffer (no pointers inside): the buffer plus the simulation
+// time restore the state exactly, stale kinematics (Ant's xpos) and solver warm-start included
+std::string MujocoEnv::save_model_state() const {
+  std::string s(sizeof(double), '\0');
+  std::memcpy(s.data(), &data_->time, sizeof(double));
+  s.append(static_cast<const char*>(data_->buffer), static_cast<std::size_t>(data_->nbuffer));
+  return s;
+}
+
+void MujocoEnv::load_model_state(const std::string& bytes) {
+  CAERL_CHECK(bytes.size() == sizeof(double) + static_cast<std::size_t>(data_->nbuffer), id(),
+              ": saved MuJoCo state has the wrong size (another model?)");
+  std::memcpy(&data_->time, bytes.data(), sizeof(double));
+  std::memcpy(data_->buffer, bytes.data() + sizeof(double), static_cast<std::size_t>(data_->nbuffer));
 }
 
 void MujocoEnv::do_simulation(const double* ctrl) {

@@ -42,6 +42,8 @@ class MujocoEnv : public Env {
  protected:
   void reset_model(Rng& rng, bool noise) override;
   void set_model_state(const std::vector<double>& state) override;
+  std::string save_model_state() const override;
+  void load_model_state(const std::string& bytes) override;
 
   // draws the reset noise into qpos/qvel (all qpos first, then all qvel), starting from init
   virtual void add_reset_noise(Rng& rng, std::vector<double>& qpos, std::vector<double>& qvel) = 0;

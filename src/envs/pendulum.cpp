@@ -1,6 +1,9 @@
 // Pendulum-v1 (ENV_SPEC 3), pure C++. theta = 0 is upright; theta is stored unwrapped.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include "core/error.h"
 
 #include "envs/tasks.h"
 
@@ -50,6 +53,18 @@ class Pendulum final : public Env {
     theta_ = state[0];
     theta_dot_ = state[1];
     write_observation();
+  }
+
+  std::string save_model_state() const override {
+    std::string s(2 * sizeof(double), '\0');
+    std::memcpy(s.data(), &theta_, sizeof(double));
+    std::memcpy(s.data() + sizeof(double), &theta_dot_, sizeof(double));
+    return s;
+  }
+  void load_model_state(const std::string& bytes) override {
+    CAERL_CHECK(bytes.size() == 2 * sizeof(double), "Pendulum-v1: saved state has the wrong size");
+    std::memcpy(&theta_, bytes.data(), sizeof(double));
+    std::memcpy(&theta_dot_, bytes.data() + sizeof(double), sizeof(double));
   }
 
   StepResult step_model(const double* action) override {

@@ -13,11 +13,11 @@ namespace {
 
 struct Entry {
   EnvSpec spec;
-  std::function<std::unique_ptr<Env>(const std::string&)> make;
+  EnvFactory make;
 };
 
-const std::vector<Entry>& table() {
-  static const std::vector<Entry> entries = {
+std::vector<Entry>& table() {
+  static std::vector<Entry> entries = {
       {hopper_spec(), make_hopper},
       {walker2d_spec(), make_walker2d},
       {ant_spec(), make_ant},
@@ -35,6 +35,13 @@ const Entry& lookup(const std::string& id) {
 }
 
 }  // namespace
+
+void register_env(const EnvSpec& spec, EnvFactory make) {
+  for (const auto& e : table()) {
+    CAERL_CHECK(e.spec.id != spec.id, "register_env: env id '", spec.id, "' exists already");
+  }
+  table().push_back({spec, std::move(make)});
+}
 
 std::vector<std::string> env_ids() {
   std::vector<std::string> ids;

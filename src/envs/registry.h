@@ -1,6 +1,7 @@
 // The one table of environments. Unknown ids fail with the list of known ones.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,6 +17,11 @@ struct EnvOptions {
 };
 
 std::vector<std::string> env_ids();
+
+// adds an env to the table at run time (test toys, user extensions); an explicit call, never a
+// static registrar. Throws caerl::Error if the id exists already.
+using EnvFactory = std::function<std::unique_ptr<Env>(const std::string& model_path)>;
+void register_env(const EnvSpec& spec, EnvFactory make);
 // the spec without constructing the env (no model is loaded)
 const EnvSpec& env_spec(const std::string& id);
 std::unique_ptr<Env> make_env(const std::string& id, const EnvOptions& options = {});

@@ -28,6 +28,8 @@ class FakeEnv final : public envs::Env {
  protected:
   void reset_model(Rng&, bool) override { t_ = 0; }
   void set_model_state(const std::vector<double>& st) override { t_ = static_cast<int>(st[0]); }
+  std::string save_model_state() const override { return std::to_string(t_); }
+  void load_model_state(const std::string& b) override { t_ = std::stoi(b); }
   envs::StepResult step_model(const double*) override {
     ++t_;
     obs_[0] = t_;
@@ -95,7 +97,7 @@ TEST_CASE("bad actions raise errors naming the env and the step", "[unit][envs]"
 }
 
 TEST_CASE("same seed, same trajectory; different seed, different start", "[unit][envs]") {
-  for (const auto& id : envs::env_ids()) {
+  for (const std::string id : {"Hopper-v4", "Walker2d-v4", "Ant-v4", "InvertedPendulum-v4", "Pendulum-v1"}) {
     auto run = [&](std::uint64_t seed) {
       envs::AgentEnv env(envs::make_env(id), envs::ObsModel::parse("full+noise:0.01", envs::env_spec(id)), seed);
       std::vector<double> trace = env.reset();

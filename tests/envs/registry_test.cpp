@@ -7,9 +7,12 @@
 using namespace caerl;
 
 TEST_CASE("the registry lists Gymnasium's ids verbatim", "[unit][envs]") {
-  CHECK(envs::env_ids() ==
-        std::vector<std::string>{"Hopper-v4", "Walker2d-v4", "Ant-v4", "InvertedPendulum-v4", "Pendulum-v1"});
-  for (const auto& id : envs::env_ids()) {
+  const std::vector<std::string> gym = {"Hopper-v4", "Walker2d-v4", "Ant-v4", "InvertedPendulum-v4",
+                                        "Pendulum-v1"};
+  const auto ids = envs::env_ids();  // (test toys may be registered after these)
+  REQUIRE(ids.size() >= gym.size());
+  CHECK(std::vector<std::string>(ids.begin(), ids.begin() + 5) == gym);
+  for (const auto& id : gym) {
     auto env = envs::make_env(id);
     CHECK(env->id() == id);
     CHECK(env->reset().size() == static_cast<std::size_t>(env->spec().obs_dim));
@@ -20,6 +23,7 @@ TEST_CASE("an unknown env id lists the known ones", "[unit][envs]") {
   CHECK_THROWS_WITH(envs::make_env("hopper-v4"),
                     Catch::Contains("unknown env id 'hopper-v4'; did you mean 'Hopper-v4'?") &&
                         Catch::Contains("known: Hopper-v4, Walker2d-v4, Ant-v4, InvertedPendulum-v4, Pendulum-v1"));
+  CHECK_THROWS_WITH(envs::register_env(envs::env_spec("Ant-v4"), nullptr), Catch::Contains("exists already"));
   CHECK_THROWS_WITH(envs::make_env("Humanoid-v4"), Catch::Contains("known: Hopper-v4"));
 }
 

@@ -1,0 +1,66 @@
+// The algorithm interface seen by the trainer: torch-free (each algorithm keeps its modules
+// behind a pimpl), plain float arrays in and out.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "buffer/batch.h"
+
+namespace caerl::config {
+struct RunConfig;
+}
+
+namespace caerl::algos {
+
+// what the agent sees when acting: the window s̄_t and the past actions, as in a Batch row
+struct ActInput {
+  const float* obs = nullptr;       // [W, obs_dim], oldest first, zeros where mask is 0
+  const float* past_act = nullptr;  // [W - 1, act_dim]: a_{t-N..t-1}
+  const float* mask = nullptr;      // [W]
+};
+
+struct UpdateStats {
+  double critic_loss = 0.0;
+  double actor_loss = 0.0;  // NaN on steps without an actor update
+  double q_mean = 0.0;
+  bool actor_updated = false;
+};
+
+struct ParamCount {
+  std::int64_t paper_rule = 0;  // CAE-TD3 Table 3 rule: actor + one critic (+ their encoders)
+  std::int64_t total = 0;       // actor + both critics (targets not counted)
+};
+
+struct AlgoSpec {
+  int obs_dim = 0;
+  int act_dim = 0;
+};
+
+class Algorithm {
+ public:
+  virtual ~Algorithm() = default;
+  virtual std::string name() const = 0;
+  // history length N: windows hold N + 1 observations
+  virtual int history() const = 0;
+  virtual int obs_dim() const = 0;
+  virtual int act_dim() const = 0;
+  // deterministic action in [-1, 1]^act_dim
+  virtual void act(const ActInput& in, float* action) = 0;
+  virtual UpdateStats update(const buffer::Batch& batch) = 0;
+  virtual std::int64_t updates() const = 0;
+  // networks, targets, optimiser states, RNG state, counters
+  virtual void save(std::ostream& os) const = 0;
+  virtual void load(std::istream& is) = 0;
+  virtual ParamCount params() const = 0;
+};
+
+// the registry (algos/registry.cpp): an unknown name lists the known ones
+std::unique_ptr<Algorithm> make_algorithm(const config::RunConfig& cfg, const AlgoSpec& spec);
+// the history length an algorithm uses under this config (without building it)
+int history_length(const config::RunConfig& cfg);
+
+}  // namespace caerl::algos

@@ -1,0 +1,55 @@
+// The one table of algorithms: {id, default history, factory}. algos/ids.cpp lists the same ids
+// for the torch-free config layer; a test checks that the two agree.
+#include <functional>
+
+#include "algos/algorithm.h"
+#include "algos/ids.h"
+#include "config/schema.h"
+#include "core/error.h"
+#include "core/strings.h"
+
+namespace caerl::algos {
+
+std::unique_ptr<Algorithm> make_flat_td3(const config::RunConfig& cfg, const AlgoSpec& spec,
+                                         int history);
+
+namespace {
+
+struct Entry {
+  const char* id;
+  int default_history;
+  std::function<std::unique_ptr<Algorithm>(const config::RunConfig&, const AlgoSpec&, int)> make;
+};
+
+const std::vector<Entry>& table() {
+  static const std::vector<Entry> entries = {
+      {"td3", 0, make_flat_td3},
+      {"fw_td3", 2, make_flat_td3},  // a window of 3 observations
+  };
+  return entries;
+}
+
+const Entry& lookup(const std::string& name) {
+  for (const auto& e : table()) {
+    if (name == e.id) return e;
+  }
+  throw Error("unknown algorithm '" + name + "'; " + did_you_mean(name, algo_ids()));
+}
+
+}  // namespace
+
+int history_length(const config::RunConfig& cfg) {
+  const Entry& e = lookup(cfg.algo.name);
+  if (cfg.algo.history >= 0) {
+    CAERL_CHECK(cfg.algo.name != "td3" || cfg.algo.history == 0,
+                "algo.history: td3 sees the current observation only (history 0); use fw_td3 for a window");
+    return static_cast<int>(cfg.algo.history);
+  }
+  return e.default_history;
+}
+
+std::unique_ptr<Algorithm> make_algorithm(const config::RunConfig& cfg, const AlgoSpec& spec) {
+  return lookup(cfg.algo.name).make(cfg, spec, history_length(cfg));
+}
+
+}  // namespace caerl::algos

@@ -1,0 +1,221 @@
+// The TD3 update. Equation numbers refer to the CAE-TD3 paper (../shared/paper/cae-td3.tex):
+// (3) the critic target y = r + gamma * min_i Q'_i(s̄_{t+1}, [a_{t-N+1..t}, pi'(s̄_{t+1}) + eps]),
+// (4) the actor loss -Q1(s̄_t, [a_{t-N..t-1}, pi(s̄_t)]). With N = 0 this is plain TD3.
+#include "algos/td3_core.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <ATen/ops/cat.h>
+#include <ATen/ops/from_blob.h>
+#include <ATen/ops/min.h>
+#include <ATen/ops/mse_loss.h>
+#include <ATen/ops/randn.h>
+#include <torch/autograd.h>
+#include <torch/optim/adam.h>
+#include <torch/serialize/input-archive.h>
+#include <torch/serialize/output-archive.h>
+#include <torch/utils.h>
+
+#include <cmath>
+#include <istream>
+#include <limits>
+#include <ostream>
+
+#include "config/schema.h"
+#include "core/error.h"
+#include "nets/mlp.h"
+
+namespace caerl::algos {
+
+Td3Options td3_options(const config::RunConfig& cfg) {
+  Td3Options o;
+  o.gamma = cfg.algo.gamma;
+  o.tau = cfg.algo.tau;
+  o.actor_lr = cfg.algo.actor_lr;
+  o.critic_lr = cfg.algo.critic_lr;
+  o.policy_noise = cfg.algo.policy_noise;
+  o.noise_clip = cfg.algo.noise_clip;
+  o.policy_delay = static_cast<int>(cfg.algo.policy_delay);
+  return o;
+}
+
+namespace {
+
+torch::Tensor view(const std::vector<float>& v, at::IntArrayRef shape) {
+  return at::from_blob(const_cast<float*>(v.data()), shape, at::kFloat);
+}
+
+class Td3Agent final : public Algorithm {
+ public:
+  Td3Agent(std::string name, int history, AlgoSpec spec, const ActorFactory& make_actor,
+           const CriticFactory& make_critic, const Td3Options& o, std::uint64_t seed)
+      : name_(std::move(name)), history_(history), spec_(spec), o_(o) {
+    torch::manual_seed(seed);
+    actor_ = make_actor();
+    actor_target_ = make_actor();
+    critic_ = make_critic();
+    critic_target_ = make_critic();
+    nets::polyak(*actor_target_, *actor_, 1.0);
+    nets::polyak(*critic_target_, *critic_, 1.0);
+    for (auto& p : actor_target_->parameters()) p.set_requires_grad(false);
+    for (auto& p : critic_target_->parameters()) p.set_requires_grad(false);
+    actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(),
+                                                      torch::optim::AdamOptions(o.actor_lr));
+    critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(),
+                                                       torch::optim::AdamOptions(o.critic_lr));
+    gen_ = at::make_generator<at::CPUGeneratorImpl>(seed ^ 0x5DEECE66DULL);
+  }
+
+  std::string name() const override { return name_; }
+  int history() const override { return history_; }
+  int obs_dim() const override { return spec_.obs_dim; }
+  int act_dim() const override { return spec_.act_dim; }
+  std::int64_t updates() const override { return updates_; }
+
+  void act(const ActInput& in, float* action) override {
+    torch::NoGradGuard no_grad;
+    const int W = history_ + 1;
+    const auto obs = at::from_blob(const_cast<float*>(in.obs), {1, W, spec_.obs_dim}, at::kFloat);
+    const auto past = at::from_blob(const_cast<float*>(in.past_act), {1, W - 1, spec_.act_dim}, at::kFloat);
+    const auto mask = at::from_blob(const_cast<float*>(in.mask), {1, W}, at::kFloat);
+    const auto a = actor_->forward(obs, past, mask).contiguous();  // [1, A]
+    std::copy(a.data_ptr<float>(), a.data_ptr<float>() + spec_.act_dim, action);
+  }
+
+  UpdateStats update(const buffer::Batch& b) override {
+    const std::int64_t B = b.batch, W = b.window, D = b.obs_dim, A = b.act_dim;
+    CAERL_CHECK(W == history_ + 1 && D == spec_.obs_dim && A == spec_.act_dim, name_,
+                ": batch shape does not match the algorithm (window ", W, ", obs ", D, ", act ", A, ")");
+    const auto obs = view(b.obs, {B, W, D});
+    const auto act = view(b.act, {B, W, A});
+    const auto mask = view(b.mask, {B, W});
+    const auto next_obs = view(b.next_obs, {B, W, D});
+    const auto next_mask = view(b.next_mask, {B, W});
+    const auto reward = view(b.reward, {B, 1});
+    const auto done = view(b.done, {B, 1});
+
+    // critic target, eq. (3): next window's past actions are a_{t-N+1..t}
+    torch::Tensor y;
+    {
+      torch::NoGradGuard no_grad;
+      const auto next_past = act.slice(1, 1, W);  // [B, W-1, A]
+      const auto noise = (at::randn({B, A}, gen_, at::kFloat) * o_.policy_noise)
+                             .clamp(-o_.noise_clip, o_.noise_clip);
+      const auto a_next =
+          (actor_target_->forward(next_obs, next_past, next_mask) + noise).clamp(-1.0, 1.0);
+      const auto next_act = at::cat({next_past, a_next.unsqueeze(1)}, 1);  // [B, W, A]
+      const auto [q1t, q2t] = critic_target_->forward(next_obs, next_act, next_mask);
+      y = reward + o_.gamma * (1.0 - done) * at::min(q1t, q2t);  // [B, 1]
+    }
+
+    const auto [q1, q2] = critic_->forward(obs, act, mask);
+    const auto critic_loss = at::mse_loss(q1, y) + at::mse_loss(q2, y);
+    critic_opt_->zero_grad();
+    critic_loss.backward();
+    critic_opt_->step();
+    ++updates_;
+
+    UpdateStats s;
+    s.critic_loss = critic_loss.item<double>();
+    s.q_mean = q1.mean().item<double>();
+    s.actor_loss = std::numeric_limits<double>::quiet_NaN();
+    if (updates_ % o_.policy_delay == 0) {
+      // actor loss, eq. (4): the past actions stay, the current one comes from the policy
+      const auto past = act.slice(1, 0, W - 1);
+      const auto a_pi = actor_->forward(obs, past, mask);
+      const auto act_pi = at::cat({past, a_pi.unsqueeze(1)}, 1);
+      torch::Tensor q;
+      if (o_.actor_loss_min_q) {
+        const auto [p1, p2] = critic_->forward(obs, act_pi, mask);
+        q = at::min(p1, p2);
+      } else {
+        q = critic_->q1(obs, act_pi, mask);
+      }
+      const auto actor_loss = -q.mean();
+      actor_opt_->zero_grad();
+      actor_loss.backward();
+      actor_opt_->step();
+      nets::polyak(*actor_target_, *actor_, o_.tau);
+      nets::polyak(*critic_target_, *critic_, o_.tau);
+      s.actor_loss = actor_loss.item<double>();
+      s.actor_updated = true;
+    }
+    return s;
+  }
+
+  void save(std::ostream& os) const override {
+    torch::serialize::OutputArchive ar;
+    save_module(ar, "actor", *actor_);
+    save_module(ar, "actor_target", *actor_target_);
+    save_module(ar, "critic", *critic_);
+    save_module(ar, "critic_target", *critic_target_);
+    torch::serialize::OutputArchive aopt, copt;
+    actor_opt_->save(aopt);
+    critic_opt_->save(copt);
+    ar.write("actor_opt", aopt);
+    ar.write("critic_opt", copt);
+    ar.write("noise_rng", gen_.get_state());
+    ar.write("updates", torch::tensor(static_cast<std::int64_t>(updates_)));
+    ar.save_to(os);
+  }
+
+  void load(std::istream& is) override {
+    torch::serialize::InputArchive ar;
+    ar.load_from(is);
+    load_module(ar, "actor", *actor_);
+    load_module(ar, "actor_target", *actor_target_);
+    load_module(ar, "critic", *critic_);
+    load_module(ar, "critic_target", *critic_target_);
+    torch::serialize::InputArchive aopt, copt;
+    ar.read("actor_opt", aopt);
+    ar.read("critic_opt", copt);
+    actor_opt_->load(aopt);
+    critic_opt_->load(copt);
+    torch::Tensor state, updates;
+    ar.read("noise_rng", state);
+    gen_.set_state(state);
+    ar.read("updates", updates);
+    updates_ = updates.item<std::int64_t>();
+  }
+
+  ParamCount params() const override {
+    ParamCount c;
+    c.total = nets::count_params(*actor_) + nets::count_params(*critic_);
+    c.paper_rule = nets::count_params(*actor_) + critic_->single_critic_params();
+    return c;
+  }
+
+ private:
+  static void save_module(torch::serialize::OutputArchive& ar, const std::string& key,
+                          const torch::nn::Module& m) {
+    torch::serialize::OutputArchive sub;
+    m.save(sub);
+    ar.write(key, sub);
+  }
+  static void load_module(torch::serialize::InputArchive& ar, const std::string& key,
+                          torch::nn::Module& m) {
+    torch::serialize::InputArchive sub;
+    ar.read(key, sub);
+    m.load(sub);
+  }
+
+  std::string name_;
+  int history_;
+  AlgoSpec spec_;
+  Td3Options o_;
+  std::shared_ptr<nets::ActorBase> actor_, actor_target_;
+  std::shared_ptr<nets::TwinCriticBase> critic_, critic_target_;
+  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
+  at::Generator gen_;
+  std::int64_t updates_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Algorithm> make_td3_agent(std::string name, int history, AlgoSpec spec,
+                                          ActorFactory make_actor, CriticFactory make_critic,
+                                          const Td3Options& options, std::uint64_t seed) {
+  return std::make_unique<Td3Agent>(std::move(name), history, spec, make_actor, make_critic,
+                                    options, seed);
+}
+
+}  // namespace caerl::algos

@@ -1,0 +1,118 @@
+// `caerl train` and `caerl eval`.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "algos/torch_runtime.h"
+#include "cli/commands.h"
+#include "config/yaml_reader.h"
+#include "core/error.h"
+#include "train/trainer.h"
+
+namespace caerl::cli {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_signal(int) {
+  g_stop.store(true);
+  // a second Ctrl-C kills the process at once
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
+
+void check_blas() {
+  const std::string lib = algos::blas_library();
+  if (algos::blas_is_reference()) {
+    spdlog::warn("BLAS in use is '{}', the reference implementation: training will be ~40x slower. "
+                 "Install libopenblas0-openmp (./scripts/setup.sh does) and select it with "
+                 "update-alternatives --set libblas.so.3-x86_64-linux-gnu "
+                 "/usr/lib/x86_64-linux-gnu/openblas-openmp/libblas.so.3",
+                 lib);
+  }
+}
+
+struct TrainArgs {
+  std::string config;
+  std::vector<std::string> sets;
+  std::string out;
+  std::string resume;
+  bool quiet = false;
+};
+
+void run_train(const TrainArgs& a) {
+  CAERL_CHECK(!a.config.empty() || !a.resume.empty(),
+              "train: give CONFIG.yaml, or --resume RUN_DIR");
+  config::RunConfig cfg;
+  train::TrainOptions opts;
+  if (!a.resume.empty()) {
+    const std::string cfg_path = a.resume + "/config.yaml";
+    CAERL_CHECK(std::filesystem::exists(cfg_path), a.resume,
+                ": not a run directory (no config.yaml)");
+    CAERL_CHECK(a.config.empty() || a.config == cfg_path,
+                "train: --resume uses the run's own config.yaml; do not pass CONFIG.yaml too");
+    cfg = config::load_run_config(cfg_path, a.sets);
+    opts.run_dir = a.resume;
+    opts.resume = true;
+  } else {
+    cfg = config::load_run_config(a.config, a.sets);
+    opts.run_dir = a.out.empty() ? train::default_run_dir(cfg) : a.out;
+    // re-running into an existing run directory continues it (sweeps rely on this)
+    opts.resume = std::filesystem::exists(train::latest_checkpoint_path(opts.run_dir));
+  }
+  opts.quiet = a.quiet;
+  opts.stop = &g_stop;
+  algos::set_torch_threads(static_cast<int>(cfg.train.threads));
+  check_blas();
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const train::TrainResult r = train::train(cfg, opts);
+  if (r.interrupted) throw Error("train: interrupted at step " + std::to_string(r.steps) +
+                                 " (checkpoint written; resume with `caerl train --resume " +
+                                 opts.run_dir + "`)");
+}
+
+struct EvalArgs {
+  std::string run_dir;
+  int episodes = 0;
+  std::string checkpoint;
+};
+
+void run_eval(const EvalArgs& a) {
+  algos::set_torch_threads(1);
+  const auto e = train::evaluate_run(a.run_dir, a.episodes, a.checkpoint);
+  std::printf("checkpoint step %lld: return %.2f +- %.2f over %d episodes (mean length %.1f)\n",
+              static_cast<long long>(e.checkpoint_step), e.return_mean, e.return_std, e.episodes,
+              e.length_mean);
+}
+
+}  // namespace
+
+void add_train_commands(CLI::App& app) {
+  auto a = std::make_shared<TrainArgs>();
+  auto* cmd = app.add_subcommand("train", "Train one run from a YAML config (or resume one)");
+  cmd->add_option("config", a->config, "Experiment config (YAML)");
+  cmd->add_option("--set", a->sets, "Override a config key: --set train.total_steps=20000 (repeatable)");
+  cmd->add_option("--out", a->out, "Run directory (default: runs/<experiment>/<env>__<algo>__s<seed>)");
+  cmd->add_option("--resume", a->resume, "Continue the run in RUN_DIR from its last checkpoint");
+  cmd->add_flag("--quiet", a->quiet, "Progress to log.txt only");
+  cmd->callback([a] { run_train(*a); });
+
+  auto e = std::make_shared<EvalArgs>();
+  auto* ev = app.add_subcommand("eval", "Evaluate the policy of a run's checkpoint (deterministic)");
+  ev->add_option("run_dir", e->run_dir, "Run directory")->required();
+  ev->add_option("--episodes", e->episodes, "Episodes (default: the run's eval.episodes)")
+      ->check(CLI::PositiveNumber);
+  ev->add_option("--checkpoint", e->checkpoint, "Checkpoint file (default: checkpoints/latest.ckpt)");
+  ev->callback([e] { run_eval(*e); });
+}
+
+}  // namespace caerl::cli

@@ -1,0 +1,34 @@
+// A multi-layer perceptron: Linear + ReLU hidden layers, a linear output layer.
+#pragma once
+
+#include <torch/nn/module.h>
+#include <torch/nn/modules/linear.h>
+#include <torch/nn/pimpl.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace caerl::nets {
+
+struct MlpOptions {
+  std::int64_t in = 0;
+  std::vector<std::int64_t> hidden = {256, 256};
+  std::int64_t out = 1;
+};
+
+class MlpImpl : public torch::nn::Module {
+ public:
+  explicit MlpImpl(const MlpOptions& o);
+  // [B, in] -> [B, out]
+  torch::Tensor forward(torch::Tensor x);
+
+ private:
+  std::vector<torch::nn::Linear> layers_;
+};
+TORCH_MODULE(Mlp);
+
+// target <- tau * online + (1 - tau) * target over parameters and buffers (tau = 1: hard copy)
+void polyak(torch::nn::Module& target, const torch::nn::Module& online, double tau);
+std::int64_t count_params(const torch::nn::Module& m);
+
+}  // namespace caerl::nets

@@ -1,0 +1,37 @@
+// The network seam of the TD3 family: every algorithm supplies an actor and a twin critic with
+// these signatures, and the one TD3 update (algos/td3_core) trains them.
+//   obs      [B, W, obs_dim]   o_{t-N..t}, oldest first, zeros where mask is 0
+//   past_act [B, W-1, act_dim] a_{t-N..t-1}
+//   act      [B, W, act_dim]   a_{t-N..t}; the last entry is the action being evaluated
+//   mask     [B, W]            1 for real window positions
+#pragma once
+
+#include <torch/nn/module.h>
+
+#include <utility>
+
+namespace caerl::nets {
+
+class ActorBase : public torch::nn::Module {
+ public:
+  // -> [B, act_dim] in [-1, 1]
+  virtual torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act,
+                                const torch::Tensor& mask) = 0;
+};
+
+class TwinCriticBase : public torch::nn::Module {
+ public:
+  // -> (Q1, Q2), each [B, 1]
+  virtual std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs,
+                                                          const torch::Tensor& act,
+                                                          const torch::Tensor& mask) = 0;
+  // Q1 only (the actor loss); default: the first of forward()
+  virtual torch::Tensor q1(const torch::Tensor& obs, const torch::Tensor& act,
+                           const torch::Tensor& mask) {
+    return forward(obs, act, mask).first;
+  }
+  // parameters counted by the paper's Table 3 rule (one critic: Q1's path)
+  virtual std::int64_t single_critic_params() const = 0;
+};
+
+}  // namespace caerl::nets

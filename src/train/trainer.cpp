@@ -1,0 +1,516 @@
+#include "train/trainer.h"
+
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "algos/algorithm.h"
+#include "buffer/history.h"
+#include "buffer/replay_buffer.h"
+#include "config/yaml_reader.h"
+#include "core/binary_io.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "envs/agent_env.h"
+#include "envs/registry.h"
+#include "train/checkpoint.h"
+
+namespace caerl::train {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const auto total = static_cast<long>(s);
+  char buf[32];
+  if (total >= 3600) {
+    std::snprintf(buf, sizeof buf, "%ldh%02ldm", total / 3600, (total / 60) % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%ldm%02lds", total / 60, total % 60);
+  }
+  return buf;
+}
+
+std::unique_ptr<envs::AgentEnv> make_agent_env(const config::RunConfig& cfg, std::uint64_t seed) {
+  envs::EnvOptions eo;
+  eo.asset_dir = cfg.env.assets;
+  auto env = envs::make_env(cfg.env.id, eo);
+  auto model = envs::ObsModel::parse(cfg.env.obs, env->spec());
+  return std::make_unique<envs::AgentEnv>(std::move(env), std::move(model), seed);
+}
+
+void uniform_action(Rng& rng, std::vector<float>& a) {
+  for (float& v : a) v = static_cast<float>(rng.uniform(-1.0, 1.0));
+}
+
+// deterministic evaluation; the env is re-seeded each time, so every evaluation of a run starts
+// from the same initial states (as in the reference TD3's eval_policy)
+EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episodes,
+                          std::uint64_t seed, buffer::EpisodeStart mode) {
+  const int N = algo.history();
+  env.seed(derive_seed(seed, "eval"));
+  Rng prefix_rng(derive_seed(seed, "eval-prefix"));
+  buffer::HistoryWindow hist(N, env.obs_dim(), env.act_dim());
+  std::vector<float> a(static_cast<std::size_t>(env.act_dim()));
+  std::vector<double> returns, lengths;
+  for (int k = 0; k < episodes; ++k) {
+    hist.reset(env.reset().data());
+    double ret = 0.0;
+    int len = 0;
+    for (;;) {
+      if (mode == buffer::EpisodeStart::kRandomPrefix && len < N) {
+        uniform_action(prefix_rng, a);
+      } else {
+        algo.act({hist.obs(), hist.past_act(), hist.mask()}, a.data());
+      }
+      std::vector<double> ad(a.begin(), a.end());
+      const auto r = env.step(ad);
+      hist.push(a.data(), env.observation().data());
+      ret += r.reward;
+      ++len;
+      if (r.terminated || r.truncated) break;
+    }
+    returns.push_back(ret);
+    lengths.push_back(len);
+  }
+  EvalResult e;
+  e.episodes = episodes;
+  for (std::size_t i = 0; i < returns.size(); ++i) {
+    e.return_mean += returns[i];
+    e.length_mean += lengths[i];
+  }
+  e.return_mean /= episodes;
+  e.length_mean /= episodes;
+  for (double r : returns) e.return_std += (r - e.return_mean) * (r - e.return_mean);
+  e.return_std = std::sqrt(e.return_std / episodes);  // population std over episodes
+  return e;
+}
+
+std::shared_ptr<spdlog::logger> make_logger(const std::string& run_dir, bool quiet) {
+  std::vector<spdlog::sink_ptr> sinks;
+  if (!quiet) sinks.push_back(std::make_shared<spdlog::sinks::stdout_sink_mt>());
+  sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(run_dir + "/log.txt", false));
+  auto log = std::make_shared<spdlog::logger>("train", sinks.begin(), sinks.end());
+  log->set_pattern("[%Y-%m-%d %H:%M:%S] %v");
+  log->flush_on(spdlog::level::info);
+  return log;
+}
+
+// a CSV file that can be truncated back to a checkpoint's byte offset on resume
+class CsvFile {
+ public:
+  CsvFile(const std::string& path, const std::string& header, bool resume, std::int64_t offset)
+      : path_(path) {
+    if (resume && fs::exists(path)) {
+      fs::resize_file(path, static_cast<std::uintmax_t>(offset));
+      f_ = std::fopen(path.c_str(), "a");
+    } else {
+      f_ = std::fopen(path.c_str(), "w");
+      CAERL_CHECK(f_, path, ": cannot open for writing");
+      std::fprintf(f_, "%s\n", header.c_str());
+    }
+    CAERL_CHECK(f_, path, ": cannot open for writing");
+    std::fflush(f_);
+  }
+  ~CsvFile() {
+    if (f_) std::fclose(f_);
+  }
+  std::FILE* get() { return f_; }
+  std::int64_t flush_offset() {
+    std::fflush(f_);
+    return static_cast<std::int64_t>(std::ftell(f_));
+  }
+
+ private:
+  std::string path_;
+  std::FILE* f_ = nullptr;
+};
+
+void write_double(std::FILE* f, double v) {
+  if (std::isnan(v)) {
+    std::fputs(",", f);
+  } else {
+    std::fprintf(f, ",%.10g", v);
+  }
+}
+
+constexpr const char* kMetricsHeader =
+    "step,eval/return_mean,eval/return_std,eval/length_mean,train/episodes,"
+    "train/episode_return_mean,train/critic_loss,train/actor_loss,train/q_mean,train/updates";
+constexpr const char* kEpisodesHeader = "step,episode,return,length,terminated";
+
+class Run {
+ public:
+  Run(const config::RunConfig& cfg, const TrainOptions& opts)
+      : cfg_(cfg),
+        opts_(opts),
+        dir_(opts.run_dir),
+        seed_(static_cast<std::uint64_t>(cfg.seed)),
+        env_(make_agent_env(cfg, seed_)),
+        eval_env_(make_agent_env(cfg, seed_)),
+        mode_(buffer::parse_episode_start(cfg.buffer.episode_start)),
+        explore_rng_(derive_seed(seed_, "explore")),
+        random_rng_(derive_seed(seed_, "random-actions")),
+        sample_rng_(derive_seed(seed_, "sample")) {
+    algos::AlgoSpec spec{env_->obs_dim(), env_->act_dim()};
+    algo_ = algos::make_algorithm(cfg, spec);
+    N_ = algo_->history();
+    buffer_ = std::make_unique<buffer::ReplayBuffer>(spec.obs_dim, spec.act_dim, cfg.buffer.capacity);
+    hist_ = std::make_unique<buffer::HistoryWindow>(N_, spec.obs_dim, spec.act_dim);
+    action_.resize(static_cast<std::size_t>(spec.act_dim));
+    obs_f_.resize(static_cast<std::size_t>(spec.obs_dim));
+    start_steps_ = cfg.train.start_steps.value_or(0);
+    hash_ = config::config_hash(cfg);
+  }
+
+  TrainResult run() {
+    fs::create_directories(fs::path(dir_) / "checkpoints");
+    log_ = make_logger(dir_, opts_.quiet);
+    const std::string ckpt_path = latest_checkpoint_path(dir_);
+    const bool resuming = opts_.resume && fs::exists(ckpt_path);
+    std::int64_t metrics_off = 0, episodes_off = 0;
+    if (resuming) {
+      const Checkpoint c = read_checkpoint(ckpt_path);
+      CAERL_CHECK(c.config_hash == hash_, "checkpoint ", ckpt_path,
+                  " was written by a different config (hash ", c.config_hash, ", this config ", hash_,
+                  "); refusing to resume. Start a new run directory or restore the original config.");
+      restore(c, metrics_off, episodes_off);
+      log_->info("resumed from {} at step {}", ckpt_path, t_);
+    } else {
+      std::ofstream(dir_ + "/config.yaml") << config::to_yaml(cfg_, true);
+    }
+    metrics_ = std::make_unique<CsvFile>(dir_ + "/metrics.csv", kMetricsHeader, resuming, metrics_off);
+    episodes_ = std::make_unique<CsvFile>(dir_ + "/episodes.csv", kEpisodesHeader, resuming, episodes_off);
+
+    const auto p = algo_->params();
+    log_->info("run {}: {} on {} (obs '{}', {} -> {} dims), seed {}, {} steps, history N = {}, "
+               "{} parameters (actor + twin critic)",
+               dir_, cfg_.algo.name, cfg_.env.id, cfg_.env.obs, env_->env().spec().obs_dim,
+               env_->obs_dim(), cfg_.seed, cfg_.train.total_steps, N_, p.total);
+
+    if (!resuming) {
+      begin_episode();
+      evaluate_and_record();  // the untrained policy at step 0
+    }
+    write_status("running");
+    const auto t_start = Clock::now();
+    const std::int64_t t_begin = t_;
+    last_log_time_ = Clock::now();
+    last_log_step_ = t_;
+
+    TrainResult res;
+    while (t_ < cfg_.train.total_steps) {
+      if (opts_.stop && opts_.stop->load()) {
+        save_checkpoint(ckpt_path);
+        log_->info("stopped at step {}: checkpoint written, resume with `caerl train --resume {}`", t_, dir_);
+        write_status("interrupted");
+        res.interrupted = true;
+        break;
+      }
+      step_once();
+      if (t_ % cfg_.eval.every == 0) evaluate_and_record();
+      if (t_ % cfg_.train.log_every == 0) progress();
+      if (t_ % cfg_.train.checkpoint_every == 0 || t_ == cfg_.train.total_steps) save_checkpoint(ckpt_path);
+    }
+    res.steps = t_;
+    res.completed = t_ >= cfg_.train.total_steps;
+    res.last_eval_return = last_eval_;
+    if (res.completed) {
+      const double wall = since(t_start);
+      log_->info("done: {} steps in {} ({:.0f} steps/s this session); last eval return {:.2f}", t_,
+                 format_duration(wall), static_cast<double>(t_ - t_begin) / std::max(wall, 1e-9), last_eval_);
+      log_->info("time: env {:.1f}s, act {:.1f}s, sampling {:.1f}s, update {:.1f}s, eval {:.1f}s, "
+                 "checkpoints {:.1f}s", time_env_, time_act_, time_sample_, time_update_, time_eval_,
+                 time_ckpt_);
+      write_status("finished");
+      write_timing(wall, t_ - t_begin);
+    }
+    return res;
+  }
+
+ private:
+  void begin_episode() {
+    const auto& o = env_->reset();
+    to_float(o);
+    buffer_->start_episode(obs_f_.data());
+    hist_->reset(obs_f_.data());
+    ep_return_ = 0.0;
+    ep_length_ = 0;
+  }
+
+  void to_float(const std::vector<double>& o) {
+    for (std::size_t i = 0; i < o.size(); ++i) obs_f_[i] = static_cast<float>(o[i]);
+  }
+
+  void step_once() {
+    // act: uniform random during warm-up and (random_prefix) for the first N steps of an episode
+    auto t0 = Clock::now();
+    const bool random = t_ < start_steps_ || (mode_ == buffer::EpisodeStart::kRandomPrefix && ep_length_ < N_);
+    if (random) {
+      uniform_action(random_rng_, action_);
+    } else {
+      algo_->act({hist_->obs(), hist_->past_act(), hist_->mask()}, action_.data());
+      for (float& v : action_) {
+        v = static_cast<float>(std::clamp(v + cfg_.algo.exploration_noise * explore_rng_.normal(), -1.0, 1.0));
+      }
+    }
+    time_act_ += since(t0);
+
+    t0 = Clock::now();
+    std::vector<double> ad(action_.begin(), action_.end());
+    const envs::StepResult r = env_->step(ad);
+    to_float(env_->observation());
+    buffer_->add_step(action_.data(), static_cast<float>(r.reward), r.terminated, r.truncated, obs_f_.data());
+    hist_->push(action_.data(), obs_f_.data());
+    time_env_ += since(t0);
+    ++t_;
+    ep_return_ += r.reward;
+    ++ep_length_;
+
+    if (t_ >= start_steps_ && t_ >= cfg_.train.batch_size) update();
+
+    if (r.terminated || r.truncated) {
+      ++episode_;
+      std::fprintf(episodes_->get(), "%lld,%lld,%.10g,%d,%d\n", static_cast<long long>(t_),
+                   static_cast<long long>(episode_), ep_return_, ep_length_, r.terminated ? 1 : 0);
+      acc_ep_return_ += ep_return_;
+      ++acc_episodes_;
+      last_ep_return_ = ep_return_;
+      begin_episode();
+    }
+  }
+
+  void update() {
+    auto t0 = Clock::now();
+    buffer_->sample(static_cast<int>(cfg_.train.batch_size), N_, mode_, sample_rng_, batch_);
+    time_sample_ += since(t0);
+    t0 = Clock::now();
+    const algos::UpdateStats s = algo_->update(batch_);
+    time_update_ += since(t0);
+    if (!std::isfinite(s.critic_loss) || (s.actor_updated && !std::isfinite(s.actor_loss))) {
+      const std::string path = dir_ + "/checkpoints/failed_step_" + std::to_string(t_) + ".ckpt";
+      save_checkpoint(path);
+      write_status("failed");
+      throw Error(dir_, "non-finite loss at step " + std::to_string(t_) + " (critic " +
+                            std::to_string(s.critic_loss) + ", actor " + std::to_string(s.actor_loss) +
+                            "); stopped. The state is in " + path +
+                            "; checkpoints/latest.ckpt is the last good one");
+    }
+    acc_critic_ += s.critic_loss;
+    acc_q_ += s.q_mean;
+    ++acc_updates_;
+    if (s.actor_updated) {
+      acc_actor_ += s.actor_loss;
+      ++acc_actor_updates_;
+    }
+  }
+
+  void evaluate_and_record() {
+    const auto t0 = Clock::now();
+    const EvalResult e = run_evaluation(*algo_, *eval_env_, static_cast<int>(cfg_.eval.episodes), seed_, mode_);
+    time_eval_ += since(t0);
+    last_eval_ = e.return_mean;
+    last_eval_step_ = t_;
+    std::FILE* f = metrics_->get();
+    const double nan = std::nan("");
+    std::fprintf(f, "%lld", static_cast<long long>(t_));
+    write_double(f, e.return_mean);
+    write_double(f, e.return_std);
+    write_double(f, e.length_mean);
+    std::fprintf(f, ",%lld", static_cast<long long>(episode_));
+    write_double(f, acc_episodes_ ? acc_ep_return_ / static_cast<double>(acc_episodes_) : nan);
+    write_double(f, acc_updates_ ? acc_critic_ / static_cast<double>(acc_updates_) : nan);
+    write_double(f, acc_actor_updates_ ? acc_actor_ / static_cast<double>(acc_actor_updates_) : nan);
+    write_double(f, acc_updates_ ? acc_q_ / static_cast<double>(acc_updates_) : nan);
+    std::fprintf(f, ",%lld\n", static_cast<long long>(algo_->updates()));
+    std::fflush(f);
+    acc_ep_return_ = acc_critic_ = acc_actor_ = acc_q_ = 0.0;
+    acc_episodes_ = acc_updates_ = acc_actor_updates_ = 0;
+    log_->info("eval at step {}: return {:.2f} +- {:.2f} over {} episodes (length {:.0f})", t_,
+               e.return_mean, e.return_std, e.episodes, e.length_mean);
+  }
+
+  void progress() {
+    const double dt = since(last_log_time_);
+    const double sps = static_cast<double>(t_ - last_log_step_) / std::max(dt, 1e-9);
+    last_log_time_ = Clock::now();
+    last_log_step_ = t_;
+    sps_ = sps;
+    const double eta = static_cast<double>(cfg_.train.total_steps - t_) / std::max(sps, 1e-9);
+    log_->info("step {}/{} ({:.1f}%) | {:.0f} steps/s | ETA {} | last eval {:.2f} (step {}) | "
+               "last episode return {:.2f}",
+               t_, cfg_.train.total_steps, 100.0 * static_cast<double>(t_) / static_cast<double>(cfg_.train.total_steps),
+               sps, format_duration(eta), last_eval_, last_eval_step_, last_ep_return_);
+    write_status("running");
+  }
+
+  void write_status(const std::string& state) {
+    const std::string tmp = dir_ + "/status.yaml.tmp";
+    {
+      std::ofstream s(tmp);
+      s << "state: " << state << "\nstep: " << t_ << "\ntotal_steps: " << cfg_.train.total_steps
+        << "\nsteps_per_s: " << sps_ << "\nlast_eval_return: " << last_eval_
+        << "\nlast_eval_step: " << last_eval_step_ << "\n";
+    }
+    fs::rename(tmp, dir_ + "/status.yaml");
+  }
+
+  void write_timing(double wall, std::int64_t steps) {
+    std::ofstream s(dir_ + "/timing.yaml");
+    s << "# wall-clock breakdown of the last session (not deterministic; metrics.csv is)\n"
+      << "steps: " << steps << "\nwall_s: " << wall << "\nsteps_per_s: " << static_cast<double>(steps) / std::max(wall, 1e-9)
+      << "\nenv_s: " << time_env_ << "\nact_s: " << time_act_ << "\nsample_s: " << time_sample_
+      << "\nupdate_s: " << time_update_ << "\neval_s: " << time_eval_ << "\ncheckpoint_s: " << time_ckpt_
+      << "\n";
+  }
+
+  void save_checkpoint(const std::string& path) {
+    const auto t0 = Clock::now();
+    Checkpoint c;
+    c.config_hash = hash_;
+    c.step = t_;
+    BinaryWriter w;
+    w.put(t_);
+    w.put(episode_);
+    w.put(ep_return_);
+    w.put(ep_length_);
+    w.put(last_eval_);
+    w.put(last_eval_step_);
+    w.put(last_ep_return_);
+    w.put(acc_ep_return_);
+    w.put(acc_critic_);
+    w.put(acc_actor_);
+    w.put(acc_q_);
+    w.put(acc_episodes_);
+    w.put(acc_updates_);
+    w.put(acc_actor_updates_);
+    w.put(explore_rng_.state());
+    w.put(random_rng_.state());
+    w.put(sample_rng_.state());
+    w.put(metrics_->flush_offset());
+    w.put(episodes_->flush_offset());
+    w.put_string(hist_->save());
+    w.put_string(env_->save_state());
+    c.sections["trainer"] = w.take();
+    std::ostringstream buf, algo;
+    buffer_->save(buf);
+    algo_->save(algo);
+    c.sections["buffer"] = buf.str();
+    c.sections["algo"] = algo.str();
+    write_checkpoint(path, c);
+    time_ckpt_ += since(t0);
+  }
+
+  void restore(const Checkpoint& c, std::int64_t& metrics_off, std::int64_t& episodes_off) {
+    for (const char* s : {"trainer", "buffer", "algo"}) {
+      CAERL_CHECK(c.sections.count(s), "checkpoint: section '", s, "' missing");
+    }
+    BinaryReader r(c.sections.at("trainer"), "checkpoint trainer state");
+    t_ = r.get<std::int64_t>();
+    episode_ = r.get<std::int64_t>();
+    ep_return_ = r.get<double>();
+    ep_length_ = r.get<int>();
+    last_eval_ = r.get<double>();
+    last_eval_step_ = r.get<std::int64_t>();
+    last_ep_return_ = r.get<double>();
+    acc_ep_return_ = r.get<double>();
+    acc_critic_ = r.get<double>();
+    acc_actor_ = r.get<double>();
+    acc_q_ = r.get<double>();
+    acc_episodes_ = r.get<std::int64_t>();
+    acc_updates_ = r.get<std::int64_t>();
+    acc_actor_updates_ = r.get<std::int64_t>();
+    explore_rng_.set_state(r.get<Rng::State>());
+    random_rng_.set_state(r.get<Rng::State>());
+    sample_rng_.set_state(r.get<Rng::State>());
+    metrics_off = r.get<std::int64_t>();
+    episodes_off = r.get<std::int64_t>();
+    CAERL_CHECK(hist_->load(r.get_string()), "checkpoint: history window has another shape");
+    env_->load_state(r.get_string());
+    std::istringstream buf(c.sections.at("buffer")), algo(c.sections.at("algo"));
+    buffer_->load(buf);
+    algo_->load(algo);
+  }
+
+  config::RunConfig cfg_;
+  TrainOptions opts_;
+  std::string dir_;
+  std::uint64_t seed_;
+  std::unique_ptr<envs::AgentEnv> env_, eval_env_;
+  buffer::EpisodeStart mode_;
+  Rng explore_rng_, random_rng_, sample_rng_;
+  std::unique_ptr<algos::Algorithm> algo_;
+  std::unique_ptr<buffer::ReplayBuffer> buffer_;
+  std::unique_ptr<buffer::HistoryWindow> hist_;
+  buffer::Batch batch_;
+  std::vector<float> action_, obs_f_;
+  int N_ = 0;
+  std::int64_t start_steps_ = 0;
+  std::uint64_t hash_ = 0;
+  std::shared_ptr<spdlog::logger> log_;
+  std::unique_ptr<CsvFile> metrics_, episodes_;
+
+  std::int64_t t_ = 0, episode_ = 0;
+  double ep_return_ = 0.0;
+  int ep_length_ = 0;
+  double last_eval_ = std::nan(""), last_ep_return_ = std::nan("");
+  std::int64_t last_eval_step_ = 0;
+  double acc_ep_return_ = 0, acc_critic_ = 0, acc_actor_ = 0, acc_q_ = 0;
+  std::int64_t acc_episodes_ = 0, acc_updates_ = 0, acc_actor_updates_ = 0;
+  double time_env_ = 0, time_act_ = 0, time_sample_ = 0, time_update_ = 0, time_eval_ = 0, time_ckpt_ = 0;
+  double sps_ = 0;
+  Clock::time_point last_log_time_;
+  std::int64_t last_log_step_ = 0;
+};
+
+}  // namespace
+
+std::string default_run_dir(const config::RunConfig& cfg, const std::string& root) {
+  return (fs::path(root) / cfg.experiment /
+          (cfg.env.id + "__" + cfg.algo.name + "__s" + std::to_string(cfg.seed)))
+      .string();
+}
+
+std::string latest_checkpoint_path(const std::string& run_dir) {
+  return (fs::path(run_dir) / "checkpoints" / "latest.ckpt").string();
+}
+
+TrainResult train(const config::RunConfig& cfg, const TrainOptions& opts) {
+  Run run(cfg, opts);
+  return run.run();
+}
+
+EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::string& checkpoint) {
+  const std::string cfg_path = run_dir + "/config.yaml";
+  CAERL_CHECK(fs::exists(cfg_path), run_dir, ": not a run directory (no config.yaml)");
+  const config::RunConfig cfg = config::load_run_config(cfg_path, {});
+  const std::string ckpt_path = checkpoint.empty() ? latest_checkpoint_path(run_dir) : checkpoint;
+  const Checkpoint c = read_checkpoint(ckpt_path);
+  CAERL_CHECK(c.config_hash == config::config_hash(cfg), "checkpoint ", ckpt_path,
+              " was written by a different config than ", cfg_path);
+  CAERL_CHECK(c.sections.count("algo"), "checkpoint ", ckpt_path, ": no algorithm state");
+  auto env = make_agent_env(cfg, static_cast<std::uint64_t>(cfg.seed));
+  auto algo = algos::make_algorithm(cfg, {env->obs_dim(), env->act_dim()});
+  std::istringstream is(c.sections.at("algo"));
+  algo->load(is);
+  EvalResult e = run_evaluation(*algo, *env, episodes > 0 ? episodes : static_cast<int>(cfg.eval.episodes),
+                                static_cast<std::uint64_t>(cfg.seed),
+                                buffer::parse_episode_start(cfg.buffer.episode_start));
+  e.checkpoint_step = c.step;
+  return e;
+}
+
+}  // namespace caerl::train

@@ -1,0 +1,169 @@
+// The one TD3 update against hand-computed targets, the policy delay, and Polyak averaging.
+#include "algos/td3_core.h"
+
+#include <ATen/ops/cat.h>
+#include <ATen/ops/tanh.h>
+#include <ATen/ops/tensor.h>
+#include <torch/autograd.h>
+#include <torch/nn/modules/linear.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <sstream>
+
+#include "nets/mlp.h"
+
+using namespace caerl;
+using Catch::Matchers::WithinAbs;
+
+namespace {
+
+// a = tanh(u . flat(obs window) + c)
+class LinearActor : public nets::ActorBase {
+ public:
+  LinearActor() { fc = register_module("fc", torch::nn::Linear(2, 1)); set(); }
+  void set() {
+    torch::NoGradGuard g;
+    fc->weight.copy_(at::tensor({0.5f, -0.25f}).view({1, 2}));
+    fc->bias.fill_(0.1);
+  }
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&, const torch::Tensor&) override {
+    return at::tanh(fc->forward(obs.reshape({obs.size(0), -1})));
+  }
+  torch::nn::Linear fc{nullptr};
+};
+
+// Q_i = w_i . [flat(obs window), flat(action window)] + b_i
+class LinearCritic : public nets::TwinCriticBase {
+ public:
+  LinearCritic() {
+    q1 = register_module("q1", torch::nn::Linear(4, 1));
+    q2 = register_module("q2", torch::nn::Linear(4, 1));
+    torch::NoGradGuard g;
+    q1->weight.copy_(at::tensor({1.0f, 0.5f, 2.0f, -1.0f}).view({1, 4}));
+    q1->bias.fill_(0.2);
+    q2->weight.copy_(at::tensor({-0.5f, 1.0f, 1.5f, 0.5f}).view({1, 4}));
+    q2->bias.fill_(-0.1);
+  }
+  std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs, const torch::Tensor& act,
+                                                  const torch::Tensor&) override {
+    const auto x = at::cat({obs.reshape({obs.size(0), -1}), act.reshape({act.size(0), -1})}, 1);
+    return {q1->forward(x), q2->forward(x)};
+  }
+  std::int64_t single_critic_params() const override { return nets::count_params(*q1); }
+  torch::nn::Linear q1{nullptr}, q2{nullptr};
+};
+
+double actor_fn(double o0, double o1) { return std::tanh(0.5 * o0 - 0.25 * o1 + 0.1); }
+double q1_fn(double o0, double o1, double a0, double a1) { return 1.0 * o0 + 0.5 * o1 + 2.0 * a0 - 1.0 * a1 + 0.2; }
+double q2_fn(double o0, double o1, double a0, double a1) { return -0.5 * o0 + 1.0 * o1 + 1.5 * a0 + 0.5 * a1 - 0.1; }
+
+buffer::Batch hand_batch() {
+  // B = 2, W = 2 (N = 1), obs_dim = act_dim = 1
+  buffer::Batch b;
+  b.resize(2, 2, 1, 1);
+  b.obs = {0.3f, -0.7f, 1.0f, 0.4f};
+  b.act = {0.2f, -0.6f, -0.1f, 0.9f};
+  b.mask = {1, 1, 1, 1};
+  b.next_obs = {-0.7f, 0.25f, 0.4f, -1.5f};
+  b.next_mask = {1, 1, 1, 1};
+  b.reward = {1.5f, -2.0f};
+  b.done = {0.0f, 1.0f};
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("the TD3 critic target is r + gamma (1 - d) min(Q1', Q2') with shifted action windows",
+          "[unit][algos][td3]") {
+  algos::Td3Options o;
+  o.gamma = 0.9;
+  o.policy_noise = 0.0;  // deterministic target for the hand computation
+  o.noise_clip = 0.5;
+  o.critic_lr = 1e-3;
+  auto agent = algos::make_td3_agent(
+      "test", 1, {1, 1}, [] { return std::make_shared<LinearActor>(); },
+      [] { return std::make_shared<LinearCritic>(); }, o, 1);
+  const auto b = hand_batch();
+
+  double loss = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const auto k = static_cast<std::size_t>(2 * i);
+    // target: a' = pi'(next window); next action window = [a_t, a']
+    const double a_next = actor_fn(b.next_obs[k], b.next_obs[k + 1]);
+    const double q1n = q1_fn(b.next_obs[k], b.next_obs[k + 1], b.act[k + 1], a_next);
+    const double q2n = q2_fn(b.next_obs[k], b.next_obs[k + 1], b.act[k + 1], a_next);
+    const double y = b.reward[static_cast<std::size_t>(i)] +
+                     o.gamma * (1.0 - b.done[static_cast<std::size_t>(i)]) * std::min(q1n, q2n);
+    const double q1 = q1_fn(b.obs[k], b.obs[k + 1], b.act[k], b.act[k + 1]);
+    const double q2 = q2_fn(b.obs[k], b.obs[k + 1], b.act[k], b.act[k + 1]);
+    loss += 0.5 * ((q1 - y) * (q1 - y) + (q2 - y) * (q2 - y));  // mean over the batch of 2
+  }
+  const auto s = agent->update(b);
+  CHECK_THAT(s.critic_loss, WithinAbs(loss, 1e-5));
+  CHECK_FALSE(s.actor_updated);  // policy_delay 2: first update is critic-only
+  CHECK(std::isnan(s.actor_loss));
+  const auto s2 = agent->update(b);
+  CHECK(s2.actor_updated);
+  CHECK(std::isfinite(s2.actor_loss));
+  CHECK(agent->updates() == 2);
+}
+
+TEST_CASE("target smoothing noise is clipped", "[unit][algos][td3]") {
+  // with a huge noise std the clipped noise is +-noise_clip: the target action then saturates
+  // the clamp to [-1, 1] only through the clip; check the loss stays finite and bounded
+  algos::Td3Options o;
+  o.policy_noise = 1e6;
+  o.noise_clip = 0.5;
+  auto agent = algos::make_td3_agent(
+      "test", 1, {1, 1}, [] { return std::make_shared<LinearActor>(); },
+      [] { return std::make_shared<LinearCritic>(); }, o, 1);
+  const auto s = agent->update(hand_batch());
+  CHECK(std::isfinite(s.critic_loss));
+  CHECK(s.critic_loss < 100.0);
+}
+
+TEST_CASE("polyak averages parameters and buffers; tau = 1 copies", "[unit][algos][td3]") {
+  torch::nn::Linear a(2, 1), b(2, 1);
+  {
+    torch::NoGradGuard g;
+    a->weight.fill_(1.0);
+    a->bias.fill_(1.0);
+    b->weight.fill_(0.0);
+    b->bias.fill_(0.0);
+  }
+  nets::polyak(*b, *a, 0.25);
+  CHECK(b->weight[0][0].item<float>() == Approx(0.25));
+  nets::polyak(*b, *a, 0.25);
+  CHECK(b->weight[0][0].item<float>() == Approx(0.25 + 0.75 * 0.25));
+  nets::polyak(*b, *a, 1.0);
+  CHECK(b->bias[0].item<float>() == 1.0f);
+}
+
+TEST_CASE("save/load restores networks, optimisers and the noise RNG exactly", "[unit][algos][td3]") {
+  algos::Td3Options o;
+  auto make = [&] {
+    return algos::make_td3_agent(
+        "test", 1, {1, 1}, [] { return std::make_shared<LinearActor>(); },
+        [] { return std::make_shared<LinearCritic>(); }, o, 7);
+  };
+  auto a = make();
+  const auto batch = hand_batch();
+  for (int i = 0; i < 3; ++i) a->update(batch);
+  std::stringstream ss;
+  a->save(ss);
+  auto b = make();
+  b->load(ss);
+  CHECK(b->updates() == 3);
+  for (int i = 0; i < 4; ++i) {
+    const auto sa = a->update(batch);
+    const auto sb = b->update(batch);
+    CHECK(sa.critic_loss == sb.critic_loss);
+    CHECK(sa.actor_updated == sb.actor_updated);
+  }
+  const float obs[2] = {0.1f, 0.2f}, past[1] = {0.3f}, mask[2] = {1, 1};
+  float x = 0, y = 0;
+  a->act({obs, past, mask}, &x);
+  b->act({obs, past, mask}, &y);
+  CHECK(x == y);
+}

@@ -1,0 +1,149 @@
+// The trainer: learning on a toy, determinism, checkpoint round-trip and refusal, NaN stop.
+#include "train/trainer.h"
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "config/yaml_reader.h"
+#include "support/toy_envs.h"
+#include "train/checkpoint.h"
+
+using namespace caerl;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+config::RunConfig toy_config(const std::string& env, std::int64_t steps) {
+  testing::register_toy_envs();
+  return config::parse_run_config_string(
+      "env: {id: " + env + "}\n"
+      "algo: {name: td3, hidden: [32, 32]}\n"
+      "train: {total_steps: " + std::to_string(steps) +
+          ", start_steps: 200, batch_size: 32, checkpoint_every: 400, log_every: 1000000}\n"
+          "eval: {every: 400, episodes: 20}\n",
+      "toy.yaml");
+}
+
+train::TrainOptions quiet(const std::string& dir) {
+  fs::remove_all(dir);
+  train::TrainOptions o;
+  o.run_dir = dir;
+  o.quiet = true;
+  return o;
+}
+
+double last_eval(const std::string& metrics) {
+  std::istringstream in(slurp(metrics));
+  std::string line, last;
+  while (std::getline(in, line)) last = line;
+  return std::stod(last.substr(last.find(',') + 1));
+}
+
+}  // namespace
+
+TEST_CASE("TD3 learns the contextual bandit", "[behaviour][train]") {
+  const auto cfg = toy_config("ToyBandit-v0", 2000);
+  const auto r = train::train(cfg, quiet("test_runs/bandit"));
+  CHECK(r.completed);
+  CHECK(r.steps == 2000);
+  // a random policy scores -(a - c)^2 ~ -2/3 on average; the learnt one is close to 0
+  INFO("final eval return " << r.last_eval_return);
+  CHECK(r.last_eval_return > -0.05);
+  CHECK(last_eval("test_runs/bandit/metrics.csv") == Approx(r.last_eval_return).margin(1e-8));
+  for (const char* f : {"config.yaml", "metrics.csv", "episodes.csv", "log.txt", "status.yaml",
+                        "timing.yaml", "checkpoints/latest.ckpt"}) {
+    CHECK(fs::exists(fs::path("test_runs/bandit") / f));
+  }
+  const std::string header = slurp("test_runs/bandit/metrics.csv").substr(0, 30);
+  CHECK(header.rfind("step,eval/return_mean", 0) == 0);
+}
+
+TEST_CASE("same config and seed give a bit-identical metrics.csv", "[behaviour][train]") {
+  auto cfg = toy_config("Pendulum-v1", 1200);
+  cfg.train.start_steps = 300;
+  cfg.eval.every = 300;
+  cfg.eval.episodes = 1;
+  train::train(cfg, quiet("test_runs/det_a"));
+  train::train(cfg, quiet("test_runs/det_b"));
+  const auto a = slurp("test_runs/det_a/metrics.csv");
+  CHECK(a == slurp("test_runs/det_b/metrics.csv"));
+  CHECK(slurp("test_runs/det_a/episodes.csv") == slurp("test_runs/det_b/episodes.csv"));
+  cfg.seed = 1;
+  train::train(cfg, quiet("test_runs/det_c"));
+  CHECK(a != slurp("test_runs/det_c/metrics.csv"));
+}
+
+TEST_CASE("a resumed run continues exactly where the checkpoint left off", "[behaviour][train]") {
+  auto cfg = toy_config("Pendulum-v1", 1200);
+  cfg.train.start_steps = 300;
+  cfg.train.checkpoint_every = 500;  // mid-episode (episodes are 200 steps)
+  cfg.eval.every = 300;
+  cfg.eval.episodes = 1;
+  train::train(cfg, quiet("test_runs/full"));
+
+  // a run that stops at step 700 (mid-episode: the final checkpoint is there), then the same
+  // run resumed with the full budget (total_steps is not part of the config hash)
+  auto part = cfg;
+  part.train.total_steps = 700;
+  train::train(part, quiet("test_runs/resumed"));
+  train::TrainOptions o;
+  o.run_dir = "test_runs/resumed";
+  o.quiet = true;
+  o.resume = true;
+  const auto r = train::train(cfg, o);
+  CHECK(r.completed);
+  CHECK(r.steps == 1200);
+  CHECK(slurp("test_runs/resumed/metrics.csv") == slurp("test_runs/full/metrics.csv"));
+  CHECK(slurp("test_runs/resumed/episodes.csv") == slurp("test_runs/full/episodes.csv"));
+}
+
+TEST_CASE("checkpoints from another config or truncated files are refused", "[unit][train]") {
+  auto cfg = toy_config("ToyBandit-v0", 500);
+  train::train(cfg, quiet("test_runs/refuse"));
+  const std::string ckpt = train::latest_checkpoint_path("test_runs/refuse");
+  const auto c = train::read_checkpoint(ckpt);
+  CHECK(c.step == 500);
+  CHECK(c.sections.count("algo") == 1);
+
+  auto other = cfg;
+  other.algo.tau = 0.01;
+  train::TrainOptions o;
+  o.run_dir = "test_runs/refuse";
+  o.quiet = true;
+  o.resume = true;
+  CHECK_THROWS_WITH(train::train(other, o), Catch::Contains("different config") &&
+                                                 Catch::Contains("refusing to resume"));
+
+  const std::string bytes = slurp(ckpt);
+  { std::ofstream(ckpt, std::ios::binary) << bytes.substr(0, bytes.size() - 100); }
+  CHECK_THROWS_WITH(train::read_checkpoint(ckpt), Catch::Contains("truncated or corrupt"));
+  { std::ofstream(ckpt, std::ios::binary) << ""; }
+  CHECK_THROWS_WITH(train::read_checkpoint(ckpt), Catch::Contains("not a caerl checkpoint"));
+}
+
+TEST_CASE("non-finite losses stop the run with a clear error and a checkpoint", "[unit][train]") {
+  const auto cfg = toy_config("ToyNaN-v0", 1000);
+  CHECK_THROWS_WITH(train::train(cfg, quiet("test_runs/nan")),
+                    Catch::Contains("non-finite loss at step 200"));
+  CHECK(fs::exists("test_runs/nan/checkpoints/failed_step_200.ckpt"));
+  CHECK(slurp("test_runs/nan/status.yaml").find("state: failed") != std::string::npos);
+}
+
+TEST_CASE("caerl eval evaluates a run's checkpoint", "[unit][train]") {
+  const auto cfg = toy_config("ToyBandit-v0", 800);
+  train::train(cfg, quiet("test_runs/evalrun"));
+  const auto e = train::evaluate_run("test_runs/evalrun", 7, "");
+  CHECK(e.episodes == 7);
+  CHECK(e.checkpoint_step == 800);
+  CHECK(e.return_mean <= 0.0);
+  CHECK_THROWS_WITH(train::evaluate_run("test_runs/nonexistent", 1, ""), Catch::Contains("not a run directory"));
+}
