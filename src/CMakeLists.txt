@@ -18,6 +18,7 @@ add_library(caerl_core STATIC
   algos/ids.cpp
   config/checks.cpp
   config/schema.cpp
+  config/presets.cpp
   config/compose.cpp
   config/yaml_reader.cpp
   config/yaml_writer.cpp

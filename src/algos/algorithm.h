@@ -21,7 +21,13 @@ struct ActInput {
   const float* obs = nullptr;       // [W, obs_dim], oldest first, zeros where mask is 0
   const float* past_act = nullptr;  // [W - 1, act_dim]: a_{t-N..t-1}
   const float* mask = nullptr;      // [W]
+  const float* prev_act = nullptr;  // [act_dim]: a_{t-1}, zeros at the episode's first step
+  float prev_reward = 0.0f;         // r_{t-1}, 0 at the episode's first step
 };
+
+// training and evaluation episodes interleave (an evaluation runs in the middle of a training
+// episode): recurrent algorithms keep one acting state per context
+enum class ActContext { kTrain = 0, kEval = 1 };
 
 struct UpdateStats {
   double critic_loss = 0.0;
@@ -48,9 +54,19 @@ class Algorithm {
   virtual int history() const = 0;
   virtual int obs_dim() const = 0;
   virtual int act_dim() const = 0;
+  // an episode starts in this context (recurrent algorithms reset their hidden state)
+  virtual void begin_episode(ActContext /*ctx*/) {}
   // deterministic action in [-1, 1]^act_dim
-  virtual void act(const ActInput& in, float* action) = 0;
+  virtual void act(const ActInput& in, float* action, ActContext ctx = ActContext::kTrain) = 0;
+  // a step taken without asking the policy (warm-up, random prefix): recurrent algorithms
+  // advance their acting state as if they had acted; the default does nothing
+  virtual void observe(const ActInput& /*in*/, const float* /*action_taken*/,
+                       ActContext /*ctx*/ = ActContext::kTrain) {}
   virtual UpdateStats update(const buffer::Batch& batch) = 0;
+  // > 0: the algorithm trains on subsequences of this length (update_sequences) instead of
+  // windows (update)
+  virtual int sequence_length() const { return 0; }
+  virtual UpdateStats update_sequences(const buffer::SequenceBatch& batch);
   virtual std::int64_t updates() const = 0;
   // networks, targets, optimiser states, RNG state, counters
   virtual void save(std::ostream& os) const = 0;

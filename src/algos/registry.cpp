@@ -38,6 +38,10 @@ const Entry& lookup(const std::string& name) {
 
 }  // namespace
 
+UpdateStats Algorithm::update_sequences(const buffer::SequenceBatch& /*batch*/) {
+  throw Error(name() + ": trains on windows, not subsequences");
+}
+
 int history_length(const config::RunConfig& cfg) {
   const Entry& e = lookup(cfg.algo.name);
   if (cfg.algo.history >= 0) {

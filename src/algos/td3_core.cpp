@@ -71,7 +71,7 @@ class Td3Agent final : public Algorithm {
   int act_dim() const override { return spec_.act_dim; }
   std::int64_t updates() const override { return updates_; }
 
-  void act(const ActInput& in, float* action) override {
+  void act(const ActInput& in, float* action, ActContext /*ctx*/) override {
     torch::NoGradGuard no_grad;
     const int W = history_ + 1;
     const auto obs = at::from_blob(const_cast<float*>(in.obs), {1, W, spec_.obs_dim}, at::kFloat);

@@ -81,18 +81,28 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
   r.act_dim = env.act_dim();
   r.history = N;
   buffer::Batch batch;
+  buffer::SequenceBatch seq;
+  const int L = algo->sequence_length();
+  auto sample = [&] {
+    if (L > 0) {
+      buf.sample_sequences(r.batch, L, rng, seq);
+    } else {
+      buf.sample(r.batch, N, mode, rng, batch);
+    }
+  };
+  auto update = [&] { return L > 0 ? algo->update_sequences(seq) : algo->update(batch); };
   for (int i = 0; i < 20; ++i) {  // warm-up
-    buf.sample(r.batch, N, mode, rng, batch);
-    r.warmup_losses.push_back(algo->update(batch).critic_loss);
+    sample();
+    r.warmup_losses.push_back(update().critic_loss);
   }
   std::vector<double> both, upd, samp;
   for (int k = 0; k < o.rounds; ++k) {
     double ts = 0, tu = 0;
     for (int i = 0; i < o.updates; ++i) {
       auto t0 = Clock::now();
-      buf.sample(r.batch, N, mode, rng, batch);
+      sample();
       auto t1 = Clock::now();
-      algo->update(batch);
+      update();
       auto t2 = Clock::now();
       ts += std::chrono::duration<double>(t1 - t0).count();
       tu += std::chrono::duration<double>(t2 - t1).count();

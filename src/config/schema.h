@@ -34,6 +34,90 @@ struct EnvConfig {
   }
 };
 
+// the CAE history encoder of CAE-TD3 (docs/algorithms/cae_td3.md)
+struct CaeConfig {
+  std::int64_t channels = 32;        // C: channels per grid cell after the pointwise conv
+  std::int64_t kernel_time = 3;      // depthwise conv along time (each filter sees one column)
+  std::int64_t kernel_feature = 3;   // depthwise conv along the feature axis (one row)
+  std::int64_t heads = 4;            // attention heads (channels % heads == 0)
+  std::int64_t attention_layers = 1;
+  std::string tokens = "grid";       // grid: T*D tokens (both axes); time: T tokens
+  std::string positional = "learned";  // learned | none
+  std::string pooling = "mean";      // mean | max over tokens
+  std::int64_t feature_dim = 64;     // the compact history feature (Linear + LayerNorm)
+  bool action_history = true;        // false: CAE-TD3-FO (observation history only)
+  std::int64_t variant = 0;          // 0: the paper's main design; 1-3: appendix variants
+
+  template <class V>
+  void visit(V& v) {
+    v.field("channels", channels, "channels per grid cell (C) after the pointwise convolution", positive());
+    v.field("kernel_time", kernel_time, "kernel of the depthwise convolution along time", positive());
+    v.field("kernel_feature", kernel_feature, "kernel of the depthwise convolution along features", positive());
+    v.field("heads", heads, "attention heads; must divide channels", positive());
+    v.field("attention_layers", attention_layers, "self-attention blocks", positive());
+    v.field("tokens", tokens, "attention tokens: grid (every time x feature cell) or time (one per step)",
+            one_of({"grid", "time"}));
+    v.field("positional", positional, "positional information: learned embedding or none",
+            one_of({"learned", "none"}));
+    v.field("pooling", pooling, "pooling over tokens to one vector", one_of({"mean", "max"}));
+    v.field("feature_dim", feature_dim, "size of the history feature (Linear + LayerNorm after pooling)", positive());
+    v.field("action_history", action_history, "critics encode past actions (false: CAE-TD3-FO)");
+    v.field("variant", variant, "0: main design; 1: one shared obs-action encoder; 2: actor emits N+1 actions, "
+            "no action encoder; 3: variant 2 with the actor emitting a_t only", in_range(0.0, 3.0));
+  }
+};
+
+// LSTM-TD3 (Meng et al. 2021), sizes of its reference code's command line
+struct LstmTd3Config {
+  std::vector<std::int64_t> pre_lstm = {128};
+  std::int64_t lstm_hidden = 128;
+  std::int64_t lstm_layers = 1;
+  std::vector<std::int64_t> after_lstm = {};
+  std::vector<std::int64_t> current = {128, 128};
+  std::vector<std::int64_t> post = {128};
+  bool actor_past_actions = true;
+  bool critic_past_actions = false;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("pre_lstm", pre_lstm, "Linear+ReLU layers before the LSTM", each_positive());
+    v.field("lstm_hidden", lstm_hidden, "LSTM hidden size", positive());
+    v.field("lstm_layers", lstm_layers, "LSTM layers", positive());
+    v.field("after_lstm", after_lstm, "Linear+ReLU layers after the LSTM", each_positive());
+    v.field("current", current, "Linear+ReLU layers on the current observation (and action)", each_positive());
+    v.field("post", post, "Linear+ReLU layers after combining memory and current feature", each_positive());
+    v.field("actor_past_actions", actor_past_actions, "the actor's history holds (o, a) pairs");
+    v.field("critic_past_actions", critic_past_actions,
+            "the critics' history holds (o, a) pairs (reference code: false; see docs/algorithms/lstm_td3.md)");
+  }
+};
+
+// RMF: Ni et al.'s recurrent model-free TD3, "separate" actor and critic
+struct RmfConfig {
+  std::string rnn = "gru";          // gru | lstm
+  std::int64_t hidden = 128;
+  std::int64_t obs_embed = 32;
+  std::int64_t action_embed = 16;   // 0 removes the previous action from the RNN input
+  std::int64_t reward_embed = 16;   // 0 removes the previous reward
+  std::int64_t shortcut = 32;       // actor's current-observation shortcut
+  std::vector<std::int64_t> heads = {256, 256};
+  std::int64_t seq_len = 64;        // sampled subsequence length
+  bool actor_loss_min_q = true;     // -min(Q1, Q2) as in pomdp-baselines (false: -Q1)
+
+  template <class V>
+  void visit(V& v) {
+    v.field("rnn", rnn, "recurrent cell", one_of({"gru", "lstm"}));
+    v.field("hidden", hidden, "RNN hidden size", positive());
+    v.field("obs_embed", obs_embed, "observation embedding size", positive());
+    v.field("action_embed", action_embed, "previous-action embedding size (0: not an input)", at_least(0));
+    v.field("reward_embed", reward_embed, "previous-reward embedding size (0: not an input)", at_least(0));
+    v.field("shortcut", shortcut, "actor's current-observation shortcut size", positive());
+    v.field("heads", heads, "hidden sizes of the policy and Q heads", each_positive());
+    v.field("seq_len", seq_len, "length of the sampled training subsequences", positive());
+    v.field("actor_loss_min_q", actor_loss_min_q, "actor loss -min(Q1, Q2) (pomdp-baselines) instead of -Q1");
+  }
+};
+
 struct AlgoConfig {
   std::string name = "td3";
   // network
@@ -49,6 +133,9 @@ struct AlgoConfig {
   double noise_clip = 0.5;
   std::int64_t policy_delay = 2;
   double exploration_noise = 0.1;
+  CaeConfig cae;
+  LstmTd3Config lstm;
+  RmfConfig rmf;
 
   template <class V>
   void visit(V& v) {
@@ -67,6 +154,9 @@ struct AlgoConfig {
     v.field("policy_delay", policy_delay, "critic updates per actor and target update", at_least(1));
     v.field("exploration_noise", exploration_noise, "std of the Gaussian exploration noise",
             at_least(0.0));
+    v.section("cae", cae, "CAE history encoder (cae_td3, cae_td3_fo)");
+    v.section("lstm", lstm, "LSTM-TD3 networks (lstm_td3)");
+    v.section("rmf", rmf, "recurrent model-free TD3 networks (rmf)");
   }
 };
 

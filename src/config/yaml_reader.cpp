@@ -2,6 +2,8 @@
 // collected.
 #include "config/yaml_reader.h"
 
+#include "config/presets.h"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -172,10 +174,26 @@ RunConfig read_run_config(const Tree& root, Diagnostics& d) {
 
 }  // namespace detail
 
+namespace {
+// lays the preset of the algorithm the tree names under the tree (see config/presets.h)
+void apply_preset(detail::Tree& t, detail::Diagnostics& d) {
+  const detail::Tree::Entry* algo = t.find("algo");
+  if (!algo || algo->value.kind != detail::Tree::Kind::kMap) return;
+  const detail::Tree::Entry* name = algo->value.find("name");
+  if (!name || name->value.kind != detail::Tree::Kind::kScalar) return;
+  const std::string preset = algo_preset(name->value.text);
+  if (preset.empty()) return;
+  detail::Tree base = detail::compose_string(preset, "<preset of " + name->value.text + ">", d);
+  detail::merge(base, std::move(t));
+  t = std::move(base);
+}
+}  // namespace
+
 RunConfig load_run_config(const std::string& path, const std::vector<std::string>& sets) {
   detail::Diagnostics d;
   detail::Tree t = detail::compose_file(path, d);
   detail::apply_sets(t, sets, d);
+  apply_preset(t, d);
   RunConfig c = detail::read_run_config(t, d);
   d.throw_if_any();
   resolve(c);
@@ -188,6 +206,7 @@ RunConfig parse_run_config_string(const std::string& yaml_text, const std::strin
   detail::Diagnostics d;
   detail::Tree t = detail::compose_string(yaml_text, name, d);
   detail::apply_sets(t, sets, d);
+  apply_preset(t, d);
   RunConfig c = detail::read_run_config(t, d);
   d.throw_if_any();
   resolve(c);

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -61,24 +62,32 @@ void uniform_action(Rng& rng, std::vector<float>& a) {
 EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episodes,
                           std::uint64_t seed, buffer::EpisodeStart mode) {
   const int N = algo.history();
+  const auto ctx = algos::ActContext::kEval;
   env.seed(derive_seed(seed, "eval"));
   Rng prefix_rng(derive_seed(seed, "eval-prefix"));
   buffer::HistoryWindow hist(N, env.obs_dim(), env.act_dim());
-  std::vector<float> a(static_cast<std::size_t>(env.act_dim()));
+  std::vector<float> a(static_cast<std::size_t>(env.act_dim())), prev(a.size());
   std::vector<double> returns, lengths;
   for (int k = 0; k < episodes; ++k) {
     hist.reset(env.reset().data());
+    algo.begin_episode(ctx);
+    std::fill(prev.begin(), prev.end(), 0.0f);
+    float prev_reward = 0.0f;
     double ret = 0.0;
     int len = 0;
     for (;;) {
+      const algos::ActInput in{hist.obs(), hist.past_act(), hist.mask(), prev.data(), prev_reward};
       if (mode == buffer::EpisodeStart::kRandomPrefix && len < N) {
         uniform_action(prefix_rng, a);
+        algo.observe(in, a.data(), ctx);
       } else {
-        algo.act({hist.obs(), hist.past_act(), hist.mask()}, a.data());
+        algo.act(in, a.data(), ctx);
       }
       std::vector<double> ad(a.begin(), a.end());
       const auto r = env.step(ad);
       hist.push(a.data(), env.observation().data());
+      prev = a;
+      prev_reward = static_cast<float>(r.reward);
       ret += r.reward;
       ++len;
       if (r.terminated || r.truncated) break;
@@ -171,6 +180,7 @@ class Run {
     buffer_ = std::make_unique<buffer::ReplayBuffer>(spec.obs_dim, spec.act_dim, cfg.buffer.capacity);
     hist_ = std::make_unique<buffer::HistoryWindow>(N_, spec.obs_dim, spec.act_dim);
     action_.resize(static_cast<std::size_t>(spec.act_dim));
+    prev_action_.resize(action_.size());
     obs_f_.resize(static_cast<std::size_t>(spec.obs_dim));
     start_steps_ = cfg.train.start_steps.value_or(0);
     hash_ = config::config_hash(cfg);
@@ -247,6 +257,9 @@ class Run {
     to_float(o);
     buffer_->start_episode(obs_f_.data());
     hist_->reset(obs_f_.data());
+    algo_->begin_episode(algos::ActContext::kTrain);
+    std::fill(prev_action_.begin(), prev_action_.end(), 0.0f);
+    prev_reward_ = 0.0f;
     ep_return_ = 0.0;
     ep_length_ = 0;
   }
@@ -259,10 +272,12 @@ class Run {
     // act: uniform random during warm-up and (random_prefix) for the first N steps of an episode
     auto t0 = Clock::now();
     const bool random = t_ < start_steps_ || (mode_ == buffer::EpisodeStart::kRandomPrefix && ep_length_ < N_);
+    const algos::ActInput in{hist_->obs(), hist_->past_act(), hist_->mask(), prev_action_.data(), prev_reward_};
     if (random) {
       uniform_action(random_rng_, action_);
+      algo_->observe(in, action_.data());
     } else {
-      algo_->act({hist_->obs(), hist_->past_act(), hist_->mask()}, action_.data());
+      algo_->act(in, action_.data());
       for (float& v : action_) {
         v = static_cast<float>(std::clamp(v + cfg_.algo.exploration_noise * explore_rng_.normal(), -1.0, 1.0));
       }
@@ -275,6 +290,8 @@ class Run {
     to_float(env_->observation());
     buffer_->add_step(action_.data(), static_cast<float>(r.reward), r.terminated, r.truncated, obs_f_.data());
     hist_->push(action_.data(), obs_f_.data());
+    prev_action_ = action_;
+    prev_reward_ = static_cast<float>(r.reward);
     time_env_ += since(t0);
     ++t_;
     ep_return_ += r.reward;
@@ -295,10 +312,16 @@ class Run {
 
   void update() {
     auto t0 = Clock::now();
-    buffer_->sample(static_cast<int>(cfg_.train.batch_size), N_, mode_, sample_rng_, batch_);
+    const int B = static_cast<int>(cfg_.train.batch_size);
+    const int L = algo_->sequence_length();
+    if (L > 0) {
+      buffer_->sample_sequences(B, L, sample_rng_, seq_batch_);
+    } else {
+      buffer_->sample(B, N_, mode_, sample_rng_, batch_);
+    }
     time_sample_ += since(t0);
     t0 = Clock::now();
-    const algos::UpdateStats s = algo_->update(batch_);
+    const algos::UpdateStats s = L > 0 ? algo_->update_sequences(seq_batch_) : algo_->update(batch_);
     time_update_ += since(t0);
     if (!std::isfinite(s.critic_loss) || (s.actor_updated && !std::isfinite(s.actor_loss))) {
       const std::string path = dir_ + "/checkpoints/failed_step_" + std::to_string(t_) + ".ckpt";
@@ -403,6 +426,8 @@ class Run {
     w.put(metrics_->flush_offset());
     w.put(episodes_->flush_offset());
     w.put_string(hist_->save());
+    w.put_string(std::string(reinterpret_cast<const char*>(prev_action_.data()), prev_action_.size() * sizeof(float)));
+    w.put(prev_reward_);
     w.put_string(env_->save_state());
     c.sections["trainer"] = w.take();
     std::ostringstream buf, algo;
@@ -439,6 +464,10 @@ class Run {
     metrics_off = r.get<std::int64_t>();
     episodes_off = r.get<std::int64_t>();
     CAERL_CHECK(hist_->load(r.get_string()), "checkpoint: history window has another shape");
+    const std::string pa = r.get_string();
+    CAERL_CHECK(pa.size() == prev_action_.size() * sizeof(float), "checkpoint: action size differs");
+    std::memcpy(prev_action_.data(), pa.data(), pa.size());
+    prev_reward_ = r.get<float>();
     env_->load_state(r.get_string());
     std::istringstream buf(c.sections.at("buffer")), algo(c.sections.at("algo"));
     buffer_->load(buf);
@@ -456,7 +485,9 @@ class Run {
   std::unique_ptr<buffer::ReplayBuffer> buffer_;
   std::unique_ptr<buffer::HistoryWindow> hist_;
   buffer::Batch batch_;
-  std::vector<float> action_, obs_f_;
+  buffer::SequenceBatch seq_batch_;
+  std::vector<float> action_, obs_f_, prev_action_;
+  float prev_reward_ = 0.0f;
   int N_ = 0;
   std::int64_t start_steps_ = 0;
   std::uint64_t hash_ = 0;

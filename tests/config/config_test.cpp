@@ -235,7 +235,7 @@ TEST_CASE("unknown keys are rejected with the nearest key", "[unit][config]") {
   CHECK(errors_of_text("algo:\n  tua: 0.1\n") ==
         "t.yaml:2:3: algo.tua: unknown key 'tua'; did you mean 'tau'? known: name, hidden, "
         "history, gamma, tau, actor_lr, critic_lr, policy_noise, noise_clip, policy_delay, "
-        "exploration_noise");
+        "exploration_noise, cae, lstm, rmf");
   CHECK(errors_of_text("includes: a.yaml\n") ==
         "t.yaml:1:1: includes: unknown key 'includes'; did you mean 'include'? known: seed, "
         "experiment, env, algo, buffer, train, eval, include");
@@ -432,7 +432,7 @@ TEST_CASE("all errors of all files are reported together, sorted by file and lin
                     "--set algo.gamma=2: algo.gamma: expected a number in [0, 1], got 2\n"
                     "--set algo.tua=0.1: algo.tua: unknown key 'tua'; did you mean 'tau'? "
                     "known: name, hidden, history, gamma, tau, actor_lr, critic_lr, "
-                    "policy_noise, noise_clip, policy_delay, exploration_noise\n"
+                    "policy_noise, noise_clip, policy_delay, exploration_noise, cae, lstm, rmf\n"
                     "--set nokey: expected key=value, e.g. --set algo.tau=0.01");
 }
 
