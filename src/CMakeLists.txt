@@ -30,6 +30,12 @@ add_library(caerl_core STATIC
   nets/flat.cpp
   algos/td3_core.cpp
   algos/td3.cpp
+  nets/lstm_td3.cpp
+  algos/lstm_td3.cpp
+  nets/cae.cpp
+  algos/cae_td3.cpp
+  nets/rmf.cpp
+  algos/rmf.cpp
   algos/registry.cpp
   algos/torch_runtime.cpp
 )
@@ -41,7 +47,7 @@ target_link_libraries(caerl_core
   PUBLIC torch
   PRIVATE mujoco::mujoco yaml-cpp Threads::Threads caerl_warnings caerl_sanitizers)
 
-add_executable(caerl cli/main.cpp cli/rollout.cpp cli/bench.cpp cli/train_cmd.cpp
+add_executable(caerl cli/main.cpp cli/rollout.cpp cli/bench.cpp cli/train_cmd.cpp cli/params_cmd.cpp
   cli/config_cmd.cpp)
 target_link_libraries(caerl PRIVATE caerl_core CLI11::CLI11 caerl_warnings caerl_sanitizers)
 target_compile_definitions(caerl PRIVATE CAERL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -18,7 +18,11 @@ add_executable(caerl_tests
   config/config_test.cpp
   buffer/replay_buffer_test.cpp
   algos/td3_core_test.cpp
+  algos/rmf_test.cpp
+  algos/lstm_td3_test.cpp
   train/trainer_test.cpp
+  nets/cae_test.cpp
+  algos/algorithms_behaviour_test.cpp
 )
 target_link_libraries(caerl_tests PRIVATE caerl_test_main caerl_core mujoco::mujoco Catch2::Catch2
   caerl_warnings)
@@ -34,7 +38,9 @@ function(caerl_catch_test name tags labels)
 endfunction()
 caerl_catch_test(unit "[unit]" "unit")
 caerl_catch_test(parity "[parity]" "parity")
-caerl_catch_test(behaviour "[behaviour]" "behaviour")
+caerl_catch_test(behaviour "[behaviour]~[slow]" "behaviour")
+caerl_catch_test(behaviour_slow "[slow]" "behaviour;slow")
+caerl_catch_test(algos_smoke "[smoke]" "smoke")
 
 # CLI smoke tests: the real binary, real files
 add_test(NAME cli_smoke

@@ -3,7 +3,7 @@
 namespace caerl::algos {
 
 const std::vector<std::string>& algo_ids() {
-  static const std::vector<std::string> ids = {"td3", "fw_td3"};
+  static const std::vector<std::string> ids = {"td3", "fw_td3", "cae_td3", "cae_td3_fo", "lstm_td3", "rmf"};
   return ids;
 }
 

@@ -12,6 +12,9 @@ namespace caerl::algos {
 
 std::unique_ptr<Algorithm> make_flat_td3(const config::RunConfig& cfg, const AlgoSpec& spec,
                                          int history);
+std::unique_ptr<Algorithm> make_cae_td3(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
+std::unique_ptr<Algorithm> make_lstm_td3(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
+std::unique_ptr<Algorithm> make_rmf(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
 
 namespace {
 
@@ -25,6 +28,10 @@ const std::vector<Entry>& table() {
   static const std::vector<Entry> entries = {
       {"td3", 0, make_flat_td3},
       {"fw_td3", 2, make_flat_td3},  // a window of 3 observations
+      {"cae_td3", 3, make_cae_td3},
+      {"cae_td3_fo", 3, make_cae_td3},
+      {"lstm_td3", 5, make_lstm_td3},  // memory length 5 (the reference command line)
+      {"rmf", 0, make_rmf},  // the RNN state holds the past; acting sees o_t only
   };
   return entries;
 }

@@ -100,14 +100,18 @@ class Td3Agent final : public Algorithm {
       const auto next_past = act.slice(1, 1, W);  // [B, W-1, A]
       const auto noise = (at::randn({B, A}, gen_, at::kFloat) * o_.policy_noise)
                              .clamp(-o_.noise_clip, o_.noise_clip);
-      const auto a_next =
-          (actor_target_->forward(next_obs, next_past, next_mask) + noise).clamp(-1.0, 1.0);
-      const auto next_act = at::cat({next_past, a_next.unsqueeze(1)}, 1);  // [B, W, A]
+      // [a_{t-N+1..t}, pi'(s̄_{t+1}) + eps]: [B, W, A]
+      const auto next_act = actor_target_->policy_window(next_obs, next_past, next_mask, noise);
       const auto [q1t, q2t] = critic_target_->forward(next_obs, next_act, next_mask);
       y = reward + o_.gamma * (1.0 - done) * at::min(q1t, q2t);  // [B, 1]
     }
 
-    const auto [q1, q2] = critic_->forward(obs, act, mask);
+    torch::Tensor replay_act;
+    {
+      torch::NoGradGuard no_grad;
+      replay_act = actor_->replay_window(obs, act, mask);  // ā_t, [B, W, A]
+    }
+    const auto [q1, q2] = critic_->forward(obs, replay_act, mask);
     const auto critic_loss = at::mse_loss(q1, y) + at::mse_loss(q2, y);
     critic_opt_->zero_grad();
     critic_loss.backward();
@@ -121,8 +125,7 @@ class Td3Agent final : public Algorithm {
     if (updates_ % o_.policy_delay == 0) {
       // actor loss, eq. (4): the past actions stay, the current one comes from the policy
       const auto past = act.slice(1, 0, W - 1);
-      const auto a_pi = actor_->forward(obs, past, mask);
-      const auto act_pi = at::cat({past, a_pi.unsqueeze(1)}, 1);
+      const auto act_pi = actor_->policy_window(obs, past, mask, torch::Tensor());  // [B, W, A]
       torch::Tensor q;
       if (o_.actor_loss_min_q) {
         const auto [p1, p2] = critic_->forward(obs, act_pi, mask);

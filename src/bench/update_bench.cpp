@@ -63,8 +63,9 @@ std::string run_command(const std::string& cmd) {
 }  // namespace
 
 UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
-  config::RunConfig cfg = config::parse_run_config_string(
-      "", "bench", {"algo.name=" + o.algo, "env.id=" + o.env, "env.obs=" + o.obs});
+  std::vector<std::string> sets = {"algo.name=" + o.algo, "env.id=" + o.env, "env.obs=" + o.obs};
+  sets.insert(sets.end(), o.sets.begin(), o.sets.end());
+  config::RunConfig cfg = config::parse_run_config_string("", "bench", sets);
   if (o.batch > 0) cfg.train.batch_size = o.batch;
   envs::AgentEnv env(envs::make_env(cfg.env.id), envs::ObsModel::parse(cfg.env.obs, envs::env_spec(cfg.env.id)), 0);
   auto algo = algos::make_algorithm(cfg, {env.obs_dim(), env.act_dim()});
@@ -115,13 +116,18 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
   r.update_only_per_s = median(upd);
   r.sample_us = median(samp);
 
-  if (!o.python.empty() && (o.algo == "td3" || o.algo == "fw_td3")) {
-    const std::string script = (std::filesystem::path(o.script_dir) / "td3_update.py").string();
+  const bool lstm = o.algo == "lstm_td3";  // its own script: histories of N steps, reference sizes
+  const bool rmf = o.algo == "rmf";  // pomdp-baselines' recurrent TD3 on subsequences of L steps
+  if (!o.python.empty() && (o.algo == "td3" || o.algo == "fw_td3" || lstm || rmf)) {
+    const std::string script =
+        (std::filesystem::path(o.script_dir) / (lstm ? "lstm_td3_update.py" : rmf ? "rmf_update.py" : "td3_update.py")).string();
     CAERL_CHECK(std::filesystem::exists(script), "bench: Python reference not found at ", script);
     // FW-TD3 is TD3 on the concatenated window: the same update with (N + 1) * obs_dim inputs
     const std::string cmd = o.python + " " + script + " --obs-dim " +
-                            std::to_string((N + 1) * r.obs_dim) + " --act-dim " +
+                            std::to_string((lstm ? 1 : N + 1) * r.obs_dim) + " --act-dim " +
                             std::to_string(r.act_dim) + " --batch " + std::to_string(r.batch) +
+                            (lstm ? " --history " + std::to_string(N) : std::string()) +
+                            (rmf ? " --seq-len " + std::to_string(L) : std::string()) +
                             " --updates " + std::to_string(o.updates) + " --rounds " +
                             std::to_string(o.rounds) + " 2>&1";
     r.python_line = run_command(cmd);

@@ -16,6 +16,7 @@ struct UpdateBenchOptions {
   int rounds = 5;
   std::string python;  // interpreter for the reference ("" = skip)
   std::string script_dir;  // scripts/bench
+  std::vector<std::string> sets;  // config overrides (--set)
 };
 
 struct UpdateBenchResult {

@@ -63,6 +63,7 @@ UnsetRun run_unset_child(const bench::UpdateBenchOptions& o) {
                     "/exe bench update --fingerprint --python '" + o.python + "' --algo " + o.algo + " --env " + o.env +
                     " --obs '" + o.obs + "' --updates " + std::to_string(o.updates) + " --rounds " +
                     std::to_string(o.rounds) + (o.batch > 0 ? " --batch " + std::to_string(o.batch) : "");
+  for (const auto& s : o.sets) cmd += " --set '" + s + "'";
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> p(popen(cmd.c_str(), "r"), pclose);
   UnsetRun u;
   if (!p) return u;
@@ -175,6 +176,7 @@ void add_bench_command(CLI::App& app) {
   upd->add_option("--env", u->env, "Environment id (sets the observation and action sizes)")->capture_default_str();
   upd->add_option("--obs", u->obs, "Observation model")->capture_default_str();
   upd->add_option("--batch", u->batch, "Batch size (default: the algorithm's)");
+  upd->add_option("--set", u->sets, "Config override for the algorithm, e.g. --set algo.cae.channels=16");
   upd->add_option("--updates", u->updates, "Updates per round")->capture_default_str()->check(CLI::PositiveNumber);
   upd->add_option("--rounds", u->rounds, "Rounds (median reported)")->capture_default_str()->check(CLI::PositiveNumber);
   upd->add_option("--python", u->python, "Python interpreter with torch for the reference ('' = skip)")->capture_default_str();

@@ -13,5 +13,6 @@ void add_rollout_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_config_commands(CLI::App& app);
 void add_train_commands(CLI::App& app);
+void add_params_command(CLI::App& app);
 
 }  // namespace caerl::cli

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   caerl::cli::add_bench_command(app);
   caerl::cli::add_config_commands(app);
   caerl::cli::add_train_commands(app);
+  caerl::cli::add_params_command(app);
 
   try {
     app.parse(argc, argv);

@@ -1,5 +1,8 @@
 #include "nets/mlp.h"
 
+#include "nets/policy.h"
+
+#include <ATen/ops/cat.h>
 #include <ATen/ops/relu.h>
 #include <torch/autograd.h>
 
@@ -20,6 +23,13 @@ MlpImpl::MlpImpl(const MlpOptions& o) {
 torch::Tensor MlpImpl::forward(torch::Tensor x) {
   for (std::size_t i = 0; i + 1 < layers_.size(); ++i) x = at::relu(layers_[i]->forward(x));
   return layers_.back()->forward(x);
+}
+
+torch::Tensor ActorBase::policy_window(const torch::Tensor& obs, const torch::Tensor& past_act,
+                                      const torch::Tensor& mask, const torch::Tensor& last_noise) {
+  torch::Tensor a = forward(obs, past_act, mask);  // [B, A]
+  if (last_noise.defined()) a = (a + last_noise).clamp(-1.0, 1.0);
+  return at::cat({past_act, a.unsqueeze(1)}, 1);  // [B, W, A]
 }
 
 void polyak(torch::nn::Module& target, const torch::nn::Module& online, double tau) {

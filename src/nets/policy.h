@@ -17,6 +17,20 @@ class ActorBase : public torch::nn::Module {
   // -> [B, act_dim] in [-1, 1]
   virtual torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act,
                                 const torch::Tensor& mask) = 0;
+
+  // the action window [B, W, act_dim] the critic evaluates for the policy at t: by default the
+  // stored past actions followed by pi(s̄_t) (+ clipped noise `last_noise` [B, act_dim] when
+  // defined, then clamped to [-1, 1]): [a_{t-N..t-1}, pi(s̄_t)] of eqs. (3)-(4)
+  virtual torch::Tensor policy_window(const torch::Tensor& obs, const torch::Tensor& past_act,
+                                      const torch::Tensor& mask, const torch::Tensor& last_noise);
+  // the action window the critic evaluates for a stored transition; by default the stored
+  // a_{t-N..t} (CAE-TD3 variant 2 replaces the history part by the actor's own outputs)
+  virtual torch::Tensor replay_window(const torch::Tensor& obs, const torch::Tensor& act,
+                                      const torch::Tensor& mask) {
+    (void)obs;
+    (void)mask;
+    return act;
+  }
 };
 
 class TwinCriticBase : public torch::nn::Module {

@@ -59,6 +59,61 @@ class BanditEnv : public envs::Env {
   double c_ = 0.0;
 };
 
+// ToyCue-v0, a POMDP: a cue c = +-1 is visible only in the first observation; the episode lasts 4
+// steps and only the last one pays, a * c. A memoryless policy scores 0 on average (it cannot
+// know c at step 3); one that remembers scores up to 1. obs = [cue or 0, t / 4].
+class CueEnv : public envs::Env {
+ public:
+  static envs::EnvSpec make_spec() {
+    envs::EnvSpec s = BanditEnv::make_spec("ToyCue-v0");
+    s.obs_dim = 2;
+    s.max_episode_steps = 4;
+    s.position = {0, 2};
+    s.velocity = {2, 0};
+    return s;
+  }
+  CueEnv() : Env(make_spec()) {}
+  std::vector<double> state() const override { return {cue_, static_cast<double>(t_)}; }
+
+ protected:
+  void reset_model(Rng& rng, bool noise) override {
+    cue_ = (!noise || rng.bernoulli(0.5)) ? 1.0 : -1.0;
+    t_ = 0;
+    write();
+  }
+  void set_model_state(const std::vector<double>& s) override {
+    cue_ = s[0];
+    t_ = static_cast<int>(s[1]);
+    write();
+  }
+  envs::StepResult step_model(const double* a) override {
+    envs::StepResult r;
+    ++t_;
+    r.reward = t_ == 4 ? a[0] * cue_ : 0.0;
+    r.terminated = t_ == 4;
+    write();
+    return r;
+  }
+  std::string save_model_state() const override {
+    std::string s(sizeof cue_ + sizeof t_, '\0');
+    std::memcpy(s.data(), &cue_, sizeof cue_);
+    std::memcpy(s.data() + sizeof cue_, &t_, sizeof t_);
+    return s;
+  }
+  void load_model_state(const std::string& b) override {
+    std::memcpy(&cue_, b.data(), sizeof cue_);
+    std::memcpy(&t_, b.data() + sizeof cue_, sizeof t_);
+  }
+
+ private:
+  void write() {
+    obs_[0] = t_ == 0 ? cue_ : 0.0;
+    obs_[1] = t_ / 4.0;
+  }
+  double cue_ = 1.0;
+  int t_ = 0;
+};
+
 inline void register_toy_envs() {
   static bool done = false;
   if (done) return;
@@ -67,6 +122,7 @@ inline void register_toy_envs() {
                      [](const std::string&) { return std::make_unique<BanditEnv>("ToyBandit-v0", false); });
   envs::register_env(BanditEnv::make_spec("ToyNaN-v0"),
                      [](const std::string&) { return std::make_unique<BanditEnv>("ToyNaN-v0", true); });
+  envs::register_env(CueEnv::make_spec(), [](const std::string&) { return std::make_unique<CueEnv>(); });
 }
 
 }  // namespace caerl::testing

@@ -1,0 +1,299 @@
+// rmf: the recurrent model-free TD3 of Ni, Eysenbach, Salakhutdinov 2022 (pomdp-baselines,
+// "separate" actor and critic RNNs; ../shared/reference/BASELINES.md section 3,
+// docs/algorithms/rmf.md), trained on subsequences (Algorithm::update_sequences).
+//
+// The update is the TD3 update of algos/td3_core.cpp applied at every position k of a sampled
+// subsequence, with the history summarised by the RNN hidden state h_k instead of a window.
+// Equation numbers refer to the CAE-TD3 paper, as in td3_core.cpp:
+// (3) y_k = r_k + gamma (1 - done_k) min_i Q'_i(h'_{k+1}, pi'(h'_{k+1}) + eps),
+// (4) actor loss -min(Q1, Q2)(h_k, pi(h_k)) (pomdp-baselines; -Q1 with actor_loss_min_q: false),
+// both averaged over the valid (mask 1) positions.
+#include <ATen/CPUGeneratorImpl.h>
+#include <ATen/ops/cat.h>
+#include <ATen/ops/from_blob.h>
+#include <ATen/ops/full.h>
+#include <ATen/ops/min.h>
+#include <ATen/ops/randn.h>
+#include <ATen/ops/tensor.h>
+#include <ATen/ops/zeros.h>
+#include <torch/autograd.h>
+#include <torch/optim/adam.h>
+#include <torch/serialize/input-archive.h>
+#include <torch/serialize/output-archive.h>
+#include <torch/utils.h>
+
+#include <malloc.h>
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <limits>
+#include <memory>
+#include <ostream>
+
+#include "algos/td3_core.h"
+#include "config/schema.h"
+#include "core/error.h"
+#include "nets/mlp.h"
+#include "nets/rmf.h"
+
+namespace caerl::algos {
+
+namespace {
+
+using torch::Tensor;
+
+Tensor view(const std::vector<float>& v, at::IntArrayRef shape) {
+  return at::from_blob(const_cast<float*>(v.data()), shape, at::kFloat);
+}
+
+// An update allocates and frees a few hundred MB of activations (4-6 MB tensors). Above its trim
+// threshold glibc hands freed heap back to the kernel and the next update faults every page in
+// again: ~70 ms of a ~230 ms update on the benchmark VM. Keep freed memory in the process
+// (process-wide, once; it changes where memory comes from, never what is computed).
+void keep_freed_memory() {
+#ifdef __GLIBC__
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's maximum: blocks up to 32 MB from the heap
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    return true;
+  }();
+  (void)done;
+#endif
+}
+
+nets::RmfOptions rmf_options(const config::RunConfig& cfg, const AlgoSpec& spec) {
+  const auto& r = cfg.algo.rmf;
+  nets::RmfOptions o;
+  o.obs_dim = spec.obs_dim;
+  o.act_dim = spec.act_dim;
+  o.cell = nets::parse_rnn_cell(r.rnn);
+  o.hidden = r.hidden;
+  o.obs_embed = r.obs_embed;
+  o.action_embed = r.action_embed;
+  o.reward_embed = r.reward_embed;
+  o.shortcut = r.shortcut;
+  o.heads = r.heads;
+  CAERL_CHECK(!o.heads.empty(), "algo.rmf.heads: at least one hidden layer");
+  return o;
+}
+
+class RmfAgent final : public Algorithm {
+ public:
+  RmfAgent(const nets::RmfOptions& net, const Td3Options& o, int seq_len, std::uint64_t seed)
+      : spec_{static_cast<int>(net.obs_dim), static_cast<int>(net.act_dim)},
+        o_(o),
+        seq_len_(seq_len) {
+    keep_freed_memory();
+    torch::manual_seed(seed);
+    actor_ = nets::RmfActor(net);
+    actor_target_ = nets::RmfActor(net);
+    critic_ = nets::RmfCritic(net);
+    critic_target_ = nets::RmfCritic(net);
+    nets::polyak(*actor_target_, *actor_, 1.0);
+    nets::polyak(*critic_target_, *critic_, 1.0);
+    for (auto& p : actor_target_->parameters()) p.set_requires_grad(false);
+    for (auto& p : critic_target_->parameters()) p.set_requires_grad(false);
+    actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(),
+                                                      torch::optim::AdamOptions(o.actor_lr));
+    critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(),
+                                                       torch::optim::AdamOptions(o.critic_lr));
+    gen_ = at::make_generator<at::CPUGeneratorImpl>(seed ^ 0x5DEECE66DULL);
+    for (auto& s : state_) s = actor_->initial_state(1);
+  }
+
+  std::string name() const override { return "rmf"; }
+  int history() const override { return 0; }  // the acting window is the current observation
+  int obs_dim() const override { return spec_.obs_dim; }
+  int act_dim() const override { return spec_.act_dim; }
+  int sequence_length() const override { return seq_len_; }
+  std::int64_t updates() const override { return updates_; }
+
+  void begin_episode(ActContext ctx) override { state(ctx) = actor_->initial_state(1); }
+
+  void act(const ActInput& in, float* action, ActContext ctx) override {
+    torch::NoGradGuard no_grad;
+    const auto [obs, prev_act, prev_reward] = step_input(in);
+    const Tensor a = actor_->step(obs, prev_act, prev_reward, state(ctx)).contiguous();  // [1, A]
+    std::copy(a.data_ptr<float>(), a.data_ptr<float>() + spec_.act_dim, action);
+  }
+
+  void observe(const ActInput& in, const float* /*action_taken*/, ActContext ctx) override {
+    torch::NoGradGuard no_grad;
+    const auto [obs, prev_act, prev_reward] = step_input(in);
+    actor_->advance(obs, prev_act, prev_reward, state(ctx));
+  }
+
+  UpdateStats update(const buffer::Batch& /*batch*/) override {
+    throw Error("rmf trains on subsequences (update_sequences with algo.rmf.seq_len steps), not on windows");
+  }
+
+  UpdateStats update_sequences(const buffer::SequenceBatch& b) override {
+    const std::int64_t B = b.batch, L = b.length, D = b.obs_dim, A = b.act_dim;
+    CAERL_CHECK(D == spec_.obs_dim && A == spec_.act_dim && L > 0 && B > 0,
+                "rmf: sequence batch shape does not match the algorithm (obs ", D, ", act ", A, ")");
+    const Tensor obs = view(b.obs, {B, L, D});
+    const Tensor next_obs = view(b.next_obs, {B, L, D});
+    const Tensor act = view(b.act, {B, L, A});
+    const Tensor prev_act = view(b.prev_act, {B, L, A});
+    const Tensor reward = view(b.reward, {B, L, 1});
+    const Tensor prev_reward = view(b.prev_reward, {B, L, 1});
+    const Tensor done = view(b.done, {B, L, 1});
+    const Tensor mask = view(b.mask, {B, L, 1});
+    const Tensor valid = mask.sum().clamp_min(1.0);  // number of valid positions
+
+    // critic target, eq. (3), at every position k. As in pomdp-baselines (policy_rnn.py), the
+    // target networks run once over the L + 1 steps o_0, o_1..o_L (the next observations) with
+    // previous actions a_{-1}, a_0..a_{L-1} and rewards r_{-1}, r_0..r_{L-1}, so h'_{k+1} has
+    // seen the whole subsequence up to o_{k+1}; position k + 1 gives the target of step k
+    Tensor y;
+    {
+      torch::NoGradGuard no_grad;
+      const Tensor obs_ext = at::cat({obs.slice(1, 0, 1), next_obs}, 1);             // [B, L+1, D]
+      const Tensor act_ext = at::cat({prev_act.slice(1, 0, 1), act}, 1);             // [B, L+1, A]
+      const Tensor rew_ext = at::cat({prev_reward.slice(1, 0, 1), reward}, 1);       // [B, L+1, 1]
+      const Tensor noise = (at::randn({B, L, A}, gen_, at::kFloat) * o_.policy_noise)
+                               .clamp(-o_.noise_clip, o_.noise_clip);
+      const Tensor a_next =
+          (actor_target_->forward(obs_ext, act_ext, rew_ext, 1) + noise).clamp(-1.0, 1.0);
+      const auto [q1t, q2t] = critic_target_->forward(obs_ext, act_ext, rew_ext, a_next, 1);
+      y = reward + o_.gamma * (1.0 - done) * at::min(q1t, q2t);  // [B, L, 1]
+    }
+
+    // critic loss: both heads' squared errors, summed over valid positions, / number of them
+    const auto [q1, q2] = critic_->forward(obs, prev_act, prev_reward, act);  // [B, L, 1]
+    const Tensor critic_loss =
+        ((q1 - y).square() * mask).sum() / valid + ((q2 - y).square() * mask).sum() / valid;
+    critic_opt_->zero_grad();
+    critic_loss.backward();
+    critic_opt_->step();
+    ++updates_;
+
+    UpdateStats s;
+    s.critic_loss = critic_loss.item<double>();
+    s.q_mean = ((q1.detach() * mask).sum() / valid).item<double>();
+    s.actor_loss = std::numeric_limits<double>::quiet_NaN();
+    if (updates_ % o_.policy_delay == 0) {
+      // actor loss, eq. (4), with the critic just updated (pomdp-baselines' order). The critic's
+      // RNN input is the stored history, so only its action shortcut sees pi(h_k): frozen_q
+      // differentiates through that path alone (the same gradient, without the critic's)
+      const Tensor a_pi = actor_->forward(obs, prev_act, prev_reward);  // [B, L, A]
+      const Tensor q = critic_->frozen_q(obs, prev_act, prev_reward, a_pi, o_.actor_loss_min_q);
+      const Tensor actor_loss = -(q * mask).sum() / valid;
+      actor_opt_->zero_grad();
+      actor_loss.backward();
+      actor_opt_->step();
+      nets::polyak(*actor_target_, *actor_, o_.tau);
+      nets::polyak(*critic_target_, *critic_, o_.tau);
+      s.actor_loss = actor_loss.item<double>();
+      s.actor_updated = true;
+    }
+    return s;
+  }
+
+  void save(std::ostream& os) const override {
+    torch::serialize::OutputArchive ar;
+    save_module(ar, "actor", *actor_);
+    save_module(ar, "actor_target", *actor_target_);
+    save_module(ar, "critic", *critic_);
+    save_module(ar, "critic_target", *critic_target_);
+    torch::serialize::OutputArchive aopt, copt;
+    actor_opt_->save(aopt);
+    critic_opt_->save(copt);
+    ar.write("actor_opt", aopt);
+    ar.write("critic_opt", copt);
+    ar.write("noise_rng", gen_.get_state());
+    ar.write("updates", torch::tensor(static_cast<std::int64_t>(updates_)));
+    // the acting hidden states (checkpoints happen mid-episode)
+    for (int c = 0; c < 2; ++c) {
+      ar.write(state_key(c, "h"), state_[c].h);
+      if (state_[c].c.defined()) ar.write(state_key(c, "c"), state_[c].c);
+    }
+    ar.save_to(os);
+  }
+
+  void load(std::istream& is) override {
+    torch::serialize::InputArchive ar;
+    ar.load_from(is);
+    load_module(ar, "actor", *actor_);
+    load_module(ar, "actor_target", *actor_target_);
+    load_module(ar, "critic", *critic_);
+    load_module(ar, "critic_target", *critic_target_);
+    torch::serialize::InputArchive aopt, copt;
+    ar.read("actor_opt", aopt);
+    ar.read("critic_opt", copt);
+    actor_opt_->load(aopt);
+    critic_opt_->load(copt);
+    Tensor rng, updates;
+    ar.read("noise_rng", rng);
+    gen_.set_state(rng);
+    ar.read("updates", updates);
+    updates_ = updates.item<std::int64_t>();
+    for (int c = 0; c < 2; ++c) {
+      nets::RnnState s = actor_->initial_state(1);
+      ar.read(state_key(c, "h"), s.h);
+      if (s.c.defined()) ar.read(state_key(c, "c"), s.c);
+      state_[c] = s;
+    }
+  }
+
+  ParamCount params() const override {
+    ParamCount c;
+    c.total = nets::count_params(*actor_) + nets::count_params(*critic_);
+    c.paper_rule = nets::count_params(*actor_) + critic_->single_critic_params();
+    return c;
+  }
+
+ private:
+  struct StepTensors {
+    Tensor obs, prev_act, prev_reward;
+  };
+  // the current observation (window position W - 1 = 0), a_{t-1}, r_{t-1}: [1, D], [1, A], [1, 1]
+  StepTensors step_input(const ActInput& in) const {
+    StepTensors t;
+    t.obs = at::from_blob(const_cast<float*>(in.obs), {1, spec_.obs_dim}, at::kFloat);
+    t.prev_act = in.prev_act ? at::from_blob(const_cast<float*>(in.prev_act), {1, spec_.act_dim}, at::kFloat)
+                             : at::zeros({1, spec_.act_dim});
+    t.prev_reward = at::full({1, 1}, in.prev_reward);
+    return t;
+  }
+  nets::RnnState& state(ActContext ctx) { return state_[ctx == ActContext::kTrain ? 0 : 1]; }
+  static std::string state_key(int c, const char* part) {
+    return std::string(c == 0 ? "state_train_" : "state_eval_") + part;
+  }
+  static void save_module(torch::serialize::OutputArchive& ar, const std::string& key,
+                          const torch::nn::Module& m) {
+    torch::serialize::OutputArchive sub;
+    m.save(sub);
+    ar.write(key, sub);
+  }
+  static void load_module(torch::serialize::InputArchive& ar, const std::string& key,
+                          torch::nn::Module& m) {
+    torch::serialize::InputArchive sub;
+    ar.read(key, sub);
+    m.load(sub);
+  }
+
+  AlgoSpec spec_;
+  Td3Options o_;
+  int seq_len_;
+  nets::RmfActor actor_{nullptr}, actor_target_{nullptr};
+  nets::RmfCritic critic_{nullptr}, critic_target_{nullptr};
+  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
+  at::Generator gen_;
+  std::int64_t updates_ = 0;
+  nets::RnnState state_[2];  // acting hidden state per context: train, eval
+};
+
+}  // namespace
+
+std::unique_ptr<Algorithm> make_rmf(const config::RunConfig& cfg, const AlgoSpec& spec, int history) {
+  CAERL_CHECK(history == 0, "algo.history: rmf summarises the past in its RNN state (history 0), got ",
+              history);
+  Td3Options o = td3_options(cfg);
+  o.actor_loss_min_q = cfg.algo.rmf.actor_loss_min_q;
+  return std::make_unique<RmfAgent>(rmf_options(cfg, spec), o, static_cast<int>(cfg.algo.rmf.seq_len),
+                                    static_cast<std::uint64_t>(cfg.seed));
+}
+
+}  // namespace caerl::algos
