@@ -187,11 +187,9 @@ void apply_preset(detail::Tree& t, detail::Diagnostics& d) {
   detail::merge(base, std::move(t));
   t = std::move(base);
 }
-}  // namespace
 
-RunConfig load_run_config(const std::string& path, const std::vector<std::string>& sets) {
-  detail::Diagnostics d;
-  detail::Tree t = detail::compose_file(path, d);
+// the steps after composing the files: --set, the algorithm preset, the typed read, resolve()
+RunConfig finish(detail::Tree t, const std::vector<std::string>& sets, detail::Diagnostics& d) {
   detail::apply_sets(t, sets, d);
   apply_preset(t, d);
   RunConfig c = detail::read_run_config(t, d);
@@ -199,18 +197,18 @@ RunConfig load_run_config(const std::string& path, const std::vector<std::string
   resolve(c);
   return c;
 }
+}  // namespace
+
+RunConfig load_run_config(const std::string& path, const std::vector<std::string>& sets) {
+  detail::Diagnostics d;
+  return finish(detail::compose_file(path, d), sets, d);
+}
 
 RunConfig parse_run_config_string(const std::string& yaml_text, const std::string& name_for_errors,
                                   const std::vector<std::string>& sets) {
   const std::string name = name_for_errors.empty() ? "<string>" : name_for_errors;
   detail::Diagnostics d;
-  detail::Tree t = detail::compose_string(yaml_text, name, d);
-  detail::apply_sets(t, sets, d);
-  apply_preset(t, d);
-  RunConfig c = detail::read_run_config(t, d);
-  d.throw_if_any();
-  resolve(c);
-  return c;
+  return finish(detail::compose_string(yaml_text, name, d), sets, d);
 }
 
 }  // namespace caerl::config
