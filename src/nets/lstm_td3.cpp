@@ -1,22 +1,19 @@
 #include "nets/lstm_td3.h"
 
-#include <ATen/ops/add.h>
 #include <ATen/ops/addmm.h>
 #include <ATen/ops/arange.h>
 #include <ATen/ops/cat.h>
 #include <ATen/ops/empty.h>
 #include <ATen/ops/gather.h>
 #include <ATen/ops/mm.h>
-#include <ATen/ops/mul.h>
 #include <ATen/ops/relu.h>
-#include <ATen/ops/sigmoid_backward.h>
 #include <ATen/ops/tanh.h>
-#include <ATen/ops/tanh_backward.h>
 #include <ATen/ops/zeros.h>
 #include <torch/autograd.h>
 #include <torch/csrc/autograd/custom_function.h>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <tuple>
 
@@ -29,82 +26,257 @@ namespace {
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
 
-// per step: true when every row of the batch takes the step (no masking work needed)
-std::vector<char> full_steps(const torch::Tensor& mask) {
-  const auto m = mask.amin(1).contiguous();  // [T]
-  const float* p = m.data_ptr<float>();
-  std::vector<char> full(static_cast<std::size_t>(m.numel()));
-  for (std::size_t t = 0; t < full.size(); ++t) full[t] = p[t] > 0.5f;
-  return full;
+// ---- the per-step gate math: plain loops over [B, H], 16 floats at a time (GCC vector
+// extensions), compiled for AVX-512, AVX2 and the x86-64 baseline and picked at load time
+// (target_clones); no ISA-specific code. Vectors go by reference (no vector ABI involved).
+
+#if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)
+#define CAERL_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define CAERL_SIMD_CLONES
+#endif
+
+constexpr std::int64_t kLanes = 16;
+typedef float Vec __attribute__((vector_size(kLanes * sizeof(float))));
+typedef std::int32_t IVec __attribute__((vector_size(kLanes * sizeof(std::int32_t))));
+
+inline void load(Vec& v, const float* p) { std::memcpy(&v, p, sizeof v); }
+inline void store(float* p, const Vec& v) { std::memcpy(p, &v, sizeof v); }
+// the first n < kLanes lanes (the rest zero)
+inline void load_part(Vec& v, const float* p, std::int64_t n) {
+  v = Vec{};
+  std::memcpy(&v, p, static_cast<std::size_t>(n) * sizeof(float));
+}
+inline void store_part(float* p, const Vec& v, std::int64_t n) {
+  std::memcpy(p, &v, static_cast<std::size_t>(n) * sizeof(float));
+}
+
+// x <- exp(x): Cephes' expf (range reduction by ln 2, degree-6 polynomial; ~1 ulp), inputs
+// clamped to [-87, 88] so that 2^n stays a normal float
+inline void exp_inplace(Vec& x) {
+  x = x < -87.0f ? Vec{} - 87.0f : x;
+  x = x > 88.0f ? Vec{} + 88.0f : x;
+  // n = round(x / ln 2) by adding and removing 1.5 * 2^23
+  const Vec n = (x * 1.44269504088896341f + 12582912.0f) - 12582912.0f;
+  x = x - n * 0.693359375f;
+  x = x - n * -2.12194440e-4f;
+  const Vec x2 = x * x;
+  Vec y = Vec{} + 1.9875691500e-4f;
+  y = y * x + 1.3981999507e-3f;
+  y = y * x + 8.3334519073e-3f;
+  y = y * x + 4.1665795894e-2f;
+  y = y * x + 1.6666665459e-1f;
+  y = y * x + 5.0000001201e-1f;
+  y = y * x2 + x + 1.0f;
+  const IVec bits = (__builtin_convertvector(n, IVec) + 127) << 23;  // 2^n
+  Vec scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  x = y * scale;
+}
+inline void sigmoid_inplace(Vec& x) {  // 1 / (1 + exp(-x))
+  x = -x;
+  exp_inplace(x);
+  x = 1.0f / (1.0f + x);
+}
+inline void tanh_inplace(Vec& x) {  // 2 / (1 + exp(-2x)) - 1
+  x = -2.0f * x;
+  exp_inplace(x);
+  x = 2.0f / (1.0f + x) - 1.0f;
+}
+
+// one block of the forward step: gates in (pre-activation) and out (activated), c_{t-1} ->
+// c~, tanh(c~), h~
+inline void forward_block(Vec& i, Vec& f, Vec& g, Vec& o, const Vec& c_prev, Vec& c, Vec& tc,
+                          Vec& h) {
+  sigmoid_inplace(i);
+  sigmoid_inplace(f);
+  tanh_inplace(g);
+  sigmoid_inplace(o);
+  c = f * c_prev + i * g;
+  tc = c;
+  tanh_inplace(tc);
+  h = o * tc;
+}
+
+// one LSTM step for all rows. z [B, 4H]: z_t in, the activated gates out; c_prev, h_prev,
+// c, h, tc [B, H]; mask [B] or null (all rows step). A row with mask 0 keeps its state
+// (c = c_prev, h = h_prev) and leaves z and tc as they are (the backward pass ignores them).
+CAERL_SIMD_CLONES
+void lstm_step_forward(float* __restrict z, const float* __restrict c_prev,
+                       const float* __restrict h_prev, float* __restrict c, float* __restrict h,
+                       float* __restrict tc, const float* __restrict mask, std::int64_t B,
+                       std::int64_t H) {
+  for (std::int64_t b = 0; b < B; ++b) {
+    float* zb = z + b * 4 * H;
+    const float* cpb = c_prev + b * H;
+    float *cb = c + b * H, *hb = h + b * H, *tb = tc + b * H;
+    if (mask != nullptr && !(mask[b] > 0.5f)) {
+      std::memcpy(cb, cpb, static_cast<std::size_t>(H) * sizeof(float));
+      std::memcpy(hb, h_prev + b * H, static_cast<std::size_t>(H) * sizeof(float));
+      continue;
+    }
+    std::int64_t j = 0;
+    Vec i, f, g, o, cp, cn, t, hn;
+    for (; j + kLanes <= H; j += kLanes) {
+      load(i, zb + j);
+      load(f, zb + H + j);
+      load(g, zb + 2 * H + j);
+      load(o, zb + 3 * H + j);
+      load(cp, cpb + j);
+      forward_block(i, f, g, o, cp, cn, t, hn);
+      store(zb + j, i);
+      store(zb + H + j, f);
+      store(zb + 2 * H + j, g);
+      store(zb + 3 * H + j, o);
+      store(cb + j, cn);
+      store(tb + j, t);
+      store(hb + j, hn);
+    }
+    if (j < H) {
+      const std::int64_t n = H - j;
+      load_part(i, zb + j, n);
+      load_part(f, zb + H + j, n);
+      load_part(g, zb + 2 * H + j, n);
+      load_part(o, zb + 3 * H + j, n);
+      load_part(cp, cpb + j, n);
+      forward_block(i, f, g, o, cp, cn, t, hn);
+      store_part(zb + j, i, n);
+      store_part(zb + H + j, f, n);
+      store_part(zb + 2 * H + j, g, n);
+      store_part(zb + 3 * H + j, o, n);
+      store_part(cb + j, cn, n);
+      store_part(tb + j, t, n);
+      store_part(hb + j, hn, n);
+    }
+  }
+}
+
+// one block of the backward step: from the activated gates, tanh(c~), c_{t-1} and the
+// gradients of h_t, c_t to those of the pre-activation gates and of c_{t-1}
+inline void backward_block(const Vec& i, const Vec& f, const Vec& g, const Vec& o,
+                           const Vec& tc, const Vec& c_prev, const Vec& dh, const Vec& dc,
+                           Vec& dzi, Vec& dzf, Vec& dzg, Vec& dzo, Vec& dc_prev) {
+  dzo = dh * tc * o * (1.0f - o);                  // h~ = o tanh(c~)
+  const Vec dcs = dc + dh * o * (1.0f - tc * tc);  // dL/dc~
+  dzi = dcs * g * i * (1.0f - i);                  // c~ = f c_{t-1} + i g
+  dzf = dcs * c_prev * f * (1.0f - f);
+  dzg = dcs * i * (1.0f - g * g);
+  dc_prev = dcs * f;
+}
+
+// the backward of lstm_step_forward for all rows. gates [B, 4H] (activated), tc, c_prev,
+// dh (dL/dh_t), dc (dL/dc_t from later steps) [B, H] -> dz [B, 4H] (dL/dz_t); and, unless
+// dc_prev is null (t = 0), dc_prev = dL/dc_{t-1} and dh_base = dy_prev + what passes through
+// h_{t-1} directly (masked rows), to which the caller adds dz W_hh
+CAERL_SIMD_CLONES
+void lstm_step_backward(const float* __restrict gates, const float* __restrict tc,
+                        const float* __restrict c_prev, const float* __restrict dh,
+                        const float* __restrict dc, const float* __restrict dy_prev,
+                        const float* __restrict mask, float* __restrict dz,
+                        float* __restrict dc_prev, float* __restrict dh_base, std::int64_t B,
+                        std::int64_t H) {
+  const auto row = static_cast<std::size_t>(H) * sizeof(float);
+  for (std::int64_t b = 0; b < B; ++b) {
+    const float* gb = gates + b * 4 * H;
+    float* dzb = dz + b * 4 * H;
+    const float *tb = tc + b * H, *cpb = c_prev + b * H, *dhb = dh + b * H, *dcb = dc + b * H;
+    if (mask != nullptr && !(mask[b] > 0.5f)) {
+      std::memset(dzb, 0, 4 * row);
+      if (dc_prev != nullptr) {
+        std::memcpy(dc_prev + b * H, dcb, row);
+        for (std::int64_t j = 0; j < H; ++j) dh_base[b * H + j] = dy_prev[b * H + j] + dhb[j];
+      }
+      continue;
+    }
+    if (dc_prev != nullptr) std::memcpy(dh_base + b * H, dy_prev + b * H, row);
+    float* dcpb = dc_prev != nullptr ? dc_prev + b * H : nullptr;
+    std::int64_t j = 0;
+    Vec i, f, g, o, t, cp, dhv, dcv, dzi, dzf, dzg, dzo, dcp;
+    for (; j + kLanes <= H; j += kLanes) {
+      load(i, gb + j);
+      load(f, gb + H + j);
+      load(g, gb + 2 * H + j);
+      load(o, gb + 3 * H + j);
+      load(t, tb + j);
+      load(cp, cpb + j);
+      load(dhv, dhb + j);
+      load(dcv, dcb + j);
+      backward_block(i, f, g, o, t, cp, dhv, dcv, dzi, dzf, dzg, dzo, dcp);
+      store(dzb + j, dzi);
+      store(dzb + H + j, dzf);
+      store(dzb + 2 * H + j, dzg);
+      store(dzb + 3 * H + j, dzo);
+      if (dcpb != nullptr) store(dcpb + j, dcp);
+    }
+    if (j < H) {
+      const std::int64_t n = H - j;
+      load_part(i, gb + j, n);
+      load_part(f, gb + H + j, n);
+      load_part(g, gb + 2 * H + j, n);
+      load_part(o, gb + 3 * H + j, n);
+      load_part(t, tb + j, n);
+      load_part(cp, cpb + j, n);
+      load_part(dhv, dhb + j, n);
+      load_part(dcv, dcb + j, n);
+      backward_block(i, f, g, o, t, cp, dhv, dcv, dzi, dzf, dzg, dzo, dcp);
+      store_part(dzb + j, dzi, n);
+      store_part(dzb + H + j, dzf, n);
+      store_part(dzb + 2 * H + j, dzg, n);
+      store_part(dzb + 3 * H + j, dzo, n);
+      if (dcpb != nullptr) store_part(dcpb + j, dcp, n);
+    }
+  }
+}
+
+// per step: the mask row, or null when every row takes the step
+std::vector<const float*> step_masks(const torch::Tensor& mask) {
+  const std::int64_t T = mask.size(0), B = mask.size(1);
+  const float* m = mask.data_ptr<float>();
+  std::vector<const float*> out(static_cast<std::size_t>(T), nullptr);
+  for (std::int64_t t = 0; t < T; ++t) {
+    for (std::int64_t b = 0; b < B; ++b) {
+      if (!(m[t * B + b] > 0.5f)) {
+        out[static_cast<std::size_t>(t)] = m + t * B;
+        break;
+      }
+    }
+  }
+  return out;
 }
 
 // One masked LSTM layer as one autograd node.
 //   forward  z_t = W_ih x_t + b_ih + b_hh + W_hh h_{t-1}  (the W_ih x part for all t at once)
 //            i, f, o = sigmoid(z_i, z_f, z_o), g = tanh(z_g)
 //            c~ = f c_{t-1} + i g,  h~ = o tanh(c~)
-//            (h_t, c_t) = m_t (h~, c~) + (1 - m_t) (h_{t-1}, c_{t-1}),  h_{-1} = c_{-1} = 0
+//            (h_t, c_t) = (h~, c~) where m_t = 1, (h_{t-1}, c_{t-1}) where m_t = 0;
+//            h_{-1} = c_{-1} = 0
 //   saved    x, mask, weights, the activated gates, c_t, h_t, tanh(c~_t)
 struct MaskedLstmLayer : torch::autograd::Function<MaskedLstmLayer> {
-  // x [T, B, I], mask [T, B] (0/1 floats), w_ih [4H, I], w_hh [4H, H], b_ih, b_hh [4H]
-  // -> h [T, B, H]
+  // x [T, B, I], mask [T, B] (0/1 floats, contiguous), w_ih [4H, I], w_hh [4H, H],
+  // b_ih, b_hh [4H] -> h [T, B, H]
   static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& x_in,
                                const torch::Tensor& mask, const torch::Tensor& w_ih,
                                const torch::Tensor& w_hh, const torch::Tensor& b_ih,
                                const torch::Tensor& b_hh) {
     const auto x = x_in.contiguous();
     const std::int64_t T = x.size(0), B = x.size(1), I = x.size(2), H = w_hh.size(1);
-    const auto full = full_steps(mask);
-    bool any_masked = false;
-    for (char f : full) any_masked = any_masked || !f;
-    torch::Tensor m, nm;  // [T, B, 1]
-    if (any_masked) {
-      m = mask.unsqueeze(2);
-      nm = 1.0 - m;
-    }
-
-    // the input part of every step's gates: [T * B, 4H], one product. tanh is computed as
-    // 2 sigmoid(2 x) - 1 (ATen's vectorised tanh costs ~4x its sigmoid): the g block of the
-    // gates is doubled (here for the input part, through a doubled copy of W_hh's g rows for
-    // the recurrent part) so that one sigmoid covers all four gates
+    const auto masks = step_masks(mask);
+    // the input part of every step's gates: [T * B, 4H], one product
     auto gates = at::addmm(b_ih + b_hh, x.view({T * B, I}), w_ih.t()).view({T, B, 4 * H});
-    gates.narrow(2, 2 * H, H).mul_(2.0);
-    const auto w_hh2 = w_hh.clone();
-    w_hh2.narrow(0, 2 * H, H).mul_(2.0);
-    const auto w_hh2_t = w_hh2.t();
     auto c = at::empty({T, B, H}, x.options());
     auto h = at::empty({T, B, H}, x.options());
     auto tc = at::empty({T, B, H}, x.options());
-    auto cs = at::empty({B, H}, x.options());  // c~, h~ of a masked step
-    auto hs = at::empty({B, H}, x.options());
+    const auto zero = at::zeros({B, H}, x.options());
+    float *pg = gates.data_ptr<float>(), *pc = c.data_ptr<float>(), *ph = h.data_ptr<float>(),
+          *pt = tc.data_ptr<float>();
+    const float* p0 = zero.data_ptr<float>();
+    const std::int64_t G = B * 4 * H, S = B * H;  // elements per step
+    const auto w_hh_t = w_hh.t();
     for (std::int64_t t = 0; t < T; ++t) {
-      auto z = gates.select(0, t);  // [B, 4H], activated in place
-      if (t > 0) z.addmm_(h.select(0, t - 1), w_hh2_t);
-      z.sigmoid_();
-      auto i = z.narrow(1, 0, H), f = z.narrow(1, H, H), g = z.narrow(1, 2 * H, H),
-           o = z.narrow(1, 3 * H, H);
-      g.mul_(2.0).sub_(1.0);  // tanh(z_g)
-      const bool ft = full[static_cast<std::size_t>(t)] != 0;
-      auto ct = c.select(0, t), ht = h.select(0, t), tct = tc.select(0, t);
-      auto cn = ft ? ct : cs;
-      auto hn = ft ? ht : hs;
-      if (t == 0) {
-        at::mul_out(cn, i, g);
-      } else {
-        at::mul_out(cn, f, c.select(0, t - 1));
-        cn.addcmul_(i, g);
-      }
-      at::add_out(tct, cn, cn).sigmoid_().mul_(2.0).sub_(1.0);  // tanh(c~)
-      at::mul_out(hn, o, tct);
-      if (!ft) {
-        // exact for 0/1 masks: x * 1 + y * 0 = x, x * 0 + y * 1 = y (finite x, y)
-        const auto mt = m.select(0, t), nmt = nm.select(0, t);
-        at::mul_out(ct, cn, mt);
-        at::mul_out(ht, hn, mt);
-        if (t > 0) {
-          ct.addcmul_(c.select(0, t - 1), nmt);
-          ht.addcmul_(h.select(0, t - 1), nmt);
-        }
-      }
+      if (t > 0) gates.select(0, t).addmm_(h.select(0, t - 1), w_hh_t);
+      lstm_step_forward(pg + t * G, t > 0 ? pc + (t - 1) * S : p0, t > 0 ? ph + (t - 1) * S : p0,
+                        pc + t * S, ph + t * S, pt + t * S, masks[static_cast<std::size_t>(t)],
+                        B, H);
     }
     ctx->save_for_backward({x, mask, w_ih, w_hh, gates, c, h, tc});
     return h;
@@ -115,65 +287,32 @@ struct MaskedLstmLayer : torch::autograd::Function<MaskedLstmLayer> {
     const auto &x = s[0], &mask = s[1], &w_ih = s[2], &w_hh = s[3], &gates = s[4], &c = s[5],
                &h = s[6], &tc = s[7];
     const std::int64_t T = x.size(0), B = x.size(1), I = x.size(2), H = w_hh.size(1);
+    const auto masks = step_masks(mask);
     const auto dy = grad_out[0].contiguous();  // [T, B, H]
-    const auto full = full_steps(mask);
-    torch::Tensor m, nm;
-    for (char f : full) {
-      if (!f) {
-        m = mask.unsqueeze(2);
-        nm = 1.0 - m;
-        break;
-      }
-    }
-
-    auto dz = at::empty({T, B, 4 * H}, x.options());  // gradient of the pre-activation gates
-    auto tmp = at::empty({B, H}, x.options());
-    auto dcs = at::empty({B, H}, x.options());
-    torch::Tensor dh = dy.select(0, T - 1);  // total gradient of h_t
-    torch::Tensor dc;                        // gradient of c_t from step t + 1 (undefined: 0)
+    auto dz = at::empty({T, B, 4 * H}, x.options());
+    // ping-pong buffers for dL/dh and dL/dc of the step being processed and the one before
+    auto dh_buf = at::empty({2, B, H}, x.options());
+    auto dc_buf = at::zeros({2, B, H}, x.options());
+    const auto zero = at::zeros({B, H}, x.options());
+    const float *pg = gates.data_ptr<float>(), *pc = c.data_ptr<float>(),
+                *pt = tc.data_ptr<float>(), *py = dy.data_ptr<float>(),
+                *p0 = zero.data_ptr<float>();
+    float *pz = dz.data_ptr<float>(), *pdc = dc_buf.data_ptr<float>();
+    const std::int64_t G = B * 4 * H, S = B * H;
+    const float* dh = py + (T - 1) * S;  // dL/dh_{T-1}: the output's gradient only
+    const float* dc = p0;                // dL/dc_{T-1}: nothing flows back into it
     for (std::int64_t t = T - 1; t >= 0; --t) {
-      const auto g_t = gates.select(0, t);
-      const auto i = g_t.narrow(1, 0, H), f = g_t.narrow(1, H, H), g = g_t.narrow(1, 2 * H, H),
-                 o = g_t.narrow(1, 3 * H, H);
-      const auto tct = tc.select(0, t);
-      auto dz_t = dz.select(0, t);
-      auto dz_i = dz_t.narrow(1, 0, H), dz_f = dz_t.narrow(1, H, H),
-           dz_g = dz_t.narrow(1, 2 * H, H), dz_o = dz_t.narrow(1, 3 * H, H);
-      const bool ft = full[static_cast<std::size_t>(t)] != 0;
-      // the step's own share of the state gradients, and what passes through to t - 1
-      torch::Tensor dht = dh, dct = dc, carry_h, carry_c;
-      if (!ft) {
-        const auto mt = m.select(0, t), nmt = nm.select(0, t);
-        dht = dh * mt;
-        carry_h = dh * nmt;
-        if (dc.defined()) {
-          dct = dc * mt;
-          carry_c = dc * nmt;
-        }
-      }
-      // h~ = o tanh(c~)
-      at::mul_out(tmp, dht, tct);
-      at::sigmoid_backward_out(dz_o, tmp, o);
-      at::mul_out(tmp, dht, o);
-      at::tanh_backward_out(dcs, tmp, tct);
-      if (dct.defined()) dcs.add_(dct);
-      // c~ = f c_{t-1} + i g
-      at::mul_out(tmp, dcs, g);
-      at::sigmoid_backward_out(dz_i, tmp, i);
-      at::mul_out(tmp, dcs, i);
-      at::tanh_backward_out(dz_g, tmp, g);
-      if (t == 0) {
-        dz_f.zero_();
-        break;
-      }
-      at::mul_out(tmp, dcs, c.select(0, t - 1));
-      at::sigmoid_backward_out(dz_f, tmp, f);
-      dc = dcs * f;
-      if (carry_c.defined()) dc.add_(carry_c);
-      // z_t = ... + W_hh h_{t-1}: dh_{t-1} = dy_{t-1} (+ carry) + dz_t W_hh
-      auto base = dy.select(0, t - 1);
-      if (carry_h.defined()) base = base + carry_h;
-      dh = at::addmm(base, dz_t, w_hh);
+      const auto k = static_cast<std::int64_t>(t % 2);
+      float* dc_prev = t > 0 ? pdc + k * S : nullptr;
+      auto dh_prev = dh_buf.select(0, k);
+      lstm_step_backward(pg + t * G, pt + t * S, t > 0 ? pc + (t - 1) * S : p0, dh, dc,
+                         t > 0 ? py + (t - 1) * S : nullptr, masks[static_cast<std::size_t>(t)],
+                         pz + t * G, dc_prev, t > 0 ? dh_prev.data_ptr<float>() : nullptr, B, H);
+      if (t == 0) break;
+      // z_t = ... + W_hh h_{t-1}: dL/dh_{t-1} = dy_{t-1} (+ pass-through) + dz_t W_hh
+      dh_prev.addmm_(dz.select(0, t), w_hh);
+      dh = dh_prev.data_ptr<float>();
+      dc = dc_prev;
     }
 
     const auto dz2 = dz.view({T * B, 4 * H});
@@ -214,9 +353,13 @@ FastLstmImpl::FastLstmImpl(const FastLstmOptions& o) : o_(o) {
 
 torch::Tensor FastLstmImpl::forward(const torch::Tensor& x, const torch::Tensor& mask) {
   // x [T, B, in], mask [T, B] -> [T, B, H]
+  CAERL_CHECK(x.dim() == 3 && mask.dim() == 2 && mask.size(0) == x.size(0) &&
+                  mask.size(1) == x.size(1) && x.size(2) == o_.input,
+              "FastLstm: expected x [T, B, ", o_.input, "] and mask [T, B]");
+  const auto m = mask.to(at::kFloat).contiguous();
   torch::Tensor y = x;
   for (std::size_t l = 0; l < w_ih_.size(); ++l) {
-    y = MaskedLstmLayer::apply(y, mask, w_ih_[l], w_hh_[l], b_ih_[l], b_hh_[l]);
+    y = MaskedLstmLayer::apply(y, m, w_ih_[l], w_hh_[l], b_ih_[l], b_hh_[l]);
   }
   return y;
 }

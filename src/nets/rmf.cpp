@@ -7,8 +7,8 @@
 #include <ATen/ops/min.h>
 #include <ATen/ops/mm.h>
 #include <ATen/ops/mv.h>
-#include <ATen/ops/stack.h>
 #include <ATen/ops/relu.h>
+#include <ATen/ops/stack.h>
 #include <ATen/ops/tanh.h>
 #include <ATen/ops/threshold_backward.h>
 #include <ATen/ops/zeros.h>
@@ -44,8 +44,9 @@ float* fptr(const Tensor& t) { return t.data_ptr<float>(); }
 
 // ---- the gate math of one time step, fused (forward and backward) -------------------------------
 // Row-major blocks over the batch: gates of row b at b * G * H. A scalar version and an AVX2/FMA
-// version (8 lanes, a Cephes-style expf polynomial, ~2 ulp) chosen at run time, so the build stays
-// portable; the columns past the last multiple of 8 take the scalar path.
+// version (8 lanes; a Cephes-style expf polynomial, within 2 ulp; sigmoid and tanh from it, within
+// 2e-7 absolute) chosen at run time, so the build stays portable; the columns past the last
+// multiple of 8 take the scalar path.
 
 inline float sigmoid1(float x) { return 1.0f / (1.0f + std::exp(-x)); }
 
