@@ -6,41 +6,76 @@
 //   post     (memory, current) -> Linear+ReLU -> output (actor: tanh; critic: linear, size 1)
 // The history of step t is the N steps before it: o_{t-N..t-1} (with a_{t-N..t-1} when
 // past_actions), i.e. window positions 0..W-2 of the policy.h tensors; o_t is position W-1.
+//
+// Speed: the two Q networks are independent (own parameters, own LSTM) but stored stacked, each
+// parameter with a leading dimension K = 2 (slice 0 is Q1, slice 1 is Q2), and evaluated as one
+// batched computation: every op serves both networks. The actor is the same code with K = 1.
 #pragma once
 
 #include <torch/nn/module.h>
-#include <torch/nn/modules/linear.h>
-#include <torch/nn/modules/rnn.h>
 #include <torch/nn/pimpl.h>
 
 #include <cstdint>
 #include <utility>
 #include <vector>
 
-#include "nets/mlp.h"
 #include "nets/policy.h"
 
 namespace caerl::nets {
 
-// a stack of LSTM layers over time-major input whose steps can be masked out: at a step with
-// mask 0 the state (h, c) is carried over unchanged, so a left-padded sequence gives exactly the
-// result of starting the LSTM at its first real step. Parameters have torch::nn::LSTM's names,
-// shapes and initialisation (weight_ih_l0 [4H, in], weight_hh_l0 [4H, H], bias_ih_l0,
-// bias_hh_l0, gates in the order i, f, g, o). One autograd node per layer: the input projection
-// of all steps is one matrix product, each step one [B, H] x [H, 4H] product, and the backward
-// pass is written out (the weight gradients are one product each over all steps).
+// K independent Linear layers: weight [K, out, in], bias [K, out]; each slice is initialised like
+// torch::nn::Linear(in, out) (U(-1/sqrt(in), 1/sqrt(in)) for weight and bias)
+class StackedLinearImpl : public torch::nn::Module {
+ public:
+  StackedLinearImpl(std::int64_t k, std::int64_t in, std::int64_t out);
+  // x [K, N, in] -> [K, N, out]; with `only` >= 0: network `only` alone, x [1, N, in] -> [1, N, out]
+  torch::Tensor forward(const torch::Tensor& x, std::int64_t only = -1);
+  std::int64_t count() const { return k_; }
+
+  torch::Tensor weight, bias;
+
+ private:
+  std::int64_t k_;
+};
+TORCH_MODULE(StackedLinear);
+
+// K stacks of Linear+ReLU layers (none: the identity)
+class StackedReluLayersImpl : public torch::nn::Module {
+ public:
+  StackedReluLayersImpl(std::int64_t k, std::int64_t in, const std::vector<std::int64_t>& sizes);
+  torch::Tensor forward(torch::Tensor x, std::int64_t only = -1);  // as StackedLinear
+  std::int64_t out_dim() const { return out_; }
+
+ private:
+  std::vector<StackedLinear> layers_;
+  std::int64_t out_;
+};
+TORCH_MODULE(StackedReluLayers);
+
+// K independent stacks of LSTM layers over the same time-major input, whose steps can be masked
+// out: at a step with mask 0 a row keeps its state (h, c) unchanged, so a left-padded sequence
+// gives exactly the result of starting the LSTM at its first real step. Parameters have
+// torch::nn::LSTM's names, its shapes with a leading K, and its initialisation (weight_ih_l0
+// [K, 4H, in], weight_hh_l0 [K, 4H, H], bias_ih_l0, bias_hh_l0 [K, 4H]; gates i, f, g, o).
+// Each layer is one autograd node: the input projection of all steps is one product, each step
+// one [B, H] x [H, 4H] product plus one fused pass over the gates, and the backward pass is
+// written out (each weight gradient is one product over all steps).
 struct FastLstmOptions {
   std::int64_t input = 0;
   std::int64_t hidden = 128;
   std::int64_t layers = 1;
+  std::int64_t count = 1;  // K networks
 };
 
 class FastLstmImpl : public torch::nn::Module {
  public:
   explicit FastLstmImpl(const FastLstmOptions& o);
-  // x [T, B, input], mask [T, B] of 0/1 (real steps) -> [T, B, hidden]: the last layer's h after
-  // each step (at a masked step: the carried state)
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mask);
+  // x [K, T, B, input] (time-major per network) or [T, B, input] (the same input for all K);
+  // mask [B, T] of 0/1 floats, any strides (1: the row takes the step); force_last: every row
+  // takes the last step (LSTM-TD3's length-0 history, read as one step of zero input)
+  // -> [K, B, hidden]: the last layer's h after the last step. only >= 0: network `only` alone
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mask, bool force_last = false,
+                        std::int64_t only = -1);
   const FastLstmOptions& options() const { return o_; }
 
  private:
@@ -48,20 +83,6 @@ class FastLstmImpl : public torch::nn::Module {
   std::vector<torch::Tensor> w_ih_, w_hh_, b_ih_, b_hh_;
 };
 TORCH_MODULE(FastLstm);
-
-// Linear+ReLU layers (none: the identity)
-class ReluStackImpl : public torch::nn::Module {
- public:
-  ReluStackImpl(std::int64_t in, const std::vector<std::int64_t>& sizes);
-  // [..., in] -> [..., out_dim()]
-  torch::Tensor forward(torch::Tensor x);
-  std::int64_t out_dim() const { return out_; }
-
- private:
-  std::vector<torch::nn::Linear> layers_;
-  std::int64_t out_;
-};
-TORCH_MODULE(ReluStack);
 
 struct LstmTd3NetOptions {
   std::int64_t obs_dim = 0;
@@ -73,36 +94,36 @@ struct LstmTd3NetOptions {
   std::vector<std::int64_t> current = {128, 128};
   std::vector<std::int64_t> post = {128};
   bool past_actions = false;  // the history holds (o, a) pairs
-  // run torch::nn::LSTM on the reference code's layout instead (history right-padded, output
-  // gathered at length - 1): the same function, slower; for tests and `bench update`'s baseline
-  bool stock_lstm = false;
 };
 
-// the history of a window, prepared once per forward and shared by the twin critics
+// the history of a window, built once per forward and shared by the K networks
 struct LstmHistory {
-  torch::Tensor x;     // fast: [T, B, in], time-major; stock: [B, T, in], right-padded
-  torch::Tensor mask;  // fast: [T, B] steps the LSTM takes
-  torch::Tensor last;  // stock: [B] (int64) position of the output to read
+  torch::Tensor x;     // [T, B, in], time-major, zeros where the mask is 0
+  torch::Tensor mask;  // [B, T] (a view of the window mask)
 };
-// obs [B, W, D], past_act [B, W-1, A] (undefined: no actions in the history), mask [B, W]
+// obs [B, W, D], past_act [B, W-1, A] (undefined: observations only), mask [B, W]
 LstmHistory make_lstm_history(const torch::Tensor& obs, const torch::Tensor& past_act,
-                              const torch::Tensor& mask, bool stock_layout);
+                              const torch::Tensor& mask);
 
-// the memory branch: history -> [B, out_dim()]
-class LstmMemoryImpl : public torch::nn::Module {
+// K networks of the LSTM-TD3 shape: memory, current feature, post-combination, output
+class LstmTd3NetImpl : public torch::nn::Module {
  public:
-  LstmMemoryImpl(std::int64_t in, const LstmTd3NetOptions& o);
-  torch::Tensor forward(const LstmHistory& h);
-  std::int64_t out_dim() const { return after_->out_dim(); }
+  // current_dim: obs_dim (actor) or obs_dim + act_dim (critic)
+  LstmTd3NetImpl(std::int64_t k, const LstmTd3NetOptions& o, std::int64_t current_dim,
+                 std::int64_t out_dim);
+  // history, current input [B, current_dim] -> [K, B, out_dim] (only >= 0: [1, B, out_dim]);
+  // detach_memory: the memory branch runs without autograd
+  torch::Tensor forward(const LstmHistory& h, const torch::Tensor& current, std::int64_t only = -1,
+                        bool detach_memory = false);
 
  private:
-  bool stock_;
-  ReluStack pre_{nullptr};
+  std::int64_t k_;
+  StackedReluLayers pre_{nullptr};
   FastLstm lstm_{nullptr};
-  torch::nn::LSTM stock_lstm_{nullptr};
-  ReluStack after_{nullptr};
+  StackedReluLayers after_{nullptr}, current_{nullptr}, post_{nullptr};
+  StackedLinear out_{nullptr};
 };
-TORCH_MODULE(LstmMemory);
+TORCH_MODULE(LstmTd3Net);
 
 class LstmTd3Actor : public ActorBase {
  public:
@@ -112,47 +133,30 @@ class LstmTd3Actor : public ActorBase {
 
  private:
   LstmTd3NetOptions o_;
-  LstmMemory memory_{nullptr};
-  ReluStack current_{nullptr};
-  Mlp post_{nullptr};  // post-combination layers + the output layer
+  LstmTd3Net net_{nullptr};  // K = 1
 };
 
-// one Q network: memory of the history, current feature of (o_t, a_t), post-combination
-class LstmTd3QImpl : public torch::nn::Module {
- public:
-  explicit LstmTd3QImpl(const LstmTd3NetOptions& o);
-  // history, current (o_t, a_t) [B, D + A] -> [B, 1]; detach_memory: the memory branch is
-  // computed without autograd
-  torch::Tensor forward(const LstmHistory& h, const torch::Tensor& current, bool detach_memory);
-
- private:
-  LstmMemory memory_{nullptr};
-  ReluStack current_{nullptr};
-  Mlp post_{nullptr};
-};
-TORCH_MODULE(LstmTd3Q);
-
-// two fully independent Q networks (each with its own LSTM), as in the reference
+// two independent Q networks (each with its own LSTM, as in the reference), stacked (K = 2)
 class LstmTd3TwinCritic : public TwinCriticBase {
  public:
   explicit LstmTd3TwinCritic(const LstmTd3NetOptions& o);
   std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs, const torch::Tensor& act,
                                                   const torch::Tensor& mask) override;
-  // the actor-loss path (the one caller of q1 in the TD3 core): Q1's memory branch does not
-  // depend on a_t, so it runs without autograd. The gradient with respect to a_t (and so the
-  // actor's) is exact; Q1's LSTM gets no gradient from this loss, which matches the reference
-  // (it freezes the Q parameters for the policy step) and the core (it discards the critic
-  // gradients of the actor loss).
+  // the actor-loss path (the one caller of q1 in the TD3 core): Q1 alone, and its memory branch,
+  // which does not depend on a_t, runs without autograd. The gradient with respect to a_t (and
+  // so the actor's) is exact; Q1's memory branch gets no gradient from this loss, which matches
+  // the reference (it freezes the Q parameters for the policy step) and the core (it discards
+  // the critic gradients of the actor loss).
   torch::Tensor q1(const torch::Tensor& obs, const torch::Tensor& act,
                    const torch::Tensor& mask) override;
+  // one Q network: half of the stacked parameters
   std::int64_t single_critic_params() const override;
 
  private:
   LstmHistory history(const torch::Tensor& obs, const torch::Tensor& act,
                       const torch::Tensor& mask) const;
-  static torch::Tensor current_input(const torch::Tensor& obs, const torch::Tensor& act);
   LstmTd3NetOptions o_;
-  LstmTd3Q q1_{nullptr}, q2_{nullptr};
+  LstmTd3Net net_{nullptr};  // K = 2
 };
 
 }  // namespace caerl::nets

@@ -1,19 +1,27 @@
-// LSTM-TD3 networks and agent: shapes, masking, the fast LSTM against torch::nn::LSTM, the fast
-// network against the reference code's right-padded layout, save/load, parameter counts.
+// LSTM-TD3 networks and agent: shapes, masking, the fast LSTM against torch::nn::LSTM, the
+// networks against the reference code's layout (an independent re-implementation here from
+// torch::nn modules: right-padded histories, output gathered at length - 1), save/load through
+// the Algorithm interface, parameter counts.
 #include "nets/lstm_td3.h"
 
 #include <ATen/ops/abs.h>
+#include <ATen/ops/arange.h>
 #include <ATen/ops/cat.h>
+#include <ATen/ops/gather.h>
 #include <ATen/ops/ones.h>
 #include <ATen/ops/rand.h>
 #include <ATen/ops/randn.h>
+#include <ATen/ops/relu.h>
+#include <ATen/ops/tanh.h>
 #include <ATen/ops/zeros.h>
 #include <torch/autograd.h>
+#include <torch/nn/modules/linear.h>
 #include <torch/nn/modules/rnn.h>
 #include <torch/utils.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -55,7 +63,7 @@ nets::LstmTd3NetOptions small_options(bool past_actions) {
   o.obs_dim = 4;
   o.act_dim = 2;
   o.pre_lstm = {12};
-  o.lstm_hidden = 10;
+  o.lstm_hidden = 10;  // not a multiple of the kernels' 16 lanes
   o.lstm_layers = 1;
   o.after_lstm = {};
   o.current = {9, 9};
@@ -64,28 +72,105 @@ nets::LstmTd3NetOptions small_options(bool past_actions) {
   return o;
 }
 
-// copies every parameter of `from` into `to` by name (the fast and stock networks share names)
-void copy_params(torch::nn::Module& to, const torch::nn::Module& from) {
-  torch::NoGradGuard g;
-  const auto src = from.named_parameters();
-  auto dst = to.named_parameters();
-  REQUIRE(src.size() == dst.size());
-  for (auto& p : dst) p.value().copy_(src[p.key()]);
+std::map<std::string, torch::Tensor> params_by_name(const torch::nn::Module& m) {
+  std::map<std::string, torch::Tensor> out;
+  for (const auto& p : m.named_parameters()) out[p.key()] = p.value();
+  return out;
 }
 
-// largest difference of the gradients of two modules with the same parameter names
-double max_grad_diff(const torch::nn::Module& a, const torch::nn::Module& b) {
-  const auto pa = a.named_parameters();
-  const auto pb = b.named_parameters();
+// torch::nn::LSTM `stock` gets network k of a stacked FastLstm
+void copy_lstm(torch::nn::LSTM& stock, const nets::FastLstm& fast, std::int64_t k) {
+  torch::NoGradGuard g;
+  const auto src = params_by_name(*fast);
+  for (auto& p : stock->named_parameters()) p.value().copy_(src.at(p.key())[k]);
+}
+
+// largest gradient difference between torch::nn::LSTM `stock` and network k of `fast`
+double lstm_grad_diff(const torch::nn::LSTM& stock, const nets::FastLstm& fast, std::int64_t k) {
+  const auto src = params_by_name(*fast);
   double worst = 0.0;
-  for (const auto& p : pa) {
-    const auto& ga = p.value().grad();
-    const auto& gb = pb[p.key()].grad();
-    REQUIRE(ga.defined() == gb.defined());
-    if (ga.defined()) worst = std::max(worst, max_abs_diff(ga, gb));
+  for (const auto& p : stock->named_parameters()) {
+    worst = std::max(worst, max_abs_diff(p.value().grad(), src.at(p.key()).grad()[k]));
   }
   return worst;
 }
+
+// Network k of a stacked LstmTd3Net (parameters under `prefix`) rebuilt from torch::nn modules
+// and evaluated as the reference code does: the history right-padded (its k real steps first),
+// the LSTM run over the whole padded length, its output read at index length - 1 (length 0:
+// index 0, the response to an all-zero step).
+class ReferenceNet {
+ public:
+  ReferenceNet(const torch::nn::Module& stacked, const std::string& prefix, std::int64_t k,
+               const nets::LstmTd3NetOptions& o, std::int64_t current_dim, std::int64_t out_dim)
+      : k_(k) {
+    const std::int64_t hist_dim = o.obs_dim + (o.past_actions ? o.act_dim : 0);
+    std::int64_t d = linears("pre", hist_dim, o.pre_lstm, pre_);
+    lstm_ = torch::nn::LSTM(
+        torch::nn::LSTMOptions(d, o.lstm_hidden).num_layers(o.lstm_layers).batch_first(true));
+    for (auto& p : lstm_->named_parameters()) pairs_.push_back({p.value(), "lstm." + p.key()});
+    const std::int64_t m = linears("after", o.lstm_hidden, o.after_lstm, after_);
+    const std::int64_t c = linears("current", current_dim, o.current, current_);
+    d = linears("post", m + c, o.post, post_);
+    out_ = torch::nn::Linear(d, out_dim);
+    pairs_.push_back({out_->weight, "out.weight"});
+    pairs_.push_back({out_->bias, "out.bias"});
+    // copy network k's weights
+    torch::NoGradGuard g;
+    const auto src = params_by_name(stacked);
+    for (auto& [ref, name] : pairs_) ref.copy_(src.at(prefix + name)[k]);
+  }
+
+  // obs [B, W, D], history [B, W-1, F] (zeros where masked), mask [B, W], current [B, C]
+  torch::Tensor forward(const torch::Tensor& hist, const torch::Tensor& mask,
+                        const torch::Tensor& current) {
+    const std::int64_t B = hist.size(0), T = hist.size(1);
+    const auto len = mask.slice(1, 0, T).sum(1).to(at::kLong);  // [B]
+    // right padding: position j < len holds the window's step T - len + j; j >= len wraps onto a
+    // zero (masked) position
+    const auto pos = (at::arange(T, at::kLong).unsqueeze(0) + (T - len).unsqueeze(1)).remainder(T);
+    auto x = at::gather(hist, 1, pos.unsqueeze(2).expand({B, T, hist.size(2)}));
+    for (auto& l : pre_) x = at::relu(l->forward(x));
+    x = std::get<0>(lstm_->forward(x));
+    for (auto& l : after_) x = at::relu(l->forward(x));
+    const auto last = (len - 1).clamp_min(0).view({B, 1, 1}).expand({B, 1, x.size(2)});
+    const auto mem = at::gather(x, 1, last).squeeze(1);
+    auto cur = current;
+    for (auto& l : current_) cur = at::relu(l->forward(cur));
+    auto z = at::cat({mem, cur}, 1);
+    for (auto& l : post_) z = at::relu(l->forward(z));
+    return out_->forward(z);
+  }
+
+  // largest difference between this network's gradients and slice k of the stacked ones
+  double grad_diff(const torch::nn::Module& stacked, const std::string& prefix) const {
+    const auto src = params_by_name(stacked);
+    double worst = 0.0;
+    for (const auto& [ref, name] : pairs_) {
+      worst = std::max(worst, max_abs_diff(ref.grad(), src.at(prefix + name).grad()[k_]));
+    }
+    return worst;
+  }
+
+ private:
+  std::int64_t linears(const std::string& name, std::int64_t in,
+                       const std::vector<std::int64_t>& sizes, std::vector<torch::nn::Linear>& out) {
+    for (std::size_t i = 0; i < sizes.size(); ++i) {
+      out.emplace_back(in, sizes[i]);
+      const std::string key = name + ".fc" + std::to_string(i) + ".";
+      pairs_.push_back({out.back()->weight, key + "weight"});
+      pairs_.push_back({out.back()->bias, key + "bias"});
+      in = sizes[i];
+    }
+    return in;
+  }
+
+  std::int64_t k_;
+  std::vector<torch::nn::Linear> pre_, after_, current_, post_;
+  torch::nn::LSTM lstm_{nullptr};
+  torch::nn::Linear out_{nullptr};
+  std::vector<std::pair<torch::Tensor, std::string>> pairs_;  // reference parameter, stacked name
+};
 
 }  // namespace
 
@@ -138,8 +223,8 @@ TEST_CASE("lstm_td3 networks: masked window positions are ignored", "[unit][algo
     const auto [q1g, q2g] = critic.forward(obs_g, act_g, mask);
     CHECK(at::equal(q1, q1g));
     CHECK(at::equal(q2, q2g));
-    // and a row with k real steps gives what the same k steps give in a longer window with
-    // more (masked) padding in front: here, the window of row 2 (k = 2) cut to W = 3
+    // a row with k real steps gives what the same k steps give in a shorter window (less
+    // padding in front): row 2 (k = 2) cut to W = 3
     const auto short_obs = obs.slice(0, 2, 3).slice(1, W - 3, W);
     const auto short_act = act.slice(0, 2, 3).slice(1, W - 3, W);
     const auto short_mask = mask.slice(0, 2, 3).slice(1, W - 3, W);
@@ -152,54 +237,61 @@ TEST_CASE("the fast LSTM equals torch::nn::LSTM: outputs and gradients",
           "[unit][algos][lstm_td3]") {
   torch::manual_seed(2);
   for (const std::int64_t layers : {1, 2}) {
-    const std::int64_t T = 5, B = 7, I = 6, H = 8;
-    nets::FastLstm fast(nets::FastLstmOptions{I, H, layers});
-    torch::nn::LSTM stock(torch::nn::LSTMOptions(I, H).num_layers(layers));
-    copy_params(*fast, *stock);
-    const auto x0 = at::randn({T, B, I});
-    const auto weights = at::randn({T, B, H});  // loss = sum(w * y): a gradient at every step
-    auto xf = x0.clone().set_requires_grad(true);
-    auto xs = x0.clone().set_requires_grad(true);
-    const auto yf = fast->forward(xf, at::ones({T, B}));
-    const auto ys = std::get<0>(stock->forward(xs));  // seq-first [T, B, H]
-    CHECK(max_abs_diff(yf, ys) < 1e-5);
-    (yf * weights).sum().backward();
-    (ys * weights).sum().backward();
-    CHECK(max_abs_diff(xf.grad(), xs.grad()) < 1e-5);
-    CHECK(max_grad_diff(*fast, *stock) < 1e-5);
+    for (const std::int64_t H : {16, 21}) {  // whole 16-lane blocks; blocks plus a tail
+      const std::int64_t K = 2, T = 5, B = 7, I = 6;
+      nets::FastLstm fast(nets::FastLstmOptions{I, H, layers, K});
+      const auto x0 = at::randn({K, T, B, I});
+      const auto w = at::randn({K, B, H});  // loss = sum(w * h_T)
+      auto xf = x0.clone().set_requires_grad(true);
+      const auto yf = fast->forward(xf, at::ones({B, T}));  // [K, B, H]
+      (yf * w).sum().backward();
+      for (std::int64_t k = 0; k < K; ++k) {
+        torch::nn::LSTM stock(torch::nn::LSTMOptions(I, H).num_layers(layers));
+        copy_lstm(stock, fast, k);
+        auto xs = x0[k].clone().set_requires_grad(true);   // seq-first [T, B, I]
+        const auto ys = std::get<0>(stock->forward(xs))[T - 1];  // [B, H]
+        CHECK(max_abs_diff(yf[k], ys) < 1e-5);
+        (ys * w[k]).sum().backward();
+        CHECK(max_abs_diff(xf.grad()[k], xs.grad()) < 1e-5);
+        CHECK(lstm_grad_diff(stock, fast, k) < 1e-5);
+      }
+    }
   }
 }
 
 TEST_CASE("the masked fast LSTM equals torch::nn::LSTM started at the first real step",
           "[unit][algos][lstm_td3]") {
   torch::manual_seed(3);
-  for (const std::int64_t layers : {1, 2}) {
-    const std::int64_t T = 5, I = 3, H = 6;
-    const std::vector<int> k = {5, 1, 3, 0, 2, 4, 5};  // real (last) steps per row
-    const auto B = static_cast<std::int64_t>(k.size());
-    nets::FastLstm fast(nets::FastLstmOptions{I, H, layers});
-    torch::nn::LSTM stock(torch::nn::LSTMOptions(I, H).num_layers(layers));
-    copy_params(*fast, *stock);
-    const auto mask = left_padded_mask(k, static_cast<int>(T) + 1).slice(1, 0, T);  // [B, T]
-    const auto x = at::randn({T, B, I});  // garbage in the padded steps too
-    const auto w = at::randn({B, H});
-    auto yf = fast->forward(x, mask.t().contiguous());  // [T, B, H]
-    auto last = yf.select(0, T - 1);                    // [B, H]
-    (last * w).sum().backward();
-    torch::Tensor loss_s = at::zeros({});
-    for (std::int64_t b = 0; b < B; ++b) {
-      const auto kb = k[static_cast<std::size_t>(b)];
-      if (kb == 0) {
-        CHECK(last[b].abs().max().item<double>() == 0.0);  // no step taken: the zero state
-        continue;
+  for (const bool force_last : {false, true}) {
+    for (const std::int64_t layers : {1, 2}) {
+      const std::int64_t T = 5, I = 3, H = 6;
+      const std::vector<int> k = {5, 1, 3, 0, 2, 4, 5, 0};  // real (last) steps per row
+      const auto B = static_cast<std::int64_t>(k.size());
+      nets::FastLstm fast(nets::FastLstmOptions{I, H, layers, 1});
+      torch::nn::LSTM stock(torch::nn::LSTMOptions(I, H).num_layers(layers));
+      copy_lstm(stock, fast, 0);
+      // [B, W] -> the history part [B, T], a strided view as the networks pass it
+      const auto mask = left_padded_mask(k, static_cast<int>(T) + 1).slice(1, 0, T);
+      const auto x = at::randn({T, B, I});  // garbage in the padded steps too
+      const auto w = at::randn({B, H});
+      const auto last = fast->forward(x, mask, force_last)[0];  // [B, H]
+      (last * w).sum().backward();
+      torch::Tensor loss_s = at::zeros({});
+      for (std::int64_t b = 0; b < B; ++b) {
+        // force_last: a row without history takes the last step alone
+        const auto kb = std::max<std::int64_t>(k[static_cast<std::size_t>(b)], force_last ? 1 : 0);
+        if (kb == 0) {
+          CHECK(last[b].abs().max().item<double>() == 0.0);  // no step taken: the zero state
+          continue;
+        }
+        const auto xb = x.slice(0, T - kb, T).slice(1, b, b + 1);         // [kb, 1, I]
+        const auto yb = std::get<0>(stock->forward(xb)).select(0, kb - 1);  // [1, H]
+        CHECK(max_abs_diff(yb, last.slice(0, b, b + 1)) < 1e-5);
+        loss_s = loss_s + (yb * w.slice(0, b, b + 1)).sum();
       }
-      const auto xb = x.slice(0, T - kb, T).slice(1, b, b + 1);  // [kb, 1, I]
-      const auto yb = std::get<0>(stock->forward(xb)).select(0, kb - 1);  // [1, H]
-      CHECK(max_abs_diff(yb, last.slice(0, b, b + 1)) < 1e-5);
-      loss_s = loss_s + (yb * w.slice(0, b, b + 1)).sum();
+      loss_s.backward();
+      CHECK(lstm_grad_diff(stock, fast, 0) < 1e-5);
     }
-    loss_s.backward();
-    CHECK(max_grad_diff(*fast, *stock) < 1e-5);
   }
 }
 
@@ -207,35 +299,45 @@ TEST_CASE("lstm_td3 networks equal the reference layout (right padding, gather a
           "[unit][algos][lstm_td3]") {
   torch::manual_seed(4);
   for (const bool past : {false, true}) {
-    auto o = small_options(past);
-    o.after_lstm = {5};
-    auto s = o;
-    s.stock_lstm = true;
-    nets::LstmTd3Actor actor(o), actor_ref(s);
-    nets::LstmTd3TwinCritic critic(o), critic_ref(s);
-    copy_params(actor_ref, actor);
-    copy_params(critic_ref, critic);
-    const int W = 6;
-    const auto mask = left_padded_mask({0, 5, 1, 2, 3, 4, 0, 5, 2}, W);
-    const auto obs = zero_masked(at::randn({9, W, 4}), mask);
-    const auto act = zero_masked(at::rand({9, W, 2}) * 2.0 - 1.0, mask);
-    const auto a = actor.forward(obs, act.slice(1, 0, W - 1), mask);
-    const auto a_ref = actor_ref.forward(obs, act.slice(1, 0, W - 1), mask);
-    CHECK(max_abs_diff(a, a_ref) < 1e-5);
-    a.sum().backward();
-    a_ref.sum().backward();
-    CHECK(max_grad_diff(actor, actor_ref) < 1e-5);
-    const auto [q1, q2] = critic.forward(obs, act, mask);
-    const auto [r1, r2] = critic_ref.forward(obs, act, mask);
-    CHECK(max_abs_diff(q1, r1) < 1e-5);
-    CHECK(max_abs_diff(q2, r2) < 1e-5);
-    (q1 + 2.0 * q2).sum().backward();
-    (r1 + 2.0 * r2).sum().backward();
-    CHECK(max_grad_diff(critic, critic_ref) < 1e-5);
+    for (const std::int64_t layers : {1, 2}) {
+      auto o = small_options(past);
+      o.lstm_layers = layers;
+      o.after_lstm = {5};
+      const int W = 6;
+      const auto mask = left_padded_mask({0, 5, 1, 2, 3, 4, 0, 5, 2}, W);
+      const auto obs = zero_masked(at::randn({9, W, 4}), mask);
+      const auto act = zero_masked(at::rand({9, W, 2}) * 2.0 - 1.0, mask);
+      const auto hist_obs = obs.slice(1, 0, W - 1);
+      const auto hist = past ? at::cat({hist_obs, act.slice(1, 0, W - 1)}, 2) : hist_obs;
+      const auto o_t = obs.select(1, W - 1);
+      const auto oa_t = at::cat({o_t, act.select(1, W - 1)}, 1);
+
+      nets::LstmTd3Actor actor(o);
+      ReferenceNet actor_ref(actor, "net.", 0, o, 4, 2);
+      const auto a = actor.forward(obs, act.slice(1, 0, W - 1), mask);
+      const auto a_ref = at::tanh(actor_ref.forward(hist, mask, o_t));
+      CHECK(max_abs_diff(a, a_ref) < 1e-5);
+      a.sum().backward();
+      a_ref.sum().backward();
+      CHECK(actor_ref.grad_diff(actor, "net.") < 1e-5);
+
+      nets::LstmTd3TwinCritic critic(o);
+      ReferenceNet q1_ref(critic, "net.", 0, o, 6, 1), q2_ref(critic, "net.", 1, o, 6, 1);
+      const auto [q1, q2] = critic.forward(obs, act, mask);
+      const auto r1 = q1_ref.forward(hist, mask, oa_t);
+      const auto r2 = q2_ref.forward(hist, mask, oa_t);
+      CHECK(max_abs_diff(q1, r1) < 1e-5);
+      CHECK(max_abs_diff(q2, r2) < 1e-5);
+      CHECK(max_abs_diff(q1, q2) > 1e-3);  // two different networks
+      (q1 + 2.0 * q2).sum().backward();
+      (r1 + 2.0 * r2).sum().backward();
+      CHECK(q1_ref.grad_diff(critic, "net.") < 1e-5);
+      CHECK(q2_ref.grad_diff(critic, "net.") < 1e-5);
+    }
   }
 }
 
-TEST_CASE("lstm_td3 q1 (the actor-loss path) gives the exact action gradient",
+TEST_CASE("lstm_td3 q1 (the actor-loss path) gives Q1 and its exact action gradient",
           "[unit][algos][lstm_td3]") {
   torch::manual_seed(5);
   nets::LstmTd3TwinCritic critic(small_options(false));
@@ -247,10 +349,10 @@ TEST_CASE("lstm_td3 q1 (the actor-loss path) gives the exact action gradient",
   auto act_b = act0.clone().set_requires_grad(true);
   const auto qa = critic.q1(obs, act_a, mask);
   const auto qb = critic.forward(obs, act_b, mask).first;
-  CHECK(at::equal(qa, qb));
+  CHECK(max_abs_diff(qa, qb) < 1e-6);
   qa.sum().backward();
   qb.sum().backward();
-  CHECK(max_abs_diff(act_a.grad(), act_b.grad()) < 1e-7);
+  CHECK(max_abs_diff(act_a.grad(), act_b.grad()) < 1e-6);
 }
 
 namespace {
@@ -341,7 +443,8 @@ TEST_CASE("lstm_td3 with the reference sizes: history 5 and the parameter counts
       "", "test", {"algo.name=lstm_td3", "algo.lstm.critic_past_actions=true"});
   CHECK(algos::make_algorithm(cfg_oa, {5, 3})->params().total == 183'811 + 2 * 183'937);
   // history 0 has no memory to read
-  const auto cfg0 = config::parse_run_config_string("", "test", {"algo.name=lstm_td3", "algo.history=0"});
+  const auto cfg0 =
+      config::parse_run_config_string("", "test", {"algo.name=lstm_td3", "algo.history=0"});
   CHECK_THROWS_WITH(algos::make_algorithm(cfg0, {5, 3}),
                     Catch::Contains("lstm_td3 needs a history of at least 1 step"));
 }
