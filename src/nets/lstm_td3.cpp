@@ -5,7 +5,6 @@
 #include <ATen/ops/cat.h>
 #include <ATen/ops/empty.h>
 #include <ATen/ops/mul.h>
-#include <ATen/ops/relu.h>
 #include <ATen/ops/tanh.h>
 #include <ATen/ops/zeros.h>
 #include <torch/autograd.h>
@@ -416,7 +415,7 @@ StackedReluLayersImpl::StackedReluLayersImpl(std::int64_t k, std::int64_t in,
 }
 
 torch::Tensor StackedReluLayersImpl::forward(torch::Tensor x, std::int64_t only) {
-  for (auto& l : layers_) x = at::relu(l->forward(x, only));
+  for (auto& l : layers_) x = l->forward(x, only).relu_();  // in place on a fresh output
   return x;
 }
 
@@ -499,11 +498,12 @@ torch::Tensor LstmTd3NetImpl::forward(const LstmHistory& h, const torch::Tensor&
   const std::int64_t K = only < 0 ? k_ : 1;
   const std::int64_t T = h.x.size(0), B = h.x.size(1);
   auto memory = [&] {
-    // the same history for every network: [T * B, in] broadcast to [K, T * B, in]
-    auto x = h.x.view({1, T * B, h.x.size(2)}).expand({K, T * B, h.x.size(2)});
-    x = pre_->forward(x, only);
-    // without pre-LSTM layers the input stays shared: [T, B, in]
-    x = x.size(0) == K && x.stride(0) != 0 ? x.view({K, T, B, x.size(2)}) : h.x;
+    // the same history [T, B, in] for every network; the pre-LSTM layers make it [K, T, B, P]
+    torch::Tensor x = h.x;
+    if (!pre_->empty()) {
+      const auto shared = h.x.view({1, T * B, h.x.size(2)}).expand({K, T * B, h.x.size(2)});
+      x = pre_->forward(shared, only).view({K, T, B, pre_->out_dim()});
+    }
     // the output at the last step (the most recent real one): [K, B, H]
     return after_->forward(lstm_->forward(x, h.mask, /*force_last=*/true, only), only);
   };

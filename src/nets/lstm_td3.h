@@ -45,6 +45,7 @@ class StackedReluLayersImpl : public torch::nn::Module {
   StackedReluLayersImpl(std::int64_t k, std::int64_t in, const std::vector<std::int64_t>& sizes);
   torch::Tensor forward(torch::Tensor x, std::int64_t only = -1);  // as StackedLinear
   std::int64_t out_dim() const { return out_; }
+  bool empty() const { return layers_.empty(); }
 
  private:
   std::vector<StackedLinear> layers_;
@@ -73,7 +74,8 @@ class FastLstmImpl : public torch::nn::Module {
   // x [K, T, B, input] (time-major per network) or [T, B, input] (the same input for all K);
   // mask [B, T] of 0/1 floats, any strides (1: the row takes the step); force_last: every row
   // takes the last step (LSTM-TD3's length-0 history, read as one step of zero input)
-  // -> [K, B, hidden]: the last layer's h after the last step. only >= 0: network `only` alone
+  // -> [K, B, hidden]: the last layer's h after the last step. only >= 0: network `only` alone.
+  // The mask is read again by the backward pass: keep its memory unchanged until then.
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mask, bool force_last = false,
                         std::int64_t only = -1);
   const FastLstmOptions& options() const { return o_; }

@@ -303,6 +303,7 @@ TEST_CASE("lstm_td3 networks equal the reference layout (right padding, gather a
       auto o = small_options(past);
       o.lstm_layers = layers;
       o.after_lstm = {5};
+      if (layers == 2) o.pre_lstm = {};  // the LSTM reads the history itself (shared input)
       const int W = 6;
       const auto mask = left_padded_mask({0, 5, 1, 2, 3, 4, 0, 5, 2}, W);
       const auto obs = zero_masked(at::randn({9, W, 4}), mask);
