@@ -193,17 +193,7 @@ class RmfAgent final : public Algorithm {
 
   void save(std::ostream& os) const override {
     torch::serialize::OutputArchive ar;
-    save_module(ar, "actor", *actor_);
-    save_module(ar, "actor_target", *actor_target_);
-    save_module(ar, "critic", *critic_);
-    save_module(ar, "critic_target", *critic_target_);
-    torch::serialize::OutputArchive aopt, copt;
-    actor_opt_->save(aopt);
-    critic_opt_->save(copt);
-    ar.write("actor_opt", aopt);
-    ar.write("critic_opt", copt);
-    ar.write("noise_rng", gen_.get_state());
-    ar.write("updates", torch::tensor(static_cast<std::int64_t>(updates_)));
+    save_td3_state(ar, td3_state());
     // the acting hidden states (checkpoints happen mid-episode)
     for (int c = 0; c < 2; ++c) {
       ar.write(state_key(c, "h"), state_[c].h);
@@ -215,20 +205,7 @@ class RmfAgent final : public Algorithm {
   void load(std::istream& is) override {
     torch::serialize::InputArchive ar;
     ar.load_from(is);
-    load_module(ar, "actor", *actor_);
-    load_module(ar, "actor_target", *actor_target_);
-    load_module(ar, "critic", *critic_);
-    load_module(ar, "critic_target", *critic_target_);
-    torch::serialize::InputArchive aopt, copt;
-    ar.read("actor_opt", aopt);
-    ar.read("critic_opt", copt);
-    actor_opt_->load(aopt);
-    critic_opt_->load(copt);
-    Tensor rng, updates;
-    ar.read("noise_rng", rng);
-    gen_.set_state(rng);
-    ar.read("updates", updates);
-    updates_ = updates.item<std::int64_t>();
+    load_td3_state(ar, td3_state());
     for (int c = 0; c < 2; ++c) {
       nets::RnnState s = actor_->initial_state(1);
       ar.read(state_key(c, "h"), s.h);
@@ -261,17 +238,13 @@ class RmfAgent final : public Algorithm {
   static std::string state_key(int c, const char* part) {
     return std::string(c == 0 ? "state_train_" : "state_eval_") + part;
   }
-  static void save_module(torch::serialize::OutputArchive& ar, const std::string& key,
-                          const torch::nn::Module& m) {
-    torch::serialize::OutputArchive sub;
-    m.save(sub);
-    ar.write(key, sub);
-  }
-  static void load_module(torch::serialize::InputArchive& ar, const std::string& key,
-                          torch::nn::Module& m) {
-    torch::serialize::InputArchive sub;
-    ar.read(key, sub);
-    m.load(sub);
+  Td3State td3_state() const {
+    // save_td3_state reads through these pointers; load_td3_state writes through them
+    auto* self = const_cast<RmfAgent*>(this);
+    return {self->actor_.ptr().get(),      self->actor_target_.ptr().get(),
+            self->critic_.ptr().get(),     self->critic_target_.ptr().get(),
+            self->actor_opt_.get(),        self->critic_opt_.get(),
+            &self->gen_,                   &self->updates_};
   }
 
   AlgoSpec spec_;

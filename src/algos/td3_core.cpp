@@ -147,37 +147,14 @@ class Td3Agent final : public Algorithm {
 
   void save(std::ostream& os) const override {
     torch::serialize::OutputArchive ar;
-    save_module(ar, "actor", *actor_);
-    save_module(ar, "actor_target", *actor_target_);
-    save_module(ar, "critic", *critic_);
-    save_module(ar, "critic_target", *critic_target_);
-    torch::serialize::OutputArchive aopt, copt;
-    actor_opt_->save(aopt);
-    critic_opt_->save(copt);
-    ar.write("actor_opt", aopt);
-    ar.write("critic_opt", copt);
-    ar.write("noise_rng", gen_.get_state());
-    ar.write("updates", torch::tensor(static_cast<std::int64_t>(updates_)));
+    save_td3_state(ar, state());
     ar.save_to(os);
   }
 
   void load(std::istream& is) override {
     torch::serialize::InputArchive ar;
     ar.load_from(is);
-    load_module(ar, "actor", *actor_);
-    load_module(ar, "actor_target", *actor_target_);
-    load_module(ar, "critic", *critic_);
-    load_module(ar, "critic_target", *critic_target_);
-    torch::serialize::InputArchive aopt, copt;
-    ar.read("actor_opt", aopt);
-    ar.read("critic_opt", copt);
-    actor_opt_->load(aopt);
-    critic_opt_->load(copt);
-    torch::Tensor state, updates;
-    ar.read("noise_rng", state);
-    gen_.set_state(state);
-    ar.read("updates", updates);
-    updates_ = updates.item<std::int64_t>();
+    load_td3_state(ar, state());
   }
 
   ParamCount params() const override {
@@ -188,17 +165,12 @@ class Td3Agent final : public Algorithm {
   }
 
  private:
-  static void save_module(torch::serialize::OutputArchive& ar, const std::string& key,
-                          const torch::nn::Module& m) {
-    torch::serialize::OutputArchive sub;
-    m.save(sub);
-    ar.write(key, sub);
-  }
-  static void load_module(torch::serialize::InputArchive& ar, const std::string& key,
-                          torch::nn::Module& m) {
-    torch::serialize::InputArchive sub;
-    ar.read(key, sub);
-    m.load(sub);
+  Td3State state() const {
+    // the archive functions read through these pointers; load() writes through them
+    auto* self = const_cast<Td3Agent*>(this);
+    return {self->actor_.get(),      self->actor_target_.get(), self->critic_.get(),
+            self->critic_target_.get(), self->actor_opt_.get(),  self->critic_opt_.get(),
+            &self->gen_,             &self->updates_};
   }
 
   std::string name_;
@@ -219,6 +191,51 @@ std::unique_ptr<Algorithm> make_td3_agent(std::string name, int history, AlgoSpe
                                           const Td3Options& options, std::uint64_t seed) {
   return std::make_unique<Td3Agent>(std::move(name), history, spec, make_actor, make_critic,
                                     options, seed);
+}
+
+namespace {
+void save_module(torch::serialize::OutputArchive& ar, const std::string& key,
+                 const torch::nn::Module& m) {
+  torch::serialize::OutputArchive sub;
+  m.save(sub);
+  ar.write(key, sub);
+}
+void load_module(torch::serialize::InputArchive& ar, const std::string& key, torch::nn::Module& m) {
+  torch::serialize::InputArchive sub;
+  ar.read(key, sub);
+  m.load(sub);
+}
+}  // namespace
+
+void save_td3_state(torch::serialize::OutputArchive& ar, const Td3State& s) {
+  save_module(ar, "actor", *s.actor);
+  save_module(ar, "actor_target", *s.actor_target);
+  save_module(ar, "critic", *s.critic);
+  save_module(ar, "critic_target", *s.critic_target);
+  torch::serialize::OutputArchive aopt, copt;
+  s.actor_opt->save(aopt);
+  s.critic_opt->save(copt);
+  ar.write("actor_opt", aopt);
+  ar.write("critic_opt", copt);
+  ar.write("noise_rng", s.noise_gen->get_state());
+  ar.write("updates", torch::tensor(*s.updates));
+}
+
+void load_td3_state(torch::serialize::InputArchive& ar, const Td3State& s) {
+  load_module(ar, "actor", *s.actor);
+  load_module(ar, "actor_target", *s.actor_target);
+  load_module(ar, "critic", *s.critic);
+  load_module(ar, "critic_target", *s.critic_target);
+  torch::serialize::InputArchive aopt, copt;
+  ar.read("actor_opt", aopt);
+  ar.read("critic_opt", copt);
+  s.actor_opt->load(aopt);
+  s.critic_opt->load(copt);
+  torch::Tensor rng, updates;
+  ar.read("noise_rng", rng);
+  s.noise_gen->set_state(rng);
+  ar.read("updates", updates);
+  *s.updates = updates.item<std::int64_t>();
 }
 
 }  // namespace caerl::algos

@@ -9,6 +9,17 @@
 #include "algos/algorithm.h"
 #include "nets/policy.h"
 
+namespace at {
+class Generator;
+}
+namespace torch::optim {
+class Optimizer;
+}
+namespace torch::serialize {
+class InputArchive;
+class OutputArchive;
+}
+
 namespace caerl::algos {
 
 struct Td3Options {
@@ -32,5 +43,21 @@ using CriticFactory = std::function<std::shared_ptr<nets::TwinCriticBase>()>;
 std::unique_ptr<Algorithm> make_td3_agent(std::string name, int history, AlgoSpec spec,
                                           ActorFactory make_actor, CriticFactory make_critic,
                                           const Td3Options& options, std::uint64_t seed);
+
+// The state every TD3-family agent checkpoints: the four networks, both optimisers, the target
+// noise generator and the update counter, under fixed keys of one archive (agents add their own
+// keys beside them, e.g. RMF's acting hidden states).
+struct Td3State {
+  torch::nn::Module* actor;
+  torch::nn::Module* actor_target;
+  torch::nn::Module* critic;
+  torch::nn::Module* critic_target;
+  torch::optim::Optimizer* actor_opt;
+  torch::optim::Optimizer* critic_opt;
+  at::Generator* noise_gen;
+  std::int64_t* updates;
+};
+void save_td3_state(torch::serialize::OutputArchive& ar, const Td3State& s);
+void load_td3_state(torch::serialize::InputArchive& ar, const Td3State& s);
 
 }  // namespace caerl::algos
