@@ -25,6 +25,10 @@ add_library(caerl_core STATIC
   buffer/replay_buffer.cpp
   train/checkpoint.cpp
   train/trainer.cpp
+  train/run_lock.cpp
+  sweep/sweep.cpp
+  sweep/runner.cpp
+  report/report.cpp
   # torch translation units (keep them few: ~15 s each to compile)
   nets/mlp.cpp
   nets/flat.cpp
@@ -48,9 +52,11 @@ target_link_libraries(caerl_core
   PRIVATE mujoco::mujoco yaml-cpp Threads::Threads caerl_warnings caerl_sanitizers)
 
 add_executable(caerl cli/main.cpp cli/rollout.cpp cli/bench.cpp cli/train_cmd.cpp cli/params_cmd.cpp
-  cli/config_cmd.cpp)
+  cli/config_cmd.cpp cli/sweep_cmd.cpp cli/report_cmd.cpp)
 target_link_libraries(caerl PRIVATE caerl_core CLI11::CLI11 caerl_warnings caerl_sanitizers)
-target_compile_definitions(caerl PRIVATE CAERL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(caerl PRIVATE CAERL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CAERL_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}")
 
 install(TARGETS caerl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY envs/assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/caerl/assets FILES_MATCHING PATTERN "*.xml")
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/report/plot_curves.py DESTINATION ${CMAKE_INSTALL_DATADIR}/caerl/scripts)

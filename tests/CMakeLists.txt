@@ -23,6 +23,7 @@ add_executable(caerl_tests
   train/trainer_test.cpp
   nets/cae_test.cpp
   algos/algorithms_behaviour_test.cpp
+  sweep/sweep_test.cpp
 )
 target_link_libraries(caerl_tests PRIVATE caerl_test_main caerl_core mujoco::mujoco Catch2::Catch2
   caerl_warnings)
@@ -53,3 +54,15 @@ add_test(NAME resume_after_kill
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train/resume_after_kill.sh $<TARGET_FILE:caerl>
           ${CMAKE_CURRENT_BINARY_DIR}/resume_after_kill)
 set_tests_properties(resume_after_kill PROPERTIES LABELS "smoke;slow" TIMEOUT 600)
+
+# sweeps: the local backend end to end (failure isolation, resume, SIGINT), and the Slurm backend
+# on a real one-node cluster on localhost (installs slurm-wlm and munge; needs root, else skipped)
+add_test(NAME local_sweep
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/local_sweep_test.sh $<TARGET_FILE:caerl>
+          ${CMAKE_CURRENT_BINARY_DIR}/local_sweep ${CMAKE_CURRENT_SOURCE_DIR}/sweep/tiny_sweep.yaml)
+set_tests_properties(local_sweep PROPERTIES LABELS "smoke;sweep" TIMEOUT 600)
+add_test(NAME slurm_sweep
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep/slurm_sweep_test.sh $<TARGET_FILE:caerl>
+          ${CMAKE_CURRENT_BINARY_DIR}/slurm_sweep ${CMAKE_CURRENT_SOURCE_DIR}/sweep/tiny_sweep.yaml)
+set_tests_properties(slurm_sweep PROPERTIES LABELS "slurm;sweep" SKIP_RETURN_CODE 77 TIMEOUT 900
+  RUN_SERIAL TRUE)

@@ -14,5 +14,7 @@ void add_bench_command(CLI::App& app);
 void add_config_commands(CLI::App& app);
 void add_train_commands(CLI::App& app);
 void add_params_command(CLI::App& app);
+void add_sweep_commands(CLI::App& app);
+void add_report_command(CLI::App& app);
 
 }  // namespace caerl::cli

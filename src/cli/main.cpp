@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   caerl::cli::add_config_commands(app);
   caerl::cli::add_train_commands(app);
   caerl::cli::add_params_command(app);
+  caerl::cli::add_sweep_commands(app);
+  caerl::cli::add_report_command(app);
 
   try {
     app.parse(argc, argv);

@@ -277,6 +277,31 @@ Tree compose_string(const std::string& yaml_text, const std::string& name, Diagn
   return Composer(d).text_tree(yaml_text, name);
 }
 
+bool set_value(Tree& root, const std::string& key, Tree value, const Source& where,
+               Diagnostics& d) {
+  const std::vector<std::string> parts = split(key, '.');
+  bool well_formed = true;
+  for (const auto& p : parts) well_formed = well_formed && !p.empty();
+  if (!well_formed) {
+    d.add(where, "", "expected a key path like algo.tau, got '" + key + "'");
+    return false;
+  }
+  if (parts[0] == "include") {
+    d.add(where, "include", "includes go in a config file, not in --set or a sweep axis");
+    return false;
+  }
+  // {a: {b: {c: value}}}, merged like one more file
+  Tree over = Tree::map(where);
+  Tree* at = &over;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    at->entries.push_back(Tree::Entry{parts[i], where, Tree::map(where)});
+    at = &at->entries.back().value;
+  }
+  at->entries.push_back(Tree::Entry{parts.back(), where, std::move(value)});
+  merge(root, std::move(over));
+  return true;
+}
+
 void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d) {
   for (const std::string& set : sets) {
     const Source where{"--set " + set};
@@ -287,18 +312,6 @@ void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d
       continue;
     }
     const std::string key = trim(set.substr(0, eq));
-    const std::vector<std::string> parts = split(key, '.');
-    bool well_formed = true;
-    for (const auto& p : parts) well_formed = well_formed && !p.empty();
-    if (!well_formed) {
-      d.add(where, "", "expected a key path like algo.tau before '=', got '" + key + "'");
-      continue;
-    }
-    if (parts[0] == "include") {
-      d.add(where, "include", "includes go in a config file, not in --set");
-      continue;
-    }
-
     YAML::Node node;
     try {
       node = YAML::Load(set.substr(eq + 1));
@@ -308,16 +321,7 @@ void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d
     }
     Tree value = convert(node, where.file, key, d);
     restamp(value, where);
-
-    // {a: {b: {c: value}}}, merged like one more file
-    Tree over = Tree::map(where);
-    Tree* at = &over;
-    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-      at->entries.push_back(Tree::Entry{parts[i], where, Tree::map(where)});
-      at = &at->entries.back().value;
-    }
-    at->entries.push_back(Tree::Entry{parts.back(), where, std::move(value)});
-    merge(root, std::move(over));
+    set_value(root, key, std::move(value), where, d);
   }
 }
 

@@ -188,16 +188,24 @@ void apply_preset(detail::Tree& t, detail::Diagnostics& d) {
   t = std::move(base);
 }
 
-// the steps after composing the files: --set, the algorithm preset, the typed read, resolve()
 RunConfig finish(detail::Tree t, const std::vector<std::string>& sets, detail::Diagnostics& d) {
-  detail::apply_sets(t, sets, d);
-  apply_preset(t, d);
-  RunConfig c = detail::read_run_config(t, d);
+  RunConfig c;
+  detail::finish_run_config(std::move(t), sets, d, c);
   d.throw_if_any();
-  resolve(c);
   return c;
 }
 }  // namespace
+
+bool detail::finish_run_config(Tree t, const std::vector<std::string>& sets, Diagnostics& d,
+                               RunConfig& out) {
+  const std::size_t before = d.size();
+  apply_sets(t, sets, d);
+  apply_preset(t, d);
+  out = read_run_config(t, d);
+  if (d.size() != before) return false;
+  resolve(out);
+  return true;
+}
 
 RunConfig load_run_config(const std::string& path, const std::vector<std::string>& sets) {
   detail::Diagnostics d;

@@ -47,6 +47,7 @@ class Diagnostics {
   void open(const std::string& file);
   void add(Source where, std::string path, std::string message);
   bool empty() const { return items_.empty(); }
+  std::size_t size() const { return items_.size(); }
   // throws ConfigError holding every diagnostic, sorted; no-op when there are none
   void throw_if_any() const;
 
@@ -186,6 +187,21 @@ class Reader {
     return ok;
   }
 
+  bool read(const Tree& t, const std::string& path, std::vector<std::string>& out) {
+    if (t.kind != Tree::Kind::kList) {
+      d_.add(t.where, path, "expected a list of strings, e.g. [a, b], got " + t.describe());
+      return false;
+    }
+    bool ok = true;
+    out.clear();
+    for (std::size_t i = 0; i < t.items.size(); ++i) {
+      std::string v;
+      ok = read(t.items[i], path + "[" + std::to_string(i) + "]", v) && ok;
+      out.push_back(v);
+    }
+    return ok;
+  }
+
   const Tree& map_;
   std::string prefix_;
   Diagnostics& d_;
@@ -210,10 +226,18 @@ Tree compose_file(const std::string& path, Diagnostics& d);
 Tree compose_string(const std::string& yaml_text, const std::string& name, Diagnostics& d);
 // merges each "a.b.c=value" into `root`, in order
 void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d);
+// merges {a: {b: {c: value}}} for the key "a.b.c" into `root`; false (and a diagnostic at
+// `where`) for a malformed key or `include`
+bool set_value(Tree& root, const std::string& key, Tree value, const Source& where,
+               Diagnostics& d);
 // maps merge key by key, recursively; anything else replaces
 void merge(Tree& base, Tree over);
 
 // yaml_reader.cpp: the typed read; unset fields keep their defaults
 RunConfig read_run_config(const Tree& root, Diagnostics& d);
+// the steps after composing: `sets`, the algorithm preset, the typed read, then resolve() when
+// that added no diagnostic; false when it did (the problems are in `d`)
+bool finish_run_config(Tree t, const std::vector<std::string>& sets, Diagnostics& d,
+                       RunConfig& out);
 
 }  // namespace caerl::config::detail

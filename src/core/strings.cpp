@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdio>
 #include <numeric>
 
 namespace caerl {
@@ -74,6 +76,18 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
   std::string out;
   if (!near.empty()) out = "did you mean '" + near + "'? ";
   return out + "known: " + join(candidates);
+}
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const auto total = static_cast<long>(s);
+  char buf[32];
+  if (total >= 3600) {
+    std::snprintf(buf, sizeof buf, "%ldh%02ldm", total / 3600, (total / 60) % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%ldm%02lds", total / 60, total % 60);
+  }
+  return buf;
 }
 
 }  // namespace caerl

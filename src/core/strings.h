@@ -18,4 +18,7 @@ std::string trim(const std::string& s);
 // "unknown X 'foo'; did you mean 'fob'? known: a, b" pieces
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 
+// "12m05s" below an hour, "3h07m" above; "?" for negative or non-finite seconds
+std::string format_duration(double seconds);
+
 }  // namespace caerl

@@ -23,6 +23,8 @@
 #include "envs/agent_env.h"
 #include "envs/registry.h"
 #include "train/checkpoint.h"
+#include "train/run_lock.h"
+#include "core/strings.h"
 
 namespace caerl::train {
 
@@ -32,18 +34,6 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-std::string format_duration(double s) {
-  if (!std::isfinite(s) || s < 0) return "?";
-  const auto total = static_cast<long>(s);
-  char buf[32];
-  if (total >= 3600) {
-    std::snprintf(buf, sizeof buf, "%ldh%02ldm", total / 3600, (total / 60) % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%ldm%02lds", total / 60, total % 60);
-  }
-  return buf;
-}
 
 std::unique_ptr<envs::AgentEnv> make_agent_env(const config::RunConfig& cfg, std::uint64_t seed) {
   envs::EnvOptions eo;
@@ -188,6 +178,7 @@ class Run {
 
   TrainResult run() {
     fs::create_directories(fs::path(dir_) / "checkpoints");
+    lock_ = RunDirLock(dir_);  // before anything is written: one process per run directory
     log_ = make_logger(dir_, opts_.quiet);
     const std::string ckpt_path = latest_checkpoint_path(dir_);
     const bool resuming = opts_.resume && fs::exists(ckpt_path);
@@ -491,6 +482,7 @@ class Run {
   int N_ = 0;
   std::int64_t start_steps_ = 0;
   std::uint64_t hash_ = 0;
+  RunDirLock lock_;
   std::shared_ptr<spdlog::logger> log_;
   std::unique_ptr<CsvFile> metrics_, episodes_;
 

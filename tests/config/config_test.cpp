@@ -15,6 +15,7 @@
 #include "config/yaml_tree.h"
 #include "core/strings.h"
 #include "envs/registry.h"
+#include "support/temp_dir.h"
 
 using namespace caerl;
 using namespace caerl::config;
@@ -42,34 +43,6 @@ RunConfig resolved_defaults() {
   resolve(c);
   return c;
 }
-
-// a scratch directory under the current one (ctest: the build tree), removed at scope exit;
-// paths in messages are relative to the current directory, as a user would write them
-class TempDir {
- public:
-  TempDir() : path_("config_test_tmp_" + std::to_string(::getpid())) {
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  // writes `text` to <dir>/<rel> and returns that path
-  std::string write(const std::string& rel, const std::string& text) const {
-    const std::string p = path_ + "/" + rel;
-    std::filesystem::create_directories(std::filesystem::path(p).parent_path());
-    std::ofstream(p) << text;
-    return p;
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
 
 }  // namespace
 
@@ -170,7 +143,7 @@ TEST_CASE("the stable public schema paths exist", "[unit][config]") {
 
 TEST_CASE("includes merge in order: included files first, then the file's own keys",
           "[unit][config]") {
-  TempDir dir;
+  caerl::test::TempDir dir("config_test");
   dir.write("base.yaml",
             "seed: 1\n"
             "algo:\n"
@@ -213,7 +186,7 @@ TEST_CASE("includes merge in order: included files first, then the file's own ke
 }
 
 TEST_CASE("--set overrides apply after the files, in order", "[unit][config]") {
-  TempDir dir;
+  caerl::test::TempDir dir("config_test");
   const std::string main = dir.write("exp.yaml", "algo:\n  tau: 0.01\n  hidden: [32]\n");
   const RunConfig c = load_run_config(
       main, {"algo.hidden=[64,64]", "env.id=Hopper-v4", "algo.tau=0.2", "algo.tau=0.3",
@@ -361,7 +334,7 @@ TEST_CASE("malformed YAML reports the line", "[unit][config]") {
 }
 
 TEST_CASE("include problems name the file and the including line", "[unit][config]") {
-  TempDir dir;
+  caerl::test::TempDir dir("config_test");
   const std::string& d = dir.path();
 
   const std::string a = dir.write("a.yaml", "include: b.yaml\nseed: 1\n");
@@ -393,7 +366,7 @@ TEST_CASE("include problems name the file and the including line", "[unit][confi
 
 TEST_CASE("all errors of all files are reported together, sorted by file and line",
           "[unit][config]") {
-  TempDir dir;
+  caerl::test::TempDir dir("config_test");
   const std::string& d = dir.path();
   // visit order is algo before train; the report follows the lines
   dir.write("base.yaml",
@@ -445,13 +418,13 @@ TEST_CASE("--set problems name the argument", "[unit][config]") {
   CHECK(errors_of_text("", {"algo.tau"}) ==
         "--set algo.tau: expected key=value, e.g. --set algo.tau=0.01");
   CHECK(errors_of_text("", {"algo..tau=1"}) ==
-        "--set algo..tau=1: expected a key path like algo.tau before '=', got 'algo..tau'");
+        "--set algo..tau=1: expected a key path like algo.tau, got 'algo..tau'");
   CHECK(errors_of_text("", {"algo.hidden=[64,"}) ==
         "--set algo.hidden=[64,: algo.hidden: YAML syntax error in the value: end of sequence "
         "flow not found");
   CHECK(errors_of_text("", {"seed.x=1"}) == "--set seed.x=1: seed: expected an integer, got a map");
   CHECK(errors_of_text("", {"include=a.yaml"}) ==
-        "--set include=a.yaml: include: includes go in a config file, not in --set");
+        "--set include=a.yaml: include: includes go in a config file, not in --set or a sweep axis");
 }
 
 TEST_CASE("optional fields take null, ~ and auto as absent", "[unit][config]") {

@@ -1,0 +1,51 @@
+// `caerl report RUNS_DIR [--out DIR]`: tables (Markdown, LaTeX), CSV and learning-curve figures.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "algos/torch_runtime.h"
+#include "cli/commands.h"
+#include "report/report.h"
+
+namespace caerl::cli {
+
+namespace {
+
+// the plotter: next to the source tree when run from a build, else the install prefix's copy
+std::string default_plot_script() {
+  const std::string in_source = std::string(CAERL_SOURCE_DIR) + "/scripts/report/plot_curves.py";
+  if (std::filesystem::exists(in_source)) return in_source;
+  return std::string(CAERL_INSTALL_DATADIR) + "/caerl/scripts/plot_curves.py";
+}
+
+}  // namespace
+
+void add_report_command(CLI::App& app) {
+  auto o = std::make_shared<report::ReportOptions>();
+  o->plot_script = default_plot_script();
+  auto* cmd = app.add_subcommand(
+      "report", "Paper-style results from run directories: results.md/.tex (mean +- std over seeds "
+                "of the final-20% evaluation return, the paper's values beside), cost table, "
+                "learning-curve PNGs");
+  cmd->add_option("runs_dir", o->runs_dir, "Directory holding run directories (searched recursively)")
+      ->required();
+  cmd->add_option("--out", o->out_dir, "Where the report goes (default: RUNS_DIR/report)");
+  cmd->add_option("--final-fraction", o->final_fraction,
+                  "Share of the training steps at the end that scores a run")
+      ->check(CLI::Range(0.01, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--smooth", o->smooth, "Moving average over this many evaluations in the plots")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_flag("--no-plots", [o](std::int64_t) { o->plots = false; }, "Write the tables and CSV only");
+  cmd->add_option("--python", o->python, "Python with matplotlib")->capture_default_str();
+  cmd->add_option("--plot-script", o->plot_script, "The plotter")->capture_default_str();
+  cmd->callback([o] {
+    algos::set_torch_threads(1);
+    for (const auto& f : report::write_report(*o)) std::printf("wrote %s\n", f.c_str());
+  });
+}
+
+}  // namespace caerl::cli

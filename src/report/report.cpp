@@ -1,0 +1,485 @@
+// The report: collect run directories, score them the paper's way, write tables, CSV for the
+// plotter, and call it.
+#include "report/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include "algos/algorithm.h"
+#include "config/yaml_reader.h"
+#include "core/error.h"
+#include "core/strings.h"
+#include "envs/observation.h"
+#include "envs/registry.h"
+#include "sweep/runner.h"
+
+namespace caerl::report {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// ---- the paper's numbers ----------------------------------------------------------------------
+
+struct PaperCell {
+  const char* algo;
+  const char* env;
+  const char* obs;  // position | full
+  double mean, std;
+};
+// Table 2 of the CAE-TD3 paper. Its "Pendulum-v4" is Pendulum-v1 (docs/experiments.md).
+constexpr PaperCell kTable2[] = {
+    {"cae_td3", "Ant-v4", "position", 2520.99, 317.59},
+    {"cae_td3", "Pendulum-v1", "position", -157.70, 11.77},
+    {"cae_td3", "Hopper-v4", "position", 981.17, 66.70},
+    {"cae_td3", "Walker2d-v4", "position", 1907.39, 168.27},
+    {"rmf", "Ant-v4", "position", 1676.61, 171.34},
+    {"rmf", "Pendulum-v1", "position", -178.69, 22.1},
+    {"rmf", "Hopper-v4", "position", 802.22, 48.14},
+    {"rmf", "Walker2d-v4", "position", 1970.68, 179.72},
+    {"fw_td3", "Ant-v4", "position", 725.27, 165.50},
+    {"fw_td3", "Pendulum-v1", "position", -160.70, 10.44},
+    {"fw_td3", "Hopper-v4", "position", 591.22, 16.10},
+    {"fw_td3", "Walker2d-v4", "position", 303.45, 23.34},
+    {"lstm_td3", "Ant-v4", "position", 1203.98, 98.37},
+    {"lstm_td3", "Pendulum-v1", "position", -391.33, 31.56},
+    {"lstm_td3", "Hopper-v4", "position", 536.28, 17.10},
+    {"lstm_td3", "Walker2d-v4", "position", 679.70, 35.53},
+    {"cae_td3_fo", "Ant-v4", "full", 4586.06, 97.39},
+    {"cae_td3_fo", "Pendulum-v1", "full", -187.78, 94.27},
+    {"cae_td3_fo", "Hopper-v4", "full", 2302.01, 104.85},
+    {"cae_td3_fo", "Walker2d-v4", "full", 3903.26, 210.47},
+    {"td3", "Ant-v4", "full", 3239.46, 219.17},
+    {"td3", "Pendulum-v1", "full", -154.79, 7.34},
+    {"td3", "Hopper-v4", "full", 3073.67, 111.13},
+    {"td3", "Walker2d-v4", "full", 3326.81, 265.54},
+    {"lstm_td3", "Ant-v4", "full", 3856.28, 106.30},
+    {"lstm_td3", "Pendulum-v1", "full", -146.91, 7.82},
+    {"lstm_td3", "Hopper-v4", "full", 3136.92, 112.05},
+    {"lstm_td3", "Walker2d-v4", "full", 3383.26, 125.47},
+};
+
+// Table 3 (Hopper-v4, position only): parameters (paper rule) and training hours on a V100
+struct PaperCost {
+  const char* algo;
+  long params;  // 0: "NA"
+  double hours;
+};
+constexpr PaperCost kTable3[] = {
+    {"cae_td3", 200231, 6.48}, {"rmf", 199104, 7.78}, {"lstm_td3", 150658, 4.92}, {"fw_td3", 0, 1.83}};
+
+// the paper's column and row orders; others follow in order of appearance
+const std::vector<std::string> kEnvOrder = {"Ant-v4", "Pendulum-v1", "Hopper-v4", "Walker2d-v4",
+                                            "InvertedPendulum-v4"};
+const std::vector<std::string> kAlgoOrder = {"cae_td3", "cae_td3_fo", "rmf", "fw_td3", "td3", "lstm_td3"};
+
+// ---- reading run directories -----------------------------------------------------------------
+
+std::vector<std::string> split_csv(const std::string& line) { return split(line, ','); }
+
+void read_metrics(const std::string& path, RunRecord& r) {
+  std::ifstream f(path);
+  std::string line;
+  if (!std::getline(f, line)) return;
+  const auto header = split_csv(trim(line));
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t cs = col("step"), cr = col("eval/return_mean");
+  CAERL_CHECK(cs < header.size() && cr < header.size(), path,
+              ":1: expected the columns step and eval/return_mean in the header");
+  int lineno = 1;
+  while (std::getline(f, line)) {
+    ++lineno;
+    const auto cells = split_csv(trim(line));
+    if (cells.size() <= std::max(cs, cr) || trim(cells[cr]).empty()) continue;
+    try {
+      r.eval_steps.push_back(std::stoll(cells[cs]));
+      r.eval_returns.push_back(std::stod(cells[cr]));
+    } catch (const std::exception&) {
+      throw Error(path + ":" + std::to_string(lineno), "malformed row: " + line);
+    }
+  }
+}
+
+double read_timing_sps(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("steps_per_s:", 0) == 0) return std::atof(line.c_str() + 12);
+  }
+  return 0.0;
+}
+
+// "Hopper-v4__cae_td3__history-5__s3" -> "cae_td3__history-5"; the algorithm when the name has
+// another shape
+std::string group_of(const std::string& dir_name, const std::string& env, const std::string& algo,
+                     std::int64_t seed) {
+  const std::string prefix = env + "__";
+  const std::string suffix = "__s" + std::to_string(seed);
+  if (dir_name.size() > prefix.size() + suffix.size() && dir_name.rfind(prefix, 0) == 0 &&
+      dir_name.compare(dir_name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    return dir_name.substr(prefix.size(), dir_name.size() - prefix.size() - suffix.size());
+  }
+  return algo;
+}
+
+template <class T>
+std::size_t rank(const std::vector<T>& order, const T& x) {
+  return static_cast<std::size_t>(std::find(order.begin(), order.end(), x) - order.begin());
+}
+
+// ---- formatting --------------------------------------------------------------------------------
+
+std::string num(double v, int digits = 2) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string steps_short(std::int64_t s) {
+  if (s >= 1000000 && s % 100000 == 0) return num(static_cast<double>(s) / 1e6, s % 1000000 ? 1 : 0) + "M";
+  if (s >= 1000) return num(static_cast<double>(s) / 1e3, s % 1000 ? 1 : 0) + "k";
+  return std::to_string(s);
+}
+
+struct Cell {
+  std::vector<const RunRecord*> done, partial;
+  double mean = 0.0, std = 0.0;
+};
+
+void finish_cell(Cell& c) {
+  if (c.done.empty()) return;
+  double s = 0.0;
+  for (const auto* r : c.done) s += r->final_score;
+  c.mean = s / static_cast<double>(c.done.size());
+  double v = 0.0;
+  for (const auto* r : c.done) v += (r->final_score - c.mean) * (r->final_score - c.mean);
+  c.std = std::sqrt(v / static_cast<double>(c.done.size()));
+}
+
+std::string partial_note(const Cell& c) {
+  if (c.partial.empty()) return "";
+  std::vector<std::string> parts;
+  for (const auto* r : c.partial) {
+    parts.push_back("s" + std::to_string(r->seed) + " " + r->state + " at " + steps_short(r->steps_done) + "/" +
+                    steps_short(r->total_steps));
+  }
+  return join(parts, ", ");
+}
+
+}  // namespace
+
+bool paper_table2(const std::string& algo, const std::string& env, const std::string& obs, double& mean,
+                  double& std) {
+  for (const auto& c : kTable2) {
+    if (algo == c.algo && env == c.env && obs == c.obs) {
+      mean = c.mean;
+      std = c.std;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction) {
+  CAERL_CHECK(fs::is_directory(runs_dir), runs_dir, ": not a directory");
+  std::vector<std::string> dirs;
+  for (auto it = fs::recursive_directory_iterator(runs_dir); it != fs::recursive_directory_iterator(); ++it) {
+    if (!it->is_directory()) continue;
+    const fs::path d = it->path();
+    if (d.filename() == "checkpoints" || d.filename() == "report") {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (fs::exists(d / "config.yaml") && fs::exists(d / "metrics.csv")) {
+      dirs.push_back(d.string());
+      it.disable_recursion_pending();
+    }
+  }
+  std::sort(dirs.begin(), dirs.end());
+  std::vector<RunRecord> runs;
+  for (const auto& d : dirs) {
+    RunRecord r;
+    r.dir = d;
+    const config::RunConfig c = config::load_run_config(d + "/config.yaml");
+    r.env = c.env.id;
+    r.obs = c.env.obs;
+    r.algo = c.algo.name;
+    r.seed = c.seed;
+    r.total_steps = c.train.total_steps;
+    r.group = group_of(fs::path(d).filename().string(), r.env, r.algo, r.seed);
+    const sweep::RunStatus st = sweep::read_status(d, r.total_steps);
+    r.state = st.state;
+    read_metrics(d + "/metrics.csv", r);
+    r.steps_done = std::max(st.step, r.eval_steps.empty() ? 0 : r.eval_steps.back());
+    r.steps_per_s = read_timing_sps(d + "/timing.yaml");
+    const double from = (1.0 - final_fraction) * static_cast<double>(r.total_steps);
+    double s = 0.0;
+    for (std::size_t i = 0; i < r.eval_steps.size(); ++i) {
+      if (static_cast<double>(r.eval_steps[i]) >= from) {
+        s += r.eval_returns[i];
+        ++r.final_evals;
+      }
+    }
+    if (r.final_evals > 0) r.final_score = s / r.final_evals;
+    // a finished run without an evaluation in its window cannot be scored: show it as partial
+    if (r.complete() && r.final_evals == 0) r.state = "unscored";
+    runs.push_back(std::move(r));
+  }
+  return runs;
+}
+
+std::vector<std::string> write_report(const ReportOptions& o) {
+  const std::vector<RunRecord> runs = collect_runs(o.runs_dir, o.final_fraction);
+  CAERL_CHECK(!runs.empty(), o.runs_dir, ": no run directories (directories with config.yaml and metrics.csv) below it");
+  const fs::path out = o.out_dir.empty() ? fs::path(o.runs_dir) / "report" : fs::path(o.out_dir);
+  fs::create_directories(out);
+  std::vector<std::string> written;
+
+  // tables: one per observation model, columns = envs, rows = groups
+  std::vector<std::string> obs_models, envs, groups;
+  for (const auto& r : runs) {
+    if (std::find(obs_models.begin(), obs_models.end(), r.obs) == obs_models.end()) obs_models.push_back(r.obs);
+    if (std::find(envs.begin(), envs.end(), r.env) == envs.end()) envs.push_back(r.env);
+    if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
+  }
+  const auto by_order = [](const std::vector<std::string>& order, std::vector<std::string>& v) {
+    std::stable_sort(v.begin(), v.end(), [&](const std::string& a, const std::string& b) {
+      // a group sorts by its algorithm ("cae_td3__history-5" after "cae_td3")
+      const auto ra = rank(order, a.substr(0, a.find("__"))), rb = rank(order, b.substr(0, b.find("__")));
+      return ra < rb;
+    });
+  };
+  by_order(kEnvOrder, envs);
+  by_order(kAlgoOrder, groups);
+  std::stable_sort(obs_models.begin(), obs_models.end(), [](const std::string& a, const std::string& b) {
+    return (a == "position" ? 0 : a == "full" ? 1 : 2) < (b == "position" ? 0 : b == "full" ? 1 : 2);
+  });
+
+  std::map<std::tuple<std::string, std::string, std::string>, Cell> cells;  // obs, env, group
+  for (const auto& r : runs) {
+    Cell& c = cells[{r.obs, r.env, r.group}];
+    (r.complete() ? c.done : c.partial).push_back(&r);
+  }
+  for (auto& [k, c] : cells) finish_cell(c);
+
+  const std::string pct = num(100.0 * o.final_fraction, 0);
+  std::ostringstream md, tex;
+  md << "# Results\n\nGenerated by `caerl report " << o.runs_dir << "` from " << runs.size() << " run directories.\n\n"
+     << "**Protocol.** For each run (one seed), the score is the mean of its deterministic evaluation returns "
+     << "(each the mean over the run's `eval.episodes` episodes) at the evaluations in the final " << pct
+     << "% of its configured training steps (step >= " << num(1.0 - o.final_fraction, 2)
+     << " x `train.total_steps`). A cell is the mean +- standard deviation (population, over seeds) of those "
+     << "scores, over the runs that finished; `n` is the number of seeds. Runs that have not finished are "
+     << "listed in the cell with their step count and are not averaged in. The paper's Table 2 value "
+     << "(mean +- std over the final 200,000 steps, 5 seeds) is given beside each cell it has; its "
+     << "\"Pendulum-v4\" is Pendulum-v1. **Bold**: the best mean in the column.\n\n";
+  tex << "% generated by caerl report " << o.runs_dir << "\n% protocol: mean +- population std over seeds of each seed's mean "
+      << "evaluation return over the final " << pct << "% of training steps; paper values in parentheses\n"
+      << "\\begin{table*}[t]\n\\centering\n\\begin{tabular}{l" << std::string(envs.size(), 'c') << "}\n\\toprule\n";
+  for (const auto& e : envs) tex << " & " << e;
+  tex << " \\\\\n";
+
+  for (const auto& obs : obs_models) {
+    std::vector<std::string> cols, rows;
+    for (const auto& e : envs) {
+      for (const auto& g : groups) {
+        if (cells.count({obs, e, g})) {
+          if (std::find(cols.begin(), cols.end(), e) == cols.end()) cols.push_back(e);
+          if (std::find(rows.begin(), rows.end(), g) == rows.end()) rows.push_back(g);
+        }
+      }
+    }
+    std::stable_sort(rows.begin(), rows.end(), [&](const std::string& a, const std::string& b) {
+      return std::find(groups.begin(), groups.end(), a) < std::find(groups.begin(), groups.end(), b);
+    });
+    // the best per column
+    std::map<std::string, std::string> best;
+    for (const auto& e : cols) {
+      double top = -INFINITY;
+      for (const auto& g : rows) {
+        auto it = cells.find({obs, e, g});
+        if (it != cells.end() && !it->second.done.empty() && it->second.mean > top) {
+          top = it->second.mean;
+          best[e] = g;
+        }
+      }
+    }
+    md << "## Observation: `" << obs << "`\n\n| algorithm |";
+    for (const auto& e : cols) md << " " << e << " |";
+    md << "\n|---|";
+    for (std::size_t i = 0; i < cols.size(); ++i) md << "---|";
+    md << "\n";
+    tex << "\\midrule\n\\multicolumn{" << envs.size() + 1 << "}{c}{Observation: " << obs << "} \\\\\n\\midrule\n";
+    for (const auto& g : rows) {
+      md << "| " << g << " |";
+      tex << g;
+      for (const auto& e : envs) {
+        auto it = cells.find({obs, e, g});
+        const bool shown = std::find(cols.begin(), cols.end(), e) != cols.end();
+        std::string m, t;
+        if (it != cells.end()) {
+          const Cell& c = it->second;
+          if (!c.done.empty()) {
+            const std::string v = num(c.mean) + " ± " + num(c.std);
+            const bool b = best[e] == g;
+            m = (b ? "**" + v + "**" : v) + " (n=" + std::to_string(c.done.size()) + ")";
+            const std::string tv = num(c.mean) + " \\pm " + num(c.std);
+            t = b ? "$\\mathbf{" + tv + "}$" : "$" + tv + "$";
+          } else {
+            m = "—";
+            t = "--";
+          }
+          const std::string algo = g.find("__") == std::string::npos ? g : "";
+          double pm = 0, ps = 0;
+          if (!algo.empty() && paper_table2(algo, e, obs, pm, ps)) {
+            m += "<br>paper: " + num(pm) + " ± " + num(ps);
+            t += " ($" + num(pm) + " \\pm " + num(ps) + "$)";
+          }
+          if (!c.partial.empty()) {
+            m += "<br>not finished: " + partial_note(c);
+            t += "$^\\dagger$";
+          }
+        } else if (shown) {
+          m = "no runs";
+          t = "--";
+        } else {
+          t = "";
+        }
+        if (shown) md << " " << m << " |";
+        tex << " & " << t;
+      }
+      md << "\n";
+      tex << " \\\\\n";
+    }
+    md << "\n";
+  }
+  tex << "\\bottomrule\n\\end{tabular}\n\\caption{Average return (mean $\\pm$ std over seeds of the mean evaluation "
+      << "return over the final " << pct << "\\% of training steps); the paper's values in parentheses; "
+      << "$^\\dagger$: some runs of the cell had not finished and are not included.}\n\\end{table*}\n";
+
+  // cost: per algorithm group x env x obs
+  md << "## Cost\n\nParameters: the paper's Table 3 rule (actor + one critic with their encoders and "
+     << "normalisation layers) and the total (actor + both critics, targets not counted), from the run's "
+     << "config. Steps/s: the mean over the finished runs' last training session (`timing.yaml`: wall "
+     << "clock, everything included: environment, updates, evaluation, checkpoints), on this machine, "
+     << "one run per core. Hours per 1M steps = 1,000,000 / steps/s / 3600. The paper's hours are "
+     << "its Table 3 (Hopper-v4 position-only, 1M steps, one V100 GPU).\n\n"
+     << "| env | obs | algorithm | params (paper rule) | params (total) | steps/s | hours per 1M steps | paper hours (V100) | paper params |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  std::ofstream cost_csv(out / "cost.csv");
+  cost_csv << "env,obs,group,params_paper_rule,params_total,steps_per_s,hours_per_1m,paper_hours,paper_params\n";
+  for (const auto& obs : obs_models) {
+    for (const auto& e : envs) {
+      for (const auto& g : groups) {
+        auto it = cells.find({obs, e, g});
+        if (it == cells.end()) continue;
+        const Cell& c = it->second;
+        const RunRecord& first = c.done.empty() ? *c.partial.front() : *c.done.front();
+        const config::RunConfig cfg = config::load_run_config(first.dir + "/config.yaml");
+        const auto& spec = envs::env_spec(cfg.env.id);
+        const auto model = envs::ObsModel::parse(cfg.env.obs, spec);
+        const auto algo = algos::make_algorithm(cfg, {model.dim(), spec.act_dim});
+        const auto p = algo->params();
+        double sps = 0.0;
+        int n = 0;
+        for (const auto* r : c.done) {
+          if (r->steps_per_s > 0) {
+            sps += r->steps_per_s;
+            ++n;
+          }
+        }
+        sps = n > 0 ? sps / n : 0.0;
+        std::string paper_h = "-", paper_p = "-";
+        if (e == "Hopper-v4" && obs == "position") {
+          for (const auto& pc : kTable3) {
+            if (g == pc.algo) {
+              paper_h = num(pc.hours);
+              paper_p = pc.params > 0 ? std::to_string(pc.params) : "NA";
+            }
+          }
+        }
+        const std::string hours = sps > 0 ? num(1e6 / sps / 3600.0) : "-";
+        md << "| " << e << " | " << obs << " | " << g << " | " << p.paper_rule << " | " << p.total << " | "
+           << (sps > 0 ? num(sps, 1) : "-") << " | " << hours << " | " << paper_h << " | " << paper_p << " |\n";
+        cost_csv << e << "," << obs << "," << g << "," << p.paper_rule << "," << p.total << "," << num(sps, 3) << ","
+                 << hours << "," << paper_h << "," << paper_p << "\n";
+      }
+    }
+  }
+  written.push_back((out / "cost.csv").string());
+
+  // every run, and the learning curves
+  md << "\n## Runs\n\n| run | state | steps | final-" << pct << "% score (evaluations) |\n|---|---|---|---|\n";
+  std::ofstream runs_csv(out / "runs.csv");
+  runs_csv << "dir,env,obs,group,algo,seed,state,steps_done,total_steps,final_score,final_evals,steps_per_s\n";
+  std::map<std::string, std::ofstream> curves;
+  for (const auto& r : runs) {
+    const std::string rel = fs::relative(r.dir, o.runs_dir).string();
+    md << "| " << rel << " | " << r.state << " | " << r.steps_done << "/" << r.total_steps << " | "
+       << (r.complete() ? num(r.final_score) + " (" + std::to_string(r.final_evals) + ")" : "-") << " |\n";
+    runs_csv << rel << "," << r.env << "," << r.obs << "," << r.group << "," << r.algo << "," << r.seed << ","
+             << r.state << "," << r.steps_done << "," << r.total_steps << ","
+             << (r.complete() ? num(r.final_score, 4) : "") << "," << r.final_evals << "," << num(r.steps_per_s, 3) << "\n";
+    auto [it, fresh] = curves.try_emplace(r.obs);
+    if (fresh) {
+      const fs::path p = out / ("curves_" + r.obs + ".csv");
+      it->second.open(p);
+      it->second << "panel,line,seed,step,return,complete\n";
+      written.push_back(p.string());
+    }
+    const std::string label = r.group.find("__") == std::string::npos ? r.group : [&] {
+      std::string l = r.group;
+      for (std::size_t at; (at = l.find("__")) != std::string::npos;) l.replace(at, 2, " ");
+      return l;
+    }();
+    for (std::size_t i = 0; i < r.eval_steps.size(); ++i) {
+      it->second << r.env << "," << label << "," << r.seed << "," << r.eval_steps[i] << ","
+                 << num(r.eval_returns[i], 4) << "," << (r.complete() ? 1 : 0) << "\n";
+    }
+  }
+  for (auto& [obs, f] : curves) f.close();
+  written.push_back((out / "runs.csv").string());
+
+  // the figures
+  md << "\n## Learning curves\n\n";
+  for (const auto& obs : obs_models) {
+    const std::string csv = (out / ("curves_" + obs + ".csv")).string();
+    const std::string png = (out / ("curves_" + obs + ".png")).string();
+    const std::string cmd = o.python + " " + o.plot_script + " '" + csv + "' --out '" + png + "' --smooth " +
+                            std::to_string(o.smooth) + " --title 'Observation: " + obs + "' --ylabel 'average return (evaluation)'";
+    bool drawn = false;
+    if (o.plots) {
+      if (!fs::exists(o.python) || !fs::exists(o.plot_script)) {
+        std::fprintf(stderr, "caerl report: cannot draw %s: %s or %s is missing (./scripts/setup.sh installs "
+                     "python3-matplotlib); draw it later with: %s\n", png.c_str(), o.python.c_str(),
+                     o.plot_script.c_str(), cmd.c_str());
+      } else {
+        const int rc = std::system((cmd + " >/dev/null").c_str());
+        drawn = rc == 0;
+        if (!drawn) std::fprintf(stderr, "caerl report: the plotter failed (%d): %s\n", rc, cmd.c_str());
+      }
+    }
+    if (drawn) {
+      written.push_back(png);
+      md << "![" << obs << "](" << fs::path(png).filename().string() << ")\n\n";
+    } else {
+      md << "(not drawn; `" << cmd << "`)\n\n";
+    }
+  }
+
+  std::ofstream(out / "results.md") << md.str();
+  std::ofstream(out / "results.tex") << tex.str();
+  written.insert(written.begin(), {(out / "results.md").string(), (out / "results.tex").string()});
+  return written;
+}
+
+}  // namespace caerl::report

@@ -1,0 +1,56 @@
+// `caerl report RUNS_DIR`: run directories -> the paper's tables and figures.
+//   results.md, results.tex  per env x algorithm: mean +- std over seeds of each seed's mean
+//                            evaluation return over the final 20% of its training steps, the
+//                            paper's Table 2 value beside it, the best per column in bold
+//   cost.md (in results.md)  parameters (paper rule, total), measured steps/s, projected hours
+//                            per 1,000,000 steps, the paper's Table 3 hours (V100)
+//   curves_<obs>.csv/.png    learning curves (scripts/report/plot_curves.py draws them)
+//   runs.csv                 one row per run found: state, steps, final score
+// Partial runs (not finished at their configured steps) are listed with their step count and
+// never averaged in. Torch-free.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace caerl::report {
+
+struct ReportOptions {
+  std::string runs_dir;
+  std::string out_dir;            // "" = <runs_dir>/report
+  double final_fraction = 0.2;    // the final share of training steps that scores a run
+  int smooth = 1;                 // moving average (evaluations) in the plots
+  bool plots = true;
+  std::string python = "/usr/bin/python3";
+  std::string plot_script;        // scripts/report/plot_curves.py
+};
+
+struct RunRecord {
+  std::string dir;
+  std::string env, obs, algo, group;  // group: the line label ("cae_td3", "cae_td3__history-5")
+  std::int64_t seed = 0;
+  std::int64_t total_steps = 0;
+  std::int64_t steps_done = 0;
+  std::string state;                  // as `caerl sweep status` (done, running, partial, ...)
+  std::vector<std::int64_t> eval_steps;
+  std::vector<double> eval_returns;
+  double final_score = 0.0;           // mean eval return over the final window (done runs)
+  int final_evals = 0;                // evaluations in that window
+  double steps_per_s = 0.0;           // timing.yaml of the last session (0: unknown)
+  bool complete() const { return state == "done"; }
+};
+
+// every run directory (a directory holding config.yaml and metrics.csv) under `runs_dir`,
+// sorted by path; `final_fraction` picks the scoring window
+std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction);
+
+// the paper's Table 2 cell ("-157.70 \pm 11.77" as mean, std) for an algorithm on an env under
+// an observation class ("position" or "full"); false when the paper has none
+bool paper_table2(const std::string& algo, const std::string& env, const std::string& obs,
+                  double& mean, double& std);
+
+// writes everything; returns the list of files written
+std::vector<std::string> write_report(const ReportOptions& o);
+
+}  // namespace caerl::report

@@ -1,0 +1,438 @@
+// The local backend (child processes, one `caerl train` per run), the Slurm backend (a job-array
+// script) and the status of runs read back from their directories.
+#include "sweep/runner.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "core/error.h"
+#include "core/strings.h"
+#include "train/run_lock.h"
+
+namespace caerl::sweep {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::string self_executable() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  CAERL_CHECK(!ec, "cannot find this executable (/proc/self/exe): ", ec.message());
+  return p.string();
+}
+
+RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps) {
+  RunStatus s;
+  s.total_steps = configured_total_steps;
+  std::ifstream f(run_dir + "/status.yaml");
+  std::string trainer_state;
+  if (f) {
+    std::string line;
+    while (std::getline(f, line)) {
+      const auto colon = line.find(':');
+      if (colon == std::string::npos) continue;
+      const std::string key = trim(line.substr(0, colon));
+      const std::string value = trim(line.substr(colon + 1));
+      try {
+        if (key == "state") trainer_state = value;
+        else if (key == "step") s.step = std::stoll(value);
+        else if (key == "steps_per_s") s.steps_per_s = std::stod(value);
+        else if (key == "last_eval_return") s.last_eval_return = std::stod(value);
+        else if (key == "last_eval_step") s.last_eval_step = std::stoll(value);
+      } catch (const std::exception&) {
+        // a half-written file from an older version: keep what was read
+      }
+    }
+  }
+  if (train::run_dir_locked(run_dir)) {
+    s.state = "running";
+  } else if (trainer_state.empty()) {
+    s.state = "pending";
+  } else if (trainer_state == "finished") {
+    s.state = s.step >= configured_total_steps ? "done" : "partial";
+  } else if (trainer_state == "running") {
+    s.state = "stopped";  // no process holds the lock: it was killed
+  } else {
+    s.state = trainer_state;  // interrupted, failed
+  }
+  return s;
+}
+
+namespace {
+
+std::string with_commas(std::int64_t v) {
+  std::string s = std::to_string(v);
+  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<std::size_t>(i), ",");
+  return s;
+}
+
+std::string fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string pad(const std::string& s, std::size_t w, bool right = false) {
+  if (s.size() >= w) return s;
+  return right ? std::string(w - s.size(), ' ') + s : s + std::string(w - s.size(), ' ');
+}
+
+}  // namespace
+
+std::string format_status_table(const Sweep& s, const std::vector<RunStatus>& st,
+                                const std::vector<std::string>& extra) {
+  std::size_t wname = 3;
+  for (const Run& r : s.runs) wname = std::max(wname, r.name.size());
+  std::vector<std::string> states(st.size());
+  std::size_t wstate = 5;
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    states[i] = i < extra.size() && !extra[i].empty() ? extra[i] : st[i].state;
+    wstate = std::max(wstate, states[i].size());
+  }
+  std::ostringstream os;
+  os << pad("run", wname) << "  " << pad("state", wstate) << "  " << pad("step", 21, true) << "  "
+     << pad("steps/s", 8, true) << "  " << pad("last eval", 10, true) << "  " << pad("ETA", 8, true) << "\n";
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    const RunStatus& r = st[i];
+    const bool live = r.state == "running";
+    const std::string step = with_commas(r.step) + "/" + with_commas(r.total_steps);
+    const std::string sps = live && r.steps_per_s > 0 ? fixed(r.steps_per_s, 1) : "-";
+    const std::string eval = r.last_eval_step >= 0 ? fixed(r.last_eval_return, 1) : "-";
+    std::string eta = "-";
+    if (live && r.steps_per_s > 0) {
+      eta = format_duration(static_cast<double>(r.total_steps - r.step) / r.steps_per_s);
+    }
+    os << pad(s.runs[i].name, wname) << "  " << pad(states[i], wstate) << "  " << pad(step, 21, true)
+       << "  " << pad(sps, 8, true) << "  " << pad(eval, 10, true) << "  " << pad(eta, 8, true) << "\n";
+  }
+  return os.str();
+}
+
+namespace {
+
+// the last `n` lines of a file
+std::string tail(const std::string& path, std::size_t n) {
+  std::ifstream f(path);
+  if (!f) return "  (no " + path + ")\n";
+  std::deque<std::string> lines;
+  std::string line;
+  while (std::getline(f, line)) {
+    lines.push_back(line);
+    if (lines.size() > n) lines.pop_front();
+  }
+  std::string out;
+  for (const auto& l : lines) out += "  | " + l + "\n";
+  return out;
+}
+
+struct Child {
+  pid_t pid = -1;
+  Clock::time_point started;
+};
+
+pid_t spawn(const std::string& caerl, const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(caerl.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  CAERL_CHECK(fd >= 0, log, ": cannot open: ", std::strerror(errno));
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fd);
+    throw Error(std::string("fork failed: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    // its own process group: a terminal's Ctrl-C reaches the sweep alone, which then stops
+    // every run with one SIGTERM (a second signal would kill a run before its checkpoint)
+    ::setpgid(0, 0);
+    ::dup2(fd, STDOUT_FILENO);
+    ::dup2(fd, STDERR_FILENO);
+    ::execv(caerl.c_str(), argv.data());
+    std::fprintf(stderr, "caerl sweep: cannot run %s: %s\n", caerl.c_str(), std::strerror(errno));
+    ::_exit(127);
+  }
+  ::close(fd);
+  return pid;
+}
+
+}  // namespace
+
+int run_local(const Sweep& s, const LocalOptions& o) {
+  const std::size_t n = s.runs.size();
+  std::error_code ec;
+  fs::create_directories(fs::path(o.root) / "logs", ec);
+  CAERL_CHECK(!ec, o.root, ": cannot create: ", ec.message());
+
+  std::vector<RunStatus> st(n);
+  std::vector<std::string> label(n);  // the local runner's own state: queued, failed (exit 1), ...
+  std::vector<Child> child(n);
+  std::deque<std::size_t> queue;
+  int skipped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    st[i] = read_status(run_dir(o.root, s.runs[i]), s.runs[i].config.train.total_steps);
+    if (st[i].state == "done") {
+      label[i] = "done (before)";
+      ++skipped;
+    } else if (st[i].state == "running") {
+      label[i] = "busy (other process)";
+    } else {
+      label[i] = st[i].step > 0 ? "queued (resumes)" : "queued";
+      queue.push_back(i);
+    }
+  }
+  std::printf("caerl sweep %s: %zu runs, %d done before, %zu to run, %d at a time -> %s\n",
+              s.file.c_str(), n, skipped, queue.size(), o.jobs, o.root.c_str());
+
+  const bool tty = ::isatty(STDOUT_FILENO) != 0;
+  auto clock_now = [] {
+    const std::time_t now = std::time(nullptr);
+    char when[16];
+    std::strftime(when, sizeof when, "%H:%M:%S", std::localtime(&now));
+    return std::string(when);
+  };
+  // on a terminal the table is redrawn in place; otherwise (a log file, a pipe) it is printed
+  // every plain_refresh_s, and every state change is one line
+  std::size_t drawn_lines = 0;
+  auto draw = [&] {
+    const std::string table = format_status_table(s, st, label);
+    if (tty) {
+      if (drawn_lines > 0) std::printf("\033[%zuA\033[J", drawn_lines);
+      drawn_lines = static_cast<std::size_t>(std::count(table.begin(), table.end(), '\n'));
+    } else {
+      std::printf("-- %s\n", clock_now().c_str());
+    }
+    std::fputs(table.c_str(), stdout);
+    std::fflush(stdout);
+  };
+  // messages between redraws go above the table
+  auto say = [&](const std::string& msg) {
+    if (tty && drawn_lines > 0) std::printf("\033[%zuA\033[J", drawn_lines);
+    drawn_lines = 0;
+    std::fputs(msg.c_str(), stdout);
+    std::fflush(stdout);
+  };
+  std::vector<std::string> shown(n);
+  auto shown_state = [&](std::size_t i) { return label[i].empty() ? st[i].state : label[i]; };
+  for (std::size_t i = 0; i < n; ++i) shown[i] = shown_state(i);
+  // true when some run's state changed; without a terminal each change is printed as a line
+  auto note_changes = [&] {
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::string now = shown_state(i);
+      if (now == shown[i]) continue;
+      shown[i] = now;
+      any = true;
+      if (!tty) {
+        std::string line = clock_now() + " " + s.runs[i].name + ": " + now + " at step " +
+                           std::to_string(st[i].step) + "/" + std::to_string(st[i].total_steps);
+        if (st[i].last_eval_step >= 0) line += ", last eval " + fixed(st[i].last_eval_return, 1);
+        std::printf("%s\n", line.c_str());
+      }
+    }
+    std::fflush(stdout);
+    return any;
+  };
+
+  std::size_t running = 0;
+  int failed = 0, interrupted = 0, seen_interrupts = 0;
+  auto last_table = Clock::now();
+  draw();
+  for (;;) {
+    const int interrupts = o.interrupts ? o.interrupts->load() : 0;
+    if (interrupts > seen_interrupts) {
+      seen_interrupts = interrupts;
+      const int sig = interrupts >= 2 ? SIGKILL : SIGTERM;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (child[i].pid > 0) ::kill(child[i].pid, sig);
+      }
+      for (std::size_t i : queue) label[i] = "not started";
+      queue.clear();
+      say(interrupts >= 2 ? "caerl sweep: second interrupt: killing the runs (they resume from their last checkpoint)\n"
+                          : "caerl sweep: stopping: every running run writes a checkpoint (Ctrl-C again to kill)\n");
+    }
+    while (running < static_cast<std::size_t>(std::max(o.jobs, 1)) && !queue.empty()) {
+      const std::size_t i = queue.front();
+      queue.pop_front();
+      const Run& r = s.runs[i];
+      child[i].pid = spawn(o.caerl, {"train", config_path(o.root, r), "--out", run_dir(o.root, r), "--quiet"},
+                           log_path(o.root, r));
+      child[i].started = Clock::now();
+      label[i] = "";
+      ++running;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (child[i].pid <= 0) continue;
+      int wstatus = 0;
+      const pid_t w = ::waitpid(child[i].pid, &wstatus, WNOHANG);
+      if (w == 0) continue;
+      child[i].pid = -1;
+      --running;
+      st[i] = read_status(run_dir(o.root, s.runs[i]), s.runs[i].config.train.total_steps);
+      const bool ok = WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0 && st[i].state == "done";
+      if (ok) {
+        label[i] = "done";
+      } else if (st[i].state == "interrupted" || (seen_interrupts > 0 && st[i].state != "failed")) {
+        label[i] = "interrupted";
+        ++interrupted;
+      } else {
+        ++failed;
+        const std::string why = WIFSIGNALED(wstatus) ? "signal " + std::to_string(WTERMSIG(wstatus))
+                                                     : "exit " + std::to_string(WEXITSTATUS(wstatus));
+        label[i] = "FAILED (" + why + ")";
+        say("caerl sweep: run " + s.runs[i].name + " failed (" + why + "); the other runs go on. Last lines of " +
+            log_path(o.root, s.runs[i]) + ":\n" + tail(log_path(o.root, s.runs[i]), 12) +
+            (fs::exists(run_dir(o.root, s.runs[i]) + "/log.txt")
+                 ? "  full log: " + run_dir(o.root, s.runs[i]) + "/log.txt\n"
+                 : std::string()));
+      }
+    }
+    if (running == 0 && queue.empty()) break;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (child[i].pid <= 0) continue;
+      const RunStatus now = read_status(run_dir(o.root, s.runs[i]), s.runs[i].config.train.total_steps);
+      st[i] = now;
+      if (st[i].state == "pending") label[i] = "starting";
+      else if (label[i] == "starting") label[i] = "";
+    }
+    const bool changed = note_changes();
+    const double since_table = std::chrono::duration<double>(Clock::now() - last_table).count();
+    if ((tty && (changed || since_table >= o.refresh_s)) || (!tty && since_table >= o.plain_refresh_s)) {
+      draw();
+      last_table = Clock::now();
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(tty ? o.refresh_s : 0.5));
+  }
+  note_changes();
+  draw();
+  int done = 0;
+  for (std::size_t i = 0; i < n; ++i) done += st[i].state == "done";
+  std::printf("caerl sweep: %d/%zu runs done, %d failed, %d interrupted\n", done, n, failed, interrupted);
+  if (seen_interrupts > 0 || interrupted > 0) {
+    std::printf("caerl sweep: re-run the same command to resume the unfinished runs\n");
+    return 130;
+  }
+  return failed > 0 ? 1 : 0;
+}
+
+namespace {
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') out += "'\\''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+// "0-3,5,7-9"
+std::string index_ranges(const std::vector<std::size_t>& idx) {
+  std::string out;
+  for (std::size_t i = 0; i < idx.size();) {
+    std::size_t j = i;
+    while (j + 1 < idx.size() && idx[j + 1] == idx[j] + 1) ++j;
+    if (!out.empty()) out += ",";
+    out += std::to_string(idx[i]);
+    if (j > i) out += "-" + std::to_string(idx[j]);
+    i = j + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
+  const fs::path root = fs::absolute(o.root);
+  const fs::path dir = root / "slurm";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  CAERL_CHECK(!ec, dir.string(), ": cannot create: ", ec.message());
+
+  std::vector<std::size_t> todo;
+  int busy = 0;
+  for (std::size_t i = 0; i < s.runs.size(); ++i) {
+    const RunStatus st = read_status(run_dir(root.string(), s.runs[i]), s.runs[i].config.train.total_steps);
+    if (st.state == "done") continue;
+    if (st.state == "running") {
+      ++busy;
+      continue;
+    }
+    todo.push_back(i);
+  }
+  std::printf("caerl sweep %s (slurm): %zu runs, %zu to submit, %d running elsewhere, %zu done\n",
+              s.file.c_str(), s.runs.size(), todo.size(), busy, s.runs.size() - todo.size() - static_cast<std::size_t>(busy));
+  if (todo.empty()) return 0;
+
+  const SlurmOptions& so = s.slurm;
+  std::int64_t cpus = so.cpus;
+  if (cpus == 0) {
+    for (const Run& r : s.runs) cpus = std::max(cpus, r.config.train.threads);
+  }
+  const std::string caerl = !so.caerl.empty() ? so.caerl : o.caerl;
+  const fs::path script = dir / "sweep.sbatch";
+  {
+    std::ofstream f(script);
+    f << "#!/bin/bash\n"
+      << "# written by `caerl sweep " << s.file << " --backend slurm`: one array task per run;\n"
+      << "# each runs `caerl train` on its resolved config (resumes from its checkpoint if any)\n"
+      << "#SBATCH --job-name=caerl-" << s.experiment << "\n"
+      << "#SBATCH --array=" << index_ranges(todo) << (o.max_parallel > 0 ? "%" + std::to_string(o.max_parallel) : "") << "\n"
+      << "#SBATCH --ntasks=1\n"
+      << "#SBATCH --cpus-per-task=" << cpus << "\n"
+      << "#SBATCH --mem=" << so.mem << "\n"
+      << "#SBATCH --time=" << so.time << "\n"
+      << "#SBATCH --output=" << (dir / "%A_%a.out").string() << "\n"
+      // SIGTERM two minutes before the time limit: the trainer checkpoints and exits
+      << "#SBATCH --signal=B:TERM@120\n";
+    if (!so.partition.empty()) f << "#SBATCH --partition=" << so.partition << "\n";
+    if (!so.account.empty()) f << "#SBATCH --account=" << so.account << "\n";
+    for (const auto& e : so.extra) f << "#SBATCH " << e << "\n";
+    f << "set -euo pipefail\nruns=(\n";
+    for (const Run& r : s.runs) f << "  " << shell_quote(r.name) << "\n";
+    f << ")\nroot=" << shell_quote(root.string()) << "\n"
+      << "name=${runs[$SLURM_ARRAY_TASK_ID]}\n"
+      << "echo \"caerl sweep task $SLURM_ARRAY_TASK_ID: $name on $(hostname)\"\n"
+      << "exec " << shell_quote(caerl) << " train \"$root/configs/$name.yaml\" --out \"$root/$name\" --quiet\n";
+    CAERL_CHECK(f.good(), script.string(), ": write failed");
+  }
+  fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add, ec);
+  if (!o.submit) {
+    std::printf("caerl sweep: wrote %s (%zu array tasks); not submitted (--no-submit). Submit with: sbatch %s\n",
+                script.c_str(), todo.size(), script.c_str());
+    return 0;
+  }
+  const std::string cmd = "sbatch --parsable " + shell_quote(script.string()) + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  CAERL_CHECK(p, "cannot run sbatch: ", std::strerror(errno));
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int rc = ::pclose(p);
+  out = trim(out);
+  if (rc != 0) {
+    const bool missing = WIFEXITED(rc) && WEXITSTATUS(rc) == 127;
+    throw Error("sbatch failed" + std::string(missing ? " (is Slurm installed? sbatch is not on PATH)" : "") +
+                ": " + out + "\n  the script is " + script.string() + "; --no-submit writes it without submitting");
+  }
+  const std::string job = out.substr(0, out.find(';'));
+  std::ofstream(dir / "job_ids.txt", std::ios::app) << job << "\n";
+  std::printf("caerl sweep: submitted job array %s (%zu tasks): %s\n  progress: caerl sweep status %s --out %s\n",
+              job.c_str(), todo.size(), script.c_str(), s.file.c_str(), o.root.c_str());
+  return 0;
+}
+
+}  // namespace caerl::sweep

@@ -1,0 +1,61 @@
+// Running a sweep: as local processes (at most N at a time, live status table, failure isolation,
+// resume, Ctrl-C) or as a Slurm job array; and reading where every run stands from its run
+// directory, whatever ran it. Torch-free.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sweep/sweep.h"
+
+namespace caerl::sweep {
+
+// where one run stands, from <run>/status.yaml (written by the trainer) and its lock
+struct RunStatus {
+  // pending (nothing yet), running (a process holds the run's lock), done (finished at the
+  // configured steps), interrupted (stopped with a checkpoint), failed (the trainer reported an
+  // error), stopped (status says running but no process holds the lock: killed), partial
+  // (finished at fewer steps than now configured: resumes)
+  std::string state = "pending";
+  std::int64_t step = 0;
+  std::int64_t total_steps = 0;
+  double steps_per_s = 0.0;
+  double last_eval_return = 0.0;
+  std::int64_t last_eval_step = -1;  // -1: no evaluation yet
+};
+RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps);
+
+// "run  state  step  steps/s  last eval  ETA" with one row per run; `extra` overrides the state
+// column per run when non-empty (the local runner's "queued", "failed (exit 1)")
+std::string format_status_table(const Sweep& s, const std::vector<RunStatus>& st,
+                                const std::vector<std::string>& extra = {});
+
+struct LocalOptions {
+  std::string root;
+  int jobs = 1;
+  std::string caerl;  // the binary to run (`caerl train CONFIG --out RUN --quiet`)
+  // incremented by the caller's SIGINT/SIGTERM handler: 1 = stop (runs checkpoint), 2 = kill
+  const std::atomic<int>* interrupts = nullptr;
+  double refresh_s = 1.0;            // table refresh on a terminal
+  double plain_refresh_s = 60.0;     // ... and when stdout is not one (plus every state change)
+};
+// runs every run that is not done; returns the exit code: 0 all done, 1 some failed, 130
+// interrupted
+int run_local(const Sweep& s, const LocalOptions& o);
+
+struct SlurmRunOptions {
+  std::string root;
+  std::string caerl;      // default for sweep.slurm.caerl
+  bool submit = true;     // false: write the script only
+  int max_parallel = 0;   // > 0: --array=...%N
+};
+// writes <root>/slurm/sweep.sbatch (one array task per run that is not done) and submits it with
+// `sbatch --parsable`, appending the job id to <root>/slurm/job_ids.txt; returns the exit code
+int run_slurm(const Sweep& s, const SlurmRunOptions& o);
+
+// the caerl binary of this process (/proc/self/exe)
+std::string self_executable();
+
+}  // namespace caerl::sweep

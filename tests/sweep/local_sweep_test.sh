@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# `caerl sweep` with the local backend, for real: a run that fails does not stop the others and
+# makes the sweep exit non-zero with its log tail; re-running skips finished runs; SIGINT stops
+# every run with a checkpoint (exit 130) and re-running resumes them to completion; `sweep
+# status` and `caerl report` read the result.
+# usage: local_sweep_test.sh CAERL_BIN WORKDIR SWEEP_FILE
+set -euo pipefail
+caerl=$1
+work=$2
+sweep_file=$3
+rm -rf "$work"
+mkdir -p "$work"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# 1. failure isolation: the second run points at a missing asset directory (Hopper needs its MJCF)
+cat > "$work/failing.yaml" <<YAML
+experiment: failing
+env: {id: Hopper-v4, obs: position}
+train: {total_steps: 300, start_steps: 100, batch_size: 32, checkpoint_every: 300, log_every: 100}
+eval: {every: 300, episodes: 1}
+sweep:
+  seeds: [0]
+  axes:
+    env.assets: ["", /nonexistent-assets]
+YAML
+set +e
+"$caerl" sweep "$work/failing.yaml" --out "$work/failing" --refresh 600 > "$work/failing.log" 2>&1
+rc=$?
+set -e
+cat "$work/failing.log"
+[[ $rc -eq 1 ]] || fail "a sweep with a failing run exited $rc, expected 1"
+grep -q "failed (exit 1); the other runs go on" "$work/failing.log" || fail "no failure report"
+grep -q "nonexistent-assets/hopper.xml" "$work/failing.log" || fail "the failure report lacks the log tail"
+grep -q "1/2 runs done, 1 failed" "$work/failing.log" || fail "the other run did not finish"
+
+# 2. a sweep that finishes; re-running skips every run
+"$caerl" sweep "$sweep_file" --out "$work/tiny" --refresh 600 > "$work/tiny.log" 2>&1 || { cat "$work/tiny.log"; fail "tiny sweep failed"; }
+grep -q "2/2 runs done, 0 failed" "$work/tiny.log" || { cat "$work/tiny.log"; fail "tiny sweep did not finish"; }
+"$caerl" sweep "$sweep_file" --out "$work/tiny" > "$work/again.log" 2>&1
+grep -q "2 done before, 0 to run" "$work/again.log" || { cat "$work/again.log"; fail "re-running did not skip"; }
+
+# 3. SIGINT: both runs stop with a checkpoint; re-running resumes and finishes them
+"$caerl" sweep "$sweep_file" --out "$work/int" --set train.total_steps=200000 --set train.checkpoint_every=1000000 \
+  --refresh 600 > "$work/int.log" 2>&1 &
+pid=$!
+for _ in $(seq 1 100); do
+  [[ $(grep -c ": running at step" "$work/int.log" || true) -ge 2 ]] && break
+  sleep 0.2
+done
+sleep 1
+kill -INT $pid
+set +e
+wait $pid
+rc=$?
+set -e
+cat "$work/int.log"
+[[ $rc -eq 130 ]] || fail "an interrupted sweep exited $rc, expected 130"
+[[ $(grep -c ": interrupted at step" "$work/int.log") -eq 2 ]] || fail "both runs should be interrupted"
+for d in "$work"/int/Pendulum-v1__*; do
+  [[ -f $d/checkpoints/latest.ckpt ]] || fail "$d: no checkpoint after the interrupt"
+  grep -q "state: interrupted" "$d/status.yaml" || fail "$d: status is not interrupted"
+done
+"$caerl" sweep status "$sweep_file" --out "$work/int" --set train.total_steps=200000 \
+  --set train.checkpoint_every=1000000 | tee "$work/status.log"
+grep -q "0/2 done" "$work/status.log" || fail "status should show 0/2 done"
+"$caerl" sweep "$sweep_file" --out "$work/int" --set train.total_steps=3000 --set train.checkpoint_every=1000000 \
+  --refresh 600 > "$work/resume.log" 2>&1 || { cat "$work/resume.log"; fail "resume failed"; }
+grep -q "queued (resumes)" "$work/resume.log" || { cat "$work/resume.log"; fail "runs did not resume"; }
+grep -q "2/2 runs done" "$work/resume.log" || { cat "$work/resume.log"; fail "resumed runs did not finish"; }
+
+# 4. the report of the finished sweep
+"$caerl" report "$work/tiny" --out "$work/report" --no-plots
+grep -q "| fw_td3 |" "$work/report/results.md" || fail "the report lacks the fw_td3 row"
+grep -q "Pendulum-v1__td3__s0 | done | 400/400" "$work/report/results.md" || fail "the report lacks the run list"
+echo "local sweep test: OK"

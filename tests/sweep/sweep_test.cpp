@@ -1,0 +1,244 @@
+// Sweep expansion (product, order, names, errors), run status from run directories, and the
+// report's scoring.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "config/yaml_reader.h"
+#include "report/report.h"
+#include "support/temp_dir.h"
+#include "sweep/runner.h"
+#include "sweep/sweep.h"
+#include "train/run_lock.h"
+
+using namespace caerl;
+using caerl::test::TempDir;
+
+namespace {
+
+std::vector<std::string> names(const sweep::Sweep& s) {
+  std::vector<std::string> out;
+  for (const auto& r : s.runs) out.push_back(r.name);
+  return out;
+}
+
+std::string errors_of_sweep(const std::string& path) {
+  try {
+    sweep::load_sweep(path);
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  }
+  FAIL("no ConfigError thrown");
+  return {};
+}
+
+}  // namespace
+
+TEST_CASE("a sweep expands to the product of its axes, seeds innermost, in the order written", "[unit]") {
+  TempDir dir("sweep_test");
+  const auto p = dir.write("s.yaml", R"(experiment: demo
+env: {id: Pendulum-v1, obs: position}
+train: {total_steps: 5000}
+sweep:
+  seeds: 2
+  axes:
+    env.id: [Pendulum-v1, Hopper-v4]
+    algo.name: [cae_td3, fw_td3]
+)");
+  const auto s = sweep::load_sweep(p);
+  CHECK(s.experiment == "demo");
+  CHECK(names(s) == std::vector<std::string>{
+                        "Pendulum-v1__cae_td3__s0", "Pendulum-v1__cae_td3__s1", "Pendulum-v1__fw_td3__s0",
+                        "Pendulum-v1__fw_td3__s1", "Hopper-v4__cae_td3__s0", "Hopper-v4__cae_td3__s1",
+                        "Hopper-v4__fw_td3__s0", "Hopper-v4__fw_td3__s1"});
+  const auto& r = s.runs[5];
+  CHECK(r.seed == 1);
+  CHECK(r.config.seed == 1);
+  CHECK(r.config.env.id == "Hopper-v4");
+  CHECK(r.config.env.obs == "position");
+  CHECK(r.config.algo.name == "cae_td3");
+  CHECK(r.config.algo.history == 3);          // the cae_td3 preset still applies
+  CHECK(r.config.train.start_steps == 25000);  // resolved per run: Hopper's default
+  CHECK(s.runs[0].config.train.start_steps == 1000);
+  CHECK(r.assignments == std::vector<std::string>{"env.id=Hopper-v4", "algo.name=cae_td3"});
+  CHECK(r.group == "cae_td3");
+  CHECK(sweep::default_root(s) == "runs/demo");
+}
+
+TEST_CASE("axes that env and algorithm do not tell apart get labels; bundles set several keys", "[unit]") {
+  TempDir dir("sweep_test");
+  const auto p = dir.write("s.yaml", R"(experiment: fig5
+algo: {name: cae_td3}
+env: {obs: position}
+sweep:
+  seeds: [3]
+  axes:
+    task:
+      - {env.id: Ant-v4}
+      - {env.id: Pendulum-v1, train.total_steps: 100000}
+    algo.history: [1, 5]
+    variant:
+      - {label: v1, algo.cae.variant: 1}
+      - {algo.cae.variant: 2}
+)");
+  const auto s = sweep::load_sweep(p);
+  REQUIRE(s.runs.size() == 8);
+  CHECK(s.runs[0].name == "Ant-v4__cae_td3__history-1__v1__s3");
+  CHECK(s.runs[1].name == "Ant-v4__cae_td3__history-1__variant-2__s3");
+  CHECK(s.runs[7].name == "Pendulum-v1__cae_td3__history-5__variant-2__s3");
+  CHECK(s.runs[7].group == "cae_td3__history-5__variant-2");
+  CHECK(s.runs[0].config.train.total_steps == 1000000);
+  CHECK(s.runs[7].config.train.total_steps == 100000);
+  CHECK(s.runs[7].config.algo.history == 5);
+  CHECK(s.runs[7].config.algo.cae.variant == 2);
+}
+
+TEST_CASE("--set applies to every run after the axes; --budget scales the step counts", "[unit]") {
+  TempDir dir("sweep_test");
+  const auto p = dir.write("s.yaml", R"(env: {id: Hopper-v4}
+train: {total_steps: 1000000, checkpoint_every: 50000}
+eval: {every: 5000}
+sweep:
+  seeds: [0]
+  axes:
+    algo.name: [td3]
+)");
+  sweep::ExpandOptions o;
+  o.sets = {"algo.tau=0.01"};
+  o.budget = 0.01;
+  const auto s = sweep::load_sweep(p, o);
+  const auto& c = s.runs.at(0).config;
+  CHECK(c.algo.tau == 0.01);
+  CHECK(c.train.total_steps == 10000);
+  CHECK(c.train.start_steps == 250);
+  CHECK(c.train.checkpoint_every == 500);
+  CHECK(c.eval.every == 50);
+  CHECK(c.train.log_every == 10);
+}
+
+TEST_CASE("sweep errors name the file, line and key, all at once", "[unit]") {
+  TempDir dir("sweep_test");
+  const auto p = dir.write("bad.yaml", R"(env: {id: Hopper-v4, obs: positon}
+sweep:
+  seeds: [0, 0]
+  axes:
+    algo.name: [td3, fw_td4]
+    algo.histroy: [1]
+    seed: [1, 2]
+  slurm: {cpu: 2}
+  extra: 1
+)");
+  const std::string e = errors_of_sweep(p);
+  const std::string f = dir.path() + "/bad.yaml";
+  CHECK_THAT(e, Catch::Contains(f + ":1:27: env.obs: unknown base 'positon'; did you mean 'position'?"));
+  CHECK_THAT(e, Catch::Contains(f + ":3:14: sweep.seeds[1]: seed 0 is listed twice"));
+  CHECK_THAT(e, Catch::Contains(f + ":5:22: algo.name: unknown value 'fw_td4'; did you mean 'fw_td3'?"));
+  CHECK_THAT(e, Catch::Contains(f + ":6:5: algo.histroy: unknown key 'histroy'; did you mean 'history'?"));
+  CHECK_THAT(e, Catch::Contains(f + ":7:5: sweep.axes.seed: seeds are not an axis"));
+  CHECK_THAT(e, Catch::Contains(f + ":8:11: sweep.slurm.cpu: unknown key 'cpu'; did you mean 'cpus'?"));
+  CHECK_THAT(e, Catch::Contains(f + ":9:3: sweep.extra: unknown key 'extra'"));
+
+  const auto q = dir.write("dup.yaml", R"(sweep:
+  seeds: [0]
+  axes:
+    task:
+      - {env.id: Ant-v4, label: a}
+      - {env.id: Ant-v4, algo.tau: 0.01, label: a}
+)");
+  CHECK_THAT(errors_of_sweep(q), Catch::Contains("two runs get the name 'Ant-v4__td3__a__s0'"));
+  const auto r = dir.write("none.yaml", "env: {id: Ant-v4}\n");
+  CHECK_THAT(errors_of_sweep(r), Catch::Contains("a sweep file needs a `sweep:` map"));
+}
+
+TEST_CASE("resolved configs written by a sweep read back to the same config", "[unit]") {
+  TempDir dir("sweep_test");
+  const auto p = dir.write("s.yaml", R"(experiment: rt
+sweep:
+  seeds: [0, 1]
+  axes:
+    algo.name: [lstm_td3, rmf]
+)");
+  const auto s = sweep::load_sweep(p);
+  sweep::write_configs(s, dir.path() + "/root");
+  for (const auto& r : s.runs) {
+    CHECK(config::load_run_config(sweep::config_path(dir.path() + "/root", r)) == r.config);
+  }
+  CHECK(std::filesystem::exists(dir.path() + "/root/sweep.yaml"));
+}
+
+TEST_CASE("run status: pending, running (lock held), done, partial, stopped", "[unit]") {
+  TempDir dir("sweep_test");
+  const std::string run = dir.path() + "/run";
+  std::filesystem::create_directories(run);
+  CHECK(sweep::read_status(run, 100).state == "pending");
+  auto status = [&](const std::string& state, int step) {
+    std::ofstream(run + "/status.yaml") << "state: " << state << "\nstep: " << step
+                                        << "\ntotal_steps: 100\nsteps_per_s: 50\nlast_eval_return: -3.5\nlast_eval_step: 80\n";
+  };
+  status("finished", 100);
+  auto s = sweep::read_status(run, 100);
+  CHECK(s.state == "done");
+  CHECK(s.step == 100);
+  CHECK(s.last_eval_return == -3.5);
+  CHECK(s.last_eval_step == 80);
+  CHECK(sweep::read_status(run, 200).state == "partial");  // the budget grew: it resumes
+  status("running", 40);
+  CHECK(sweep::read_status(run, 100).state == "stopped");  // nobody holds the lock: killed
+  {
+    train::RunDirLock lock(run);
+    CHECK(sweep::read_status(run, 100).state == "running");
+    CHECK_THROWS_WITH(train::RunDirLock(run), Catch::Contains("in use by another caerl process (pid"));
+  }
+  CHECK(sweep::read_status(run, 100).state == "stopped");
+  status("interrupted", 40);
+  CHECK(sweep::read_status(run, 100).state == "interrupted");
+}
+
+TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, partial runs shown apart", "[unit]") {
+  TempDir dir("sweep_test");
+  const std::string root = dir.path() + "/runs";
+  // three seeds of fw_td3 on Pendulum-v1 position-only (two finished, one stopped at 600/1000)
+  auto make_run = [&](int seed, int steps_done, const std::string& state, double base) {
+    const std::string d = root + "/Pendulum-v1__fw_td3__s" + std::to_string(seed);
+    std::filesystem::create_directories(d);
+    const auto cfg = config::parse_run_config_string(
+        "", "t", {"algo.name=fw_td3", "env.obs=position", "train.total_steps=1000", "seed=" + std::to_string(seed)});
+    std::ofstream(d + "/config.yaml") << config::to_yaml(cfg);
+    std::ofstream m(d + "/metrics.csv");
+    m << "step,eval/return_mean,eval/return_std\n";
+    for (int t = 0; t <= steps_done; t += 100) m << t << "," << base + t << ",1\n";
+    std::ofstream(d + "/status.yaml") << "state: " << state << "\nstep: " << steps_done << "\n";
+    std::ofstream(d + "/timing.yaml") << "steps_per_s: 250\n";
+  };
+  make_run(0, 1000, "finished", -1000.0);  // final 20%: steps 800, 900, 1000 -> -100
+  make_run(1, 1000, "finished", -1200.0);  // -> -300
+  make_run(2, 600, "interrupted", 0.0);
+  const auto runs = report::collect_runs(root, 0.2);
+  REQUIRE(runs.size() == 3);
+  CHECK(runs[0].final_evals == 3);
+  CHECK(runs[0].final_score == Approx(-100.0));
+  CHECK(runs[1].final_score == Approx(-300.0));
+  CHECK(runs[2].state == "interrupted");
+  CHECK(runs[2].steps_done == 600);
+  CHECK(runs[0].group == "fw_td3");
+
+  report::ReportOptions o;
+  o.runs_dir = root;
+  o.out_dir = dir.path() + "/report";
+  o.plots = false;
+  report::write_report(o);
+  std::ifstream f(o.out_dir + "/results.md");
+  const std::string md((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  CHECK_THAT(md, Catch::Contains("| fw_td3 | **-200.00 ± 100.00** (n=2)<br>paper: -160.70 ± 10.44"
+                                 "<br>not finished: s2 interrupted at 600/1k |"));
+  CHECK_THAT(md, Catch::Contains("| Pendulum-v1 | position | fw_td3 |"));
+  CHECK_THAT(md, Catch::Contains("| 250.0 | 1.11 |"));  // steps/s and hours per 1M steps
+  std::ifstream c(o.out_dir + "/curves_position.csv");
+  std::string header, first;
+  std::getline(c, header);
+  std::getline(c, first);
+  CHECK(header == "panel,line,seed,step,return,complete");
+  CHECK(first == "Pendulum-v1,fw_td3,0,0,-1000.0000,1");
+}
