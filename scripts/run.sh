@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
-# The main job (README): set-up, release build, then a short real experiment: TD3 on Pendulum-v1
-# (full observation, 20,000 steps, ~2-3 minutes on 2 cores), evaluated from its checkpoint, plus
-# an environment smoke run and the env-step benchmark.
+# The main job (README): set-up, release build, then the quickstart experiment: CAE-TD3 against
+# FW-TD3 on Pendulum-v1 with position-only observations, 2 seeds each, 20,000 steps per run,
+# two runs at a time (~13 minutes on 2 cores), then the report: the results table is printed and
+# the learning-curve plot written. Re-running skips finished runs and resumes interrupted ones.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/build.sh
 caerl=build/release/src/caerl
-$caerl envs
-$caerl train experiments/benchmarks/td3_pendulum_full.yaml --out runs/main/td3_pendulum
-$caerl eval runs/main/td3_pendulum --episodes 10
-echo "metrics: runs/main/td3_pendulum/metrics.csv, log: runs/main/td3_pendulum/log.txt"
-mkdir -p runs/smoke
-$caerl rollout --env Hopper-v4 --obs position --policy random --seed 0 --episodes 5 \
-  --out runs/smoke/hopper_position_random.csv
-echo "rollout: $(($(wc -l < runs/smoke/hopper_position_random.csv) - 1)) steps written to runs/smoke/hopper_position_random.csv"
-$caerl bench env --steps 20000 --rounds 5
+$caerl sweep experiments/quickstart.yaml --out runs/quickstart
+$caerl report runs/quickstart --out runs/quickstart/report
+echo
+sed -n '/^## Observation/,/^## Cost/p' runs/quickstart/report/results.md | sed '$d'
+echo "full report: runs/quickstart/report/results.md (protocol, cost table, every run)"
+if [[ -f runs/quickstart/report/curves_position.png ]]; then
+  echo "learning curves: runs/quickstart/report/curves_position.png (and .pdf)"
+fi

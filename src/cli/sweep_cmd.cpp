@@ -29,6 +29,7 @@ struct SweepArgs {
   std::string out;
   std::vector<std::string> sets;
   double budget = 1.0;
+  std::vector<std::string> only;
   std::string backend = "local";
   bool no_submit = false;
   double refresh = 60.0;
@@ -38,6 +39,7 @@ sweep::Sweep expand(const SweepArgs& a) {
   sweep::ExpandOptions eo;
   eo.sets = a.sets;
   eo.budget = a.budget;
+  eo.only = a.only;
   return sweep::load_sweep(a.file, eo);
 }
 
@@ -105,6 +107,8 @@ void add_common(CLI::App* cmd, SweepArgs& a) {
   cmd->add_option("--budget", a.budget, "Scale every run's steps (total, start, eval/checkpoint/log "
                                         "intervals) by this factor, e.g. 0.01 for a smoke run")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--only", a.only, "Only the runs whose name matches this shell glob, e.g. "
+                                    "'Pendulum-v1__*__s[012]' (repeatable)");
 }
 
 }  // namespace

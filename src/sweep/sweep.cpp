@@ -3,6 +3,8 @@
 // there), then --set, the preset, the typed read and the budget.
 #include "sweep/sweep.h"
 
+#include <fnmatch.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -302,6 +304,22 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
     }
   }
   d.throw_if_any();
+  if (!options.only.empty()) {
+    std::vector<Run> kept;
+    std::vector<bool> used(options.only.size(), false);
+    for (Run& r : sweep.runs) {
+      bool keep = false;
+      for (std::size_t i = 0; i < options.only.size(); ++i) {
+        if (::fnmatch(options.only[i].c_str(), r.name.c_str(), 0) == 0) keep = used[i] = true;
+      }
+      if (keep) kept.push_back(std::move(r));
+    }
+    for (std::size_t i = 0; i < options.only.size(); ++i) {
+      CAERL_CHECK(used[i], path, ": --only '", options.only[i], "' matches none of the ", sweep.runs.size(),
+                  " runs (names look like ", sweep.runs.empty() ? std::string("?") : sweep.runs.front().name, ")");
+    }
+    sweep.runs = std::move(kept);
+  }
   return sweep;
 }
 

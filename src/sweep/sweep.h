@@ -71,6 +71,9 @@ struct ExpandOptions {
   // scales train.total_steps, train.start_steps, train.checkpoint_every, train.log_every and
   // eval.every (each rounded, at least 1): the same structure, smaller or larger
   double budget = 1.0;
+  // keep only the runs whose name matches one of these shell globs (fnmatch), e.g.
+  // "Pendulum-v1__*" or "*__s[012]"; empty: all. A pattern that matches nothing is an error.
+  std::vector<std::string> only;
 };
 
 // reads and expands FILE; every problem of every run is reported at once (config::ConfigError,

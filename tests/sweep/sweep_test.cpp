@@ -65,6 +65,14 @@ sweep:
   CHECK(r.assignments == std::vector<std::string>{"env.id=Hopper-v4", "algo.name=cae_td3"});
   CHECK(r.group == "cae_td3");
   CHECK(sweep::default_root(s) == "runs/demo");
+
+  sweep::ExpandOptions only;
+  only.only = {"Hopper-v4__*__s1", "*fw_td3__s0"};
+  CHECK(names(sweep::load_sweep(p, only)) ==
+        std::vector<std::string>{"Pendulum-v1__fw_td3__s0", "Hopper-v4__cae_td3__s1", "Hopper-v4__fw_td3__s0",
+                                 "Hopper-v4__fw_td3__s1"});
+  only.only = {"Ant-v4__*"};
+  CHECK_THROWS_WITH(sweep::load_sweep(p, only), Catch::Contains("--only 'Ant-v4__*' matches none of the 8 runs"));
 }
 
 TEST_CASE("axes that env and algorithm do not tell apart get labels; bundles set several keys", "[unit]") {
@@ -241,4 +249,29 @@ TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, p
   std::getline(c, first);
   CHECK(header == "panel,line,seed,step,return,complete");
   CHECK(first == "Pendulum-v1,fw_td3,0,0,-1000.0000,1");
+}
+
+TEST_CASE("every shipped experiment file expands and checks", "[unit]") {
+  int sweeps = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(CAERL_EXPERIMENTS_DIR)) {
+    if (e.path().extension() != ".yaml") continue;
+    std::ifstream f(e.path());
+    const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    INFO(e.path().string());
+    if (text.find("\nsweep:") != std::string::npos) {
+      const auto s = sweep::load_sweep(e.path().string());
+      CHECK(!s.runs.empty());
+      ++sweeps;
+    } else {
+      CHECK_NOTHROW(config::load_run_config(e.path().string()));
+    }
+  }
+  CHECK(sweeps >= 6);  // quickstart + the five paper artefacts
+  const auto t2 = sweep::load_sweep(std::string(CAERL_EXPERIMENTS_DIR) + "/paper/table2_partial.yaml");
+  CHECK(t2.runs.size() == 4 * 5 * 5);
+  for (const auto& r : t2.runs) {
+    CHECK(r.config.env.obs == "position");
+    const bool pendulum = r.config.env.id == "Pendulum-v1" || r.config.env.id == "InvertedPendulum-v4";
+    CHECK(r.config.train.total_steps == (pendulum ? 100000 : 1000000));
+  }
 }
