@@ -24,13 +24,15 @@ add_executable(caerl_tests
   nets/cae_test.cpp
   algos/algorithms_behaviour_test.cpp
   sweep/sweep_test.cpp
+  bench/update_bench_test.cpp
 )
 target_link_libraries(caerl_tests PRIVATE caerl_test_main caerl_core mujoco::mujoco Catch2::Catch2
   caerl_warnings)
 target_include_directories(caerl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(caerl_tests PRIVATE
   CAERL_DEFAULT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/../shared/reference"
-  CAERL_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+  CAERL_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
+  CAERL_EXPERIMENTS_DIR="${PROJECT_SOURCE_DIR}/experiments")
 
 # ctest entries: one per tag; the parity entry exits 77 (ctest: skipped) without ../shared
 function(caerl_catch_test name tags labels)

@@ -1,15 +1,26 @@
 #include "bench/update_bench.h"
 
+#include <ATen/CPUGeneratorImpl.h>
+#include <ATen/core/ivalue.h>
+#include <ATen/ops/bmm.h>
+#include <ATen/ops/empty.h>
+#include <ATen/ops/mm.h>
+#include <ATen/record_function.h>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include "algos/algorithm.h"
 #include "buffer/replay_buffer.h"
+#include "config/schema.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
 #include "core/rng.h"
@@ -60,7 +71,228 @@ std::string run_command(const std::string& cmd) {
   return out;
 }
 
+// ---- the matrix-product counter (see update_bench.h) -----------------------------------------
+
+struct ProductMarker : at::ObserverContext {};  // returned for counted ops: their end lowers depth
+
+std::mutex g_count_mutex;            // guards g_count (callbacks may run on autograd threads)
+MatmulCount* g_count = nullptr;      // the count being taken, null when none
+at::CallbackHandle g_handle = at::INVALID_CALLBACK_HANDLE;
+thread_local int t_depth = 0;        // counted product ops open on this thread
+thread_local std::int64_t t_empty_b = -1, t_empty_l = 0, t_empty_c = 0;  // last op: empty [b, l, c]
+
+std::vector<std::int64_t> tensor_sizes(const at::RecordFunction& fn, std::size_t i) {
+  const auto in = fn.inputs();
+  if (i >= in.size() || !in[i].isTensor()) return {};
+  const auto& t = in[i].toTensor();
+  if (!t.defined()) return {};
+  return t.sizes().vec();
+}
+
+std::vector<std::int64_t> int_list(const c10::IValue& v) {
+  if (v.isIntList()) return v.toIntVector();
+  std::vector<std::int64_t> out;
+  if (v.isList()) {
+    for (const c10::IValue& e : v.toListRef()) {
+      if (!e.isInt()) return {};
+      out.push_back(e.toInt());
+    }
+  }
+  return out;
+}
+
+struct Product {
+  const char* kind = nullptr;  // "mm" (also mv, dot, outer: n or k = 1) or "bmm"
+  std::int64_t b = 1, m = 0, k = 0, n = 0;
+};
+
+// the product an op computes, from its name and input shapes; kind null: not a product op
+Product product_of(const std::string& op, const at::RecordFunction& fn) {
+  Product p;
+  auto mat = [&](std::size_t a, std::size_t b2) {  // [m, k] x [k, n]
+    const auto x = tensor_sizes(fn, a), y = tensor_sizes(fn, b2);
+    if (x.size() == 2 && y.size() == 2) p = {"mm", 1, x[0], x[1], y[1]};
+  };
+  auto batched = [&](std::size_t a, std::size_t b2) {  // [b, m, k] x [b, k, n]
+    const auto x = tensor_sizes(fn, a), y = tensor_sizes(fn, b2);
+    if (x.size() == 3 && y.size() == 3) p = {"bmm", x[0], x[1], x[2], y[2]};
+  };
+  auto matvec = [&](std::size_t a, std::size_t b2) {  // [m, k] x [k]
+    const auto x = tensor_sizes(fn, a), y = tensor_sizes(fn, b2);
+    if (x.size() == 2 && y.size() == 1) p = {"mm", 1, x[0], x[1], 1};
+  };
+  auto outer = [&](std::size_t a, std::size_t b2) {  // [m] x [n], k = 1
+    const auto x = tensor_sizes(fn, a), y = tensor_sizes(fn, b2);
+    if (x.size() == 1 && y.size() == 1) p = {"mm", 1, x[0], 1, y[0]};
+  };
+  if (op == "mm") mat(0, 1);
+  else if (op == "addmm" || op == "_addmm_activation") mat(1, 2);
+  else if (op == "bmm") batched(0, 1);
+  else if (op == "baddbmm" || op == "addbmm") batched(1, 2);
+  else if (op == "mv") matvec(0, 1);
+  else if (op == "addmv") matvec(1, 2);
+  else if (op == "outer" || op == "ger") outer(0, 1);
+  else if (op == "addr") outer(1, 2);
+  else if (op == "dot" || op == "vdot") {
+    const auto x = tensor_sizes(fn, 0);
+    if (x.size() == 1) p = {"mm", 1, 1, x[0], 1};
+  } else {
+    return p;
+  }
+  if (p.kind == nullptr) p.kind = "?";  // a product op with unexpected inputs: reported, not counted
+  return p;
+}
+
+void add(MatmulCount& c, const std::string& op, const std::string& shape, double flops, bool custom) {
+  auto& t = c.by_op[op];
+  ++t.calls;
+  t.flops += flops;
+  auto& s = c.by_shape[shape];
+  ++s.calls;
+  s.flops += flops;
+  c.flops += flops;
+  if (custom) c.custom_flops += flops;
+  ++c.products;
+}
+
+std::string dims(std::int64_t m, std::int64_t k, std::int64_t n) {
+  return std::to_string(m) + "x" + std::to_string(k) + "x" + std::to_string(n);
+}
+
+std::unique_ptr<at::ObserverContext> on_start(const at::RecordFunction& fn) {
+  const std::string name = fn.name();
+  const bool backward_node = fn.scope() == at::RecordScope::BACKWARD_FUNCTION;
+  std::lock_guard<std::mutex> lock(g_count_mutex);
+  if (g_count == nullptr) return nullptr;
+  MatmulCount& c = *g_count;
+  ++c.seen[name];
+
+  // the hand-written attention (nets/cae.cpp): backward = its autograd node, grad [B, L, C]
+  if (backward_node) {
+    if (name.find("AttentionFn") != std::string::npos) {
+      const auto g = tensor_sizes(fn, 0);
+      if (g.size() == 3) {
+        add(c, "cae attention backward (hand-written loops)", "attention backward",
+            8.0 * static_cast<double>(g[0] * g[1] * g[1] * g[2]), true);
+      } else {
+        ++c.uncounted[name];
+      }
+    }
+    return nullptr;
+  }
+  // ... forward = the allocation of its output [B, L, C] directly followed by that of the
+  // attention weights [B, H, L, L] (nothing else in caerl allocates this pair)
+  const bool empty = name == "aten::empty";
+  const auto shape = empty && !fn.inputs().empty() ? int_list(fn.inputs()[0]) : std::vector<std::int64_t>{};
+  const std::int64_t pb = t_empty_b, pl = t_empty_l, pc = t_empty_c;
+  t_empty_b = -1;
+  if (empty && shape.size() == 3) {
+    t_empty_b = shape[0], t_empty_l = shape[1], t_empty_c = shape[2];
+  } else if (empty && shape.size() == 4 && pb >= 0 && t_depth == 0 && shape[0] == pb &&
+             shape[2] == pl && shape[3] == pl && shape[1] > 0 && pc % shape[1] == 0) {
+    add(c, "cae attention forward (hand-written loops)", "attention forward",
+        4.0 * static_cast<double>(pb * pl * pl * pc), true);
+  }
+
+  std::string op = name.rfind("aten::", 0) == 0 ? name.substr(6) : std::string();
+  if (!op.empty() && op.back() == '_' && op != "_") op.pop_back();  // in-place variants
+  const Product p = op.empty() ? Product{} : product_of(op, fn);
+  if (p.kind == nullptr) {
+    // product-like ops the counter has no formula for, unless inside a counted product
+    if (t_depth == 0 && !op.empty() &&
+        ((op.find("conv") != std::string::npos && op.find("convert") == std::string::npos) ||
+         op.find("mkldnn") != std::string::npos)) {
+      ++c.uncounted[name];
+    }
+    return nullptr;
+  }
+  if (t_depth++ == 0) {  // only the outermost product (mv runs addmv_, ger runs outer)
+    if (std::strcmp(p.kind, "?") == 0) {
+      ++c.uncounted[name];
+    } else {
+      const std::string key = std::strcmp(p.kind, "bmm") == 0
+                                  ? "bmm " + std::to_string(p.b) + "x[" + dims(p.m, p.k, p.n) + "]"
+                                  : "mm " + dims(p.m, p.k, p.n);
+      add(c, "aten::" + op, key, 2.0 * static_cast<double>(p.b) * static_cast<double>(p.m) *
+                                     static_cast<double>(p.k) * static_cast<double>(p.n), false);
+    }
+  }
+  return std::make_unique<ProductMarker>();
+}
+
+void on_end(const at::RecordFunction& /*fn*/, at::ObserverContext* ctx) {
+  if (ctx != nullptr) --t_depth;
+}
+
+// the largest shape: top_* of the count
+void pick_top(MatmulCount& c) {
+  for (const auto& [key, t] : c.by_shape) {
+    long long b = 1, m = 0, k = 0, n = 0;
+    const bool is_bmm = std::sscanf(key.c_str(), "bmm %lldx[%lldx%lldx%lld]", &b, &m, &k, &n) == 4;
+    if (!is_bmm && std::sscanf(key.c_str(), "mm %lldx%lldx%lld", &m, &k, &n) != 3) continue;
+    if (t.flops > c.top_flops) {
+      c.top_flops = t.flops;
+      c.top_shape = key;
+      c.top_batch = is_bmm ? b : 1;
+      c.top_m = m, c.top_k = k, c.top_n = n;
+    }
+  }
+}
+
 }  // namespace
+
+MatmulCount count_matmul_flops(const std::function<void()>& fn) {
+  MatmulCount c;
+  {
+    std::lock_guard<std::mutex> lock(g_count_mutex);
+    CAERL_CHECK(g_count == nullptr, "count_matmul_flops: a count is already running");
+    g_count = &c;
+  }
+  t_depth = 0;
+  t_empty_b = -1;
+  g_handle = at::addGlobalCallback(at::RecordFunctionCallback(&on_start, &on_end)
+                                       .needsInputs(true)
+                                       .scopes({at::RecordScope::FUNCTION, at::RecordScope::BACKWARD_FUNCTION}));
+  struct Remove {  // also when fn throws
+    ~Remove() {
+      at::removeCallback(g_handle);
+      g_handle = at::INVALID_CALLBACK_HANDLE;
+      std::lock_guard<std::mutex> lock(g_count_mutex);
+      g_count = nullptr;
+    }
+  } remove;
+  fn();
+  pick_top(c);
+  return c;
+}
+
+double measure_matmul_gflops(std::int64_t m, std::int64_t k, std::int64_t n, std::int64_t batch, int trials) {
+  CAERL_CHECK(m > 0 && k > 0 && n > 0 && batch > 0 && trials > 0, "measure_matmul_gflops: bad sizes");
+  // a generator of its own: the global one (network initialisation) is left as it is
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(12345);
+  const bool b3 = batch > 1;
+  auto shape = [&](std::int64_t r, std::int64_t c) {
+    return b3 ? std::vector<std::int64_t>{batch, r, c} : std::vector<std::int64_t>{r, c};
+  };
+  const auto a = at::empty(shape(m, k)).uniform_(-1.0, 1.0, gen);
+  const auto b = at::empty(shape(k, n)).uniform_(-1.0, 1.0, gen);
+  auto out = at::empty(shape(m, n));
+  auto run = [&] { b3 ? at::bmm_out(out, a, b) : at::mm_out(out, a, b); };
+  auto seconds = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  run();  // first touch, packing buffers
+  auto t0 = Clock::now();
+  run();
+  // repetitions per trial: ~25 ms of work (one call when it takes longer)
+  const double one = std::max(1e-7, seconds(t0));
+  const int reps = static_cast<int>(std::clamp(std::ceil(0.025 / one), 1.0, 100000.0));
+  double best = 1e300;
+  for (int t = 0; t < trials; ++t) {
+    t0 = Clock::now();
+    for (int r = 0; r < reps; ++r) run();
+    best = std::min(best, seconds(t0) / reps);
+  }
+  return 2.0 * static_cast<double>(batch * m) * static_cast<double>(k * n) / best / 1e9;
+}
 
 UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
   std::vector<std::string> sets = {"algo.name=" + o.algo, "env.id=" + o.env, "env.obs=" + o.obs};
@@ -92,10 +324,21 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
     }
   };
   auto update = [&] { return L > 0 ? algo->update_sequences(seq) : algo->update(batch); };
-  for (int i = 0; i < 20; ++i) {  // warm-up
+  // warm-up; its last updates (a whole number of policy-delay cycles, so that actor updates
+  // are in proportion) run under the matrix-product counter
+  const int delay = static_cast<int>(std::max<std::int64_t>(1, cfg.algo.policy_delay));
+  r.counted_updates = 4 % delay == 0 ? 4 : delay;
+  const int warmup = std::max(20, r.counted_updates);
+  for (int i = 0; i < warmup - r.counted_updates; ++i) {
     sample();
     r.warmup_losses.push_back(update().critic_loss);
   }
+  r.count = count_matmul_flops([&] {
+    for (int i = 0; i < r.counted_updates; ++i) {
+      sample();
+      r.warmup_losses.push_back(update().critic_loss);
+    }
+  });
   std::vector<double> both, upd, samp;
   for (int k = 0; k < o.rounds; ++k) {
     double ts = 0, tu = 0;
@@ -116,17 +359,41 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
   r.update_only_per_s = median(upd);
   r.sample_us = median(samp);
 
+  // the machine's matmul rate, in this process and thread setting
+  r.mm_1024_gflops = measure_matmul_gflops(1024, 1024, 1024);
+  r.mm_256_gflops = measure_matmul_gflops(256, 256, 256);
+  if (r.count.top_m > 0) {
+    r.mm_top_gflops = measure_matmul_gflops(r.count.top_m, r.count.top_k, r.count.top_n, r.count.top_batch);
+  }
+
   const bool lstm = o.algo == "lstm_td3";  // its own script: histories of N steps, reference sizes
   const bool rmf = o.algo == "rmf";  // pomdp-baselines' recurrent TD3 on subsequences of L steps
-  if (!o.python.empty() && (o.algo == "td3" || o.algo == "fw_td3" || lstm || rmf)) {
-    const std::string script =
-        (std::filesystem::path(o.script_dir) / (lstm ? "lstm_td3_update.py" : rmf ? "rmf_update.py" : "td3_update.py")).string();
+  // CAE-TD3 (and -FO: no action encoder): windows of N + 1 steps of obs_dim, the main design
+  const bool cae = o.algo == "cae_td3" || o.algo == "cae_td3_fo";
+  bool run_python = !o.python.empty() && (o.algo == "td3" || o.algo == "fw_td3" || lstm || rmf || cae);
+  const std::string script =
+      (std::filesystem::path(o.script_dir) /
+       (lstm ? "lstm_td3_update.py" : rmf ? "rmf_update.py" : cae ? "cae_td3_update.py" : "td3_update.py"))
+          .string();
+  if (run_python && cae && !std::filesystem::exists(script)) {
+    r.python_note = "python: no reference for " + o.algo + " yet (" + script + " not found): skipped";
+    run_python = false;
+  }
+  if (run_python && cae && cfg.algo.cae.variant != 0) {
+    r.python_note = "python: the reference is the main design (variant 0), not algo.cae.variant " +
+                    std::to_string(cfg.algo.cae.variant) + ": skipped";
+    run_python = false;
+  }
+  if (run_python) {
     CAERL_CHECK(std::filesystem::exists(script), "bench: Python reference not found at ", script);
     // FW-TD3 is TD3 on the concatenated window: the same update with (N + 1) * obs_dim inputs
     const std::string cmd = o.python + " " + script + " --obs-dim " +
-                            std::to_string((lstm ? 1 : N + 1) * r.obs_dim) + " --act-dim " +
+                            std::to_string((lstm || cae ? 1 : N + 1) * r.obs_dim) + " --act-dim " +
                             std::to_string(r.act_dim) + " --batch " + std::to_string(r.batch) +
-                            (lstm ? " --history " + std::to_string(N) : std::string()) +
+                            (lstm || cae ? " --history " + std::to_string(N) : std::string()) +
+                            (cae && !(cfg.algo.cae.action_history && o.algo != "cae_td3_fo")
+                                 ? " --no-action-history"
+                                 : "") +
                             (rmf ? " --seq-len " + std::to_string(L) : std::string()) +
                             " --updates " + std::to_string(o.updates) + " --rounds " +
                             std::to_string(o.rounds) + " 2>&1";

@@ -1,11 +1,61 @@
 // `caerl bench update`: updates/s of an algorithm on real replay data, the cost of sampling the
-// batch, and (when a Python reference exists) the same update in Python in the same invocation.
+// batch, the floating-point work of its matrix products against the machine's measured matmul
+// rate, and (when a Python reference exists) the same update in Python in the same invocation.
 #pragma once
 
+#include <cstdint>
+#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
 namespace caerl::bench {
+
+// ---- the FLOPs of matrix products, counted while a piece of code runs --------------------------
+//
+// A LibTorch RecordFunction global callback (with inputs), installed for the call only, reads
+// the input shapes of every matrix-product op the dispatcher runs, forward and backward
+// (autograd's backward functions call the same ops): mm, addmm, bmm, baddbmm, addbmm, mv,
+// addmv, dot, vdot, outer/ger, addr (and their in-place / out variants), 2·m·n·k each (times
+// the batch for the batched ones; outer products, k = 1: 2·m·n). Only the outermost product
+// op is counted (mv runs addmv_, ger runs outer: nested products are not counted again);
+// composites (aten::linear, aten::matmul, einsum) are not counted themselves, only the products
+// they dispatch to. Hand-written kernels that are no aten op are added explicitly: caerl's
+// packed attention (nets/cae.cpp), 4·B·L²·C forward (Q K^T and P V) and 8·B·L²·C backward, its
+// forward recognised by its two output allocations ([B, L, C] then [B, H, L, L]), its backward
+// by its autograd node.
+struct FlopTally {
+  std::int64_t calls = 0;
+  double flops = 0.0;
+};
+
+struct MatmulCount {
+  double flops = 0.0;         // everything: aten products + hand-written kernels
+  double custom_flops = 0.0;  // of which hand-written kernels (the CAE attention)
+  std::int64_t products = 0;  // counted product calls (aten ops and kernel passes)
+  std::map<std::string, FlopTally> by_op;  // "aten::mm", "cae attention forward (hand-written)"...
+  std::map<std::string, FlopTally> by_shape;  // "mm 256x256x256" (m x k x n), "bmm 2x[...]"
+  // product-like ops seen that the counter has no formula for (e.g. convolutions): not counted
+  std::map<std::string, std::int64_t> uncounted;
+  // every op / autograd node seen (name -> calls), to check what the code really runs
+  std::map<std::string, std::int64_t> seen;
+  // the shape with the most FLOPs: kind "mm" or "bmm", sizes (batch 1 for mm)
+  std::string top_shape;
+  std::int64_t top_batch = 0, top_m = 0, top_k = 0, top_n = 0;
+  double top_flops = 0.0;
+};
+
+// runs fn once with the counter installed; the callback is removed afterwards (also when fn
+// throws). Not reentrant: one count at a time per process.
+MatmulCount count_matmul_flops(const std::function<void()>& fn);
+
+// fp32 GFLOP/s of at::mm [m, k] x [k, n] (batch > 1: at::bmm of that many), best of `trials`
+// timed trials (each long enough to time: repeated products into a preallocated output), in
+// the current torch thread setting
+double measure_matmul_gflops(std::int64_t m, std::int64_t k, std::int64_t n, std::int64_t batch = 1,
+                             int trials = 5);
+
+// ---- the benchmark ---------------------------------------------------------------------------
 
 struct UpdateBenchOptions {
   std::string algo = "td3";
@@ -25,9 +75,18 @@ struct UpdateBenchResult {
   double sample_us = 0.0;            // one batch
   double python_updates_per_s = 0.0; // 0 when not run
   std::string python_line;
+  std::string python_note;           // why no Python reference ran, when it was asked for
   int batch = 0, obs_dim = 0, act_dim = 0, history = 0;
   std::vector<double> warmup_losses;  // critic losses of the 20 seeded warm-up updates
 
+  // matrix products of the last `counted_updates` warm-up updates (a whole number of
+  // policy-delay cycles), and the machine's matmul rate measured in the same process
+  MatmulCount count;
+  int counted_updates = 0;
+  double gflop_per_update() const { return counted_updates > 0 ? count.flops / counted_updates / 1e9 : 0.0; }
+  double mm_1024_gflops = 0.0;  // 1024^3 sgemm
+  double mm_256_gflops = 0.0;   // 256^3 sgemm
+  double mm_top_gflops = 0.0;   // the update's most FLOP-heavy product shape (count.top_*)
 };
 
 UpdateBenchResult bench_update(const UpdateBenchOptions& o);

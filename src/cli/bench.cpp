@@ -2,12 +2,15 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "algos/torch_runtime.h"
 #include "bench/buffer_bench.h"
@@ -57,6 +60,7 @@ struct UnsetRun {
   double updates_per_s = 0;
   double python_updates_per_s = 0;
   std::vector<double> losses;
+  double gflop_per_update = 0, mm_1024 = 0, mm_256 = 0;  // its own count and matmul rates
 };
 UnsetRun run_unset_child(const bench::UpdateBenchOptions& o) {
   std::string cmd = "env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE /proc/" + std::to_string(getpid()) +
@@ -72,6 +76,8 @@ UnsetRun run_unset_child(const bench::UpdateBenchOptions& o) {
     double v = 0;
     if (std::sscanf(line, "fingerprint-rate %lf", &v) == 1) u.updates_per_s = v;
     if (std::sscanf(line, "fingerprint-python %lf", &v) == 1) u.python_updates_per_s = v;
+    if (std::sscanf(line, "fingerprint-flops %lf", &v) == 1) u.gflop_per_update = v;
+    std::sscanf(line, "fingerprint-matmul %lf %lf", &u.mm_1024, &u.mm_256);
     if (std::strncmp(line, "fingerprint-losses", 18) == 0) {
       char* s = line + 18;
       char* end = nullptr;
@@ -84,12 +90,57 @@ UnsetRun run_unset_child(const bench::UpdateBenchOptions& o) {
   return u;
 }
 
+// "matrix products: 2.41 GFLOP per update (counted) -> 35.0 GFLOP/s achieved = 33% of the
+// measured matmul rate (105.2 GFLOP/s, 1024^3 sgemm, 1 thread; 256x256x256: 88.1 GFLOP/s)"
+void print_achieved(const char* indent, double gflop, double updates_per_s, double mm_1024, double mm_256) {
+  const double achieved = gflop * updates_per_s;
+  std::printf("%smatrix products: %.3f GFLOP per update (counted) -> %.1f GFLOP/s achieved = %.0f%% of the "
+              "measured matmul rate (%.1f GFLOP/s, 1024^3 sgemm, 1 thread; 256x256x256: %.1f GFLOP/s)\n",
+              indent, gflop, achieved, mm_1024 > 0 ? 100.0 * achieved / mm_1024 : 0.0, mm_1024, mm_256);
+}
+
+// what the count consists of: per op, the hand-written kernels, the largest shape
+void print_count(const bench::UpdateBenchResult& r) {
+  const auto& c = r.count;
+  const double per = 1.0 / std::max(1, r.counted_updates);
+  std::printf("  counted over %d updates with a RecordFunction callback (forward and backward), per update:",
+              r.counted_updates);
+  std::vector<std::pair<std::string, bench::FlopTally>> ops(c.by_op.begin(), c.by_op.end());
+  std::sort(ops.begin(), ops.end(), [](const auto& a, const auto& b) { return a.second.flops > b.second.flops; });
+  const char* sep = " ";
+  for (const auto& [name, t] : ops) {
+    std::printf("%s%s: %.4g calls, %.3f GFLOP", sep, name.c_str(), static_cast<double>(t.calls) * per,
+                t.flops * per / 1e9);
+    sep = "; ";
+  }
+  std::printf("\n");
+  if (c.custom_flops > 0) {
+    std::printf("  of which %.3f GFLOP in the hand-written attention kernel (nets/cae.cpp, no aten op: "
+                "4*B*L^2*C forward, 8*B*L^2*C backward, added explicitly)\n",
+                c.custom_flops * per / 1e9);
+  }
+  if (!c.top_shape.empty()) {
+    std::printf("  largest product shape: %s (m x k x n), %.0f%% of the FLOPs; sgemm at that shape: %.1f GFLOP/s\n",
+                c.top_shape.c_str(), 100.0 * c.top_flops / std::max(1.0, c.flops), r.mm_top_gflops);
+  }
+  if (!c.uncounted.empty()) {
+    std::printf("  NOT counted (product-like ops without a formula):");
+    for (const auto& [name, n] : c.uncounted) std::printf(" %s x %lld", name.c_str(), static_cast<long long>(n));
+    std::printf("\n");
+  }
+  const double alone = r.gflop_per_update() * r.update_only_per_s;
+  std::printf("  update alone (without sampling): %.1f GFLOP/s = %.0f%% of the 1024^3 rate\n", alone,
+              r.mm_1024_gflops > 0 ? 100.0 * alone / r.mm_1024_gflops : 0.0);
+}
+
 void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
   algos::set_torch_threads(1);
   const auto r = bench::bench_update(o);
   if (fingerprint) {
-    std::printf("fingerprint-rate %.3f\nfingerprint-python %.3f\nfingerprint-losses", r.updates_per_s,
-                r.python_updates_per_s);
+    std::printf("fingerprint-rate %.3f\nfingerprint-python %.3f\nfingerprint-flops %.17g\n"
+                "fingerprint-matmul %.3f %.3f\nfingerprint-losses",
+                r.updates_per_s, r.python_updates_per_s, r.gflop_per_update(), r.mm_1024_gflops,
+                r.mm_256_gflops);
     for (double l : r.warmup_losses) std::printf(" %.17g", l);
     std::printf("\n");
     return;
@@ -103,9 +154,13 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
   const double update_us = 1e6 / r.update_only_per_s;
   std::printf("sampling: %.1f us per batch = %.2f%% of one update (%.0f us)\n", r.sample_us,
               100.0 * r.sample_us / update_us, update_us);
+  print_achieved("", r.gflop_per_update(), r.updates_per_s, r.mm_1024_gflops, r.mm_256_gflops);
+  print_count(r);
   if (r.python_updates_per_s > 0) {
     std::printf("%s", r.python_line.c_str());
     std::printf("ratio caerl/python: %.2fx\n", r.updates_per_s / r.python_updates_per_s);
+  } else if (!r.python_note.empty()) {
+    std::printf("%s\n", r.python_note.c_str());
   } else if (!o.python.empty()) {
     std::printf("python: no reference for %s\n", o.algo.c_str());
   }
@@ -126,6 +181,7 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
       std::printf("  numerics agree (max relative difference of %zu warm-up critic losses: %.2g)\n",
                   u.losses.size(), worst);
       std::printf("  caerl %s: %.1f updates/s\n", o.algo.c_str(), u.updates_per_s);
+      print_achieved("  ", u.gflop_per_update, u.updates_per_s, u.mm_1024, u.mm_256);
       if (u.python_updates_per_s > 0) {
         std::printf("  python %s: %.1f updates/s\n", o.algo.c_str(), u.python_updates_per_s);
         std::printf("  ratio caerl/python: %.2fx\n", u.updates_per_s / u.python_updates_per_s);

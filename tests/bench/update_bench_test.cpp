@@ -1,0 +1,151 @@
+// The matrix-product FLOP counter of `caerl bench update`: hand-counted products forward and
+// backward (no double counting through composites or nested products), the hand-written CAE
+// attention kernel, and the callback removed afterwards.
+#include "bench/update_bench.h"
+
+#include <ATen/ops/addmm.h>
+#include <ATen/ops/baddbmm.h>
+#include <ATen/ops/bmm.h>
+#include <ATen/ops/dot.h>
+#include <ATen/ops/linear.h>
+#include <ATen/ops/matmul.h>
+#include <ATen/ops/mm.h>
+#include <ATen/ops/mv.h>
+#include <ATen/ops/randn.h>
+#include <ATen/ops/zeros.h>
+#include <ATen/record_function.h>
+#include <torch/autograd.h>
+
+#include <catch2/catch.hpp>
+#include <stdexcept>
+
+#include "nets/cae.h"
+
+using namespace caerl;
+
+namespace {
+torch::Tensor leaf(at::IntArrayRef shape) { return at::randn(shape).requires_grad_(true); }
+double op_flops(const bench::MatmulCount& c, const std::string& op) {
+  const auto it = c.by_op.find(op);
+  return it == c.by_op.end() ? 0.0 : it->second.flops;
+}
+}  // namespace
+
+TEST_CASE("matmul FLOP counter: each product op forward, by hand", "[unit]") {
+  const auto a = at::randn({3, 4}), b = at::randn({4, 5}), bias = at::randn({5});
+  struct Case {
+    const char* what;
+    std::function<void()> fn;
+    double flops;
+    const char* op;
+  };
+  const std::vector<Case> cases = {
+      {"addmm", [&] { at::addmm(bias, a, b); }, 2.0 * 3 * 4 * 5, "aten::addmm"},
+      {"mm", [&] { at::mm(a, b); }, 2.0 * 3 * 4 * 5, "aten::mm"},
+      {"mm_out", [&] { auto o = at::zeros({3, 5}); at::mm_out(o, a, b); }, 2.0 * 3 * 4 * 5, "aten::mm"},
+      {"bmm", [&] { at::bmm(at::randn({2, 3, 4}), at::randn({2, 4, 5})); }, 2.0 * 2 * 3 * 4 * 5, "aten::bmm"},
+      {"baddbmm_", [&] { at::zeros({2, 3, 5}).baddbmm_(at::randn({2, 3, 4}), at::randn({2, 4, 5})); },
+       2.0 * 2 * 3 * 4 * 5, "aten::baddbmm"},
+      // mv runs addmv_ inside: counted once, as mv
+      {"mv", [&] { at::mv(a, at::randn({4})); }, 2.0 * 3 * 4, "aten::mv"},
+      {"dot", [&] { at::dot(at::randn({7}), at::randn({7})); }, 2.0 * 7, "aten::dot"},
+      // composites: counted as the products they dispatch to, once
+      {"linear 2-D", [&] { at::linear(a, b.t(), bias); }, 2.0 * 3 * 4 * 5, "aten::addmm"},
+      {"linear 3-D", [&] { at::linear(at::randn({2, 3, 4}), b.t(), bias); }, 2.0 * 6 * 4 * 5, "aten::addmm"},
+      {"matmul 3-D x 2-D", [&] { at::matmul(at::randn({2, 3, 4}), b); }, 2.0 * 6 * 4 * 5, "aten::mm"},
+      {"matmul 3-D x 3-D", [&] { at::matmul(at::randn({2, 3, 4}), at::randn({2, 4, 5})); },
+       2.0 * 2 * 3 * 4 * 5, "aten::bmm"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.what);
+    const auto n = bench::count_matmul_flops(c.fn);
+    CHECK(n.flops == Approx(c.flops));
+    CHECK(op_flops(n, c.op) == Approx(c.flops));
+    CHECK(n.products == 1);
+    CHECK(n.custom_flops == 0.0);
+    CHECK(n.uncounted.empty());
+  }
+  // the largest shape, m x k x n
+  const auto n = bench::count_matmul_flops([&] {
+    at::mm(a, b);
+    at::mm(at::randn({8, 16}), at::randn({16, 2}));
+  });
+  CHECK(n.top_shape == "mm 8x16x2");
+  CHECK(n.top_m == 8);
+  CHECK(n.top_k == 16);
+  CHECK(n.top_n == 2);
+  CHECK(n.top_batch == 1);
+}
+
+TEST_CASE("matmul FLOP counter: forward and backward of a small graph, by hand", "[unit]") {
+  const auto x = leaf({3, 4}), w = leaf({4, 5}), bias = leaf({5});  // addmm: 120 each way
+  const auto c = at::randn({2, 6}), d = leaf({6, 7});                 // mm, only d learns: 168 x 2
+  const auto p = leaf({2, 3, 4}), q = leaf({2, 4, 5});                // bmm: 240 each way
+  const auto m = leaf({3, 4}), v = leaf({4});                         // mv: 24 each way
+  const auto n = bench::count_matmul_flops([&] {
+    const auto loss = at::addmm(bias, x, w).sum() + at::mm(c, d).sum() + at::bmm(p, q).sum() +
+                      at::mv(m, v).sum();
+    loss.backward();
+  });
+  // forward: 120 + 168 + 240 + 24; backward: addmm dX, dW (mm each) 240; mm dW only 168;
+  // bmm dX, dW 480; mv: dm = outer(grad, v) (2 m n, as a k = 1 product) 24, dv = m^T grad 24
+  const double fwd = 120 + 168 + 240 + 24, bwd = 240 + 168 + 480 + 48;
+  CHECK(n.flops == Approx(fwd + bwd));
+  CHECK(n.products == 3 + 2 + 3 + 3);  // addmm, mm, bmm, mv (mv, ger, mv)
+  CHECK(op_flops(n, "aten::addmm") == Approx(120));
+  CHECK(op_flops(n, "aten::bmm") == Approx(240 + 480));
+  CHECK(n.seen.count("AddmmBackward0") == 1);  // the backward really ran under the counter
+  CHECK(n.uncounted.empty());
+}
+
+TEST_CASE("matmul FLOP counter: the hand-written CAE attention kernel", "[unit]") {
+  const std::int64_t B = 2, L = 5, C = 16, H = 2;
+  const auto qkv = leaf({B, L, 3 * C});
+  const auto mask = at::zeros({B, L});
+  const double fwd = 4.0 * B * L * L * C, bwd = 8.0 * B * L * L * C;
+  SECTION("forward") {
+    torch::NoGradGuard no_grad;
+    const auto n = bench::count_matmul_flops([&] { nets::packed_attention(qkv, mask, H); });
+    CHECK(n.flops == Approx(fwd));
+    CHECK(n.custom_flops == Approx(fwd));
+    CHECK(n.products == 1);
+  }
+  SECTION("forward and backward, between two projections") {
+    const auto x = leaf({B, L, C}), w_in = leaf({3 * C, C}), w_out = leaf({C, C});
+    const auto n = bench::count_matmul_flops([&] {
+      const auto o = nets::packed_attention(at::linear(x, w_in), mask, H);
+      at::linear(o, w_out).sum().backward();
+    });
+    const double proj = 2.0 * B * L * C * 3 * C + 2.0 * B * L * C * C;  // forward of the two linears
+    CHECK(n.custom_flops == Approx(fwd + bwd));
+    CHECK(n.flops == Approx(fwd + bwd + 3 * proj));  // each projection: forward, dX, dW
+  }
+}
+
+TEST_CASE("matmul FLOP counter: the callback is removed afterwards", "[unit]") {
+  REQUIRE_FALSE(at::hasGlobalCallbacks());
+  const auto a = at::randn({8, 8});
+  const auto n = bench::count_matmul_flops([&] {
+    CHECK(at::hasGlobalCallbacks());
+    at::mm(a, a);
+  });
+  CHECK(n.flops == Approx(2.0 * 8 * 8 * 8));
+  CHECK_FALSE(at::hasGlobalCallbacks());
+  at::mm(a, a);  // outside any count
+  const auto none = bench::count_matmul_flops([] {});
+  CHECK(none.flops == 0.0);
+  CHECK(none.products == 0);
+  // also when the counted code throws; and a second count works afterwards
+  CHECK_THROWS_AS(bench::count_matmul_flops([&] {
+                    at::mm(a, a);
+                    throw std::runtime_error("boom");
+                  }),
+                  std::runtime_error);
+  CHECK_FALSE(at::hasGlobalCallbacks());
+  CHECK(bench::count_matmul_flops([&] { at::mm(a, a); }).flops == Approx(2.0 * 8 * 8 * 8));
+}
+
+TEST_CASE("matmul rate measurement returns a positive rate", "[unit]") {
+  CHECK(bench::measure_matmul_gflops(32, 32, 32, 1, 1) > 0.0);
+  CHECK(bench::measure_matmul_gflops(16, 8, 4, 3, 1) > 0.0);
+}
