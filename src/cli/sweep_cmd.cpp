@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -33,6 +34,10 @@ struct SweepArgs {
   std::string backend = "local";
   bool no_submit = false;
   double refresh = 60.0;
+  // Slurm overrides of the sweep file's sweep.slurm section ("" / 0: keep the file's)
+  std::int64_t cpus = 0;
+  std::string mem, time, partition, account;
+  std::vector<std::string> sbatch_extra;
 };
 
 sweep::Sweep expand(const SweepArgs& a) {
@@ -53,7 +58,13 @@ void print_plan(const sweep::Sweep& s, const std::string& root) {
 }
 
 void run_sweep(const SweepArgs& a) {
-  const sweep::Sweep s = expand(a);
+  sweep::Sweep s = expand(a);
+  if (a.cpus > 0) s.slurm.cpus = a.cpus;
+  if (!a.mem.empty()) s.slurm.mem = a.mem;
+  if (!a.time.empty()) s.slurm.time = a.time;
+  if (!a.partition.empty()) s.slurm.partition = a.partition;
+  if (!a.account.empty()) s.slurm.account = a.account;
+  s.slurm.extra.insert(s.slurm.extra.end(), a.sbatch_extra.begin(), a.sbatch_extra.end());
   const std::string root = a.out.empty() ? sweep::default_root(s) : a.out;
   CAERL_CHECK(a.backend == "local" || a.backend == "slurm", "sweep: --backend is local or slurm, got '",
               a.backend, "'");
@@ -126,6 +137,14 @@ void add_sweep_commands(CLI::App& app) {
   cmd->add_option("--backend", a->backend, "local (child processes) or slurm (sbatch job array)")
       ->check(CLI::IsMember({"local", "slurm"}));
   cmd->add_flag("--no-submit", a->no_submit, "slurm: write the job script, do not submit it");
+  cmd->add_option("--cpus-per-task", a->cpus, "slurm: cpus per array task (overrides sweep.slurm.cpus)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--mem", a->mem, "slurm: memory per task, e.g. 8G (overrides sweep.slurm.mem)");
+  cmd->add_option("--time", a->time, "slurm: time limit per task, e.g. 48:00:00 (overrides sweep.slurm.time)");
+  cmd->add_option("--partition", a->partition, "slurm: partition (overrides sweep.slurm.partition)");
+  cmd->add_option("--account", a->account, "slurm: account (overrides sweep.slurm.account)");
+  cmd->add_option("--sbatch", a->sbatch_extra, "slurm: one more #SBATCH option, e.g. --sbatch=--qos=long "
+                                               "(repeatable; added to sweep.slurm.extra)");
   cmd->add_option("--refresh", a->refresh, "Seconds between status tables when output is not a "
                                            "terminal (state changes are always printed)")
       ->check(CLI::PositiveNumber);

@@ -172,30 +172,19 @@ class Reader {
     return false;
   }
 
-  bool read(const Tree& t, const std::string& path, std::vector<std::int64_t>& out) {
-    if (t.kind != Tree::Kind::kList) {
-      d_.add(t.where, path, "expected a list of integers, e.g. [256, 256], got " + t.describe());
-      return false;
-    }
-    bool ok = true;
-    out.clear();
-    for (std::size_t i = 0; i < t.items.size(); ++i) {
-      std::int64_t v = 0;
-      ok = read(t.items[i], path + "[" + std::to_string(i) + "]", v) && ok;
-      out.push_back(v);
-    }
-    return ok;
-  }
+  static const char* list_example(std::int64_t*) { return "a list of integers, e.g. [256, 256]"; }
+  static const char* list_example(std::string*) { return "a list of strings, e.g. [a, b]"; }
 
-  bool read(const Tree& t, const std::string& path, std::vector<std::string>& out) {
+  template <class T>
+  bool read(const Tree& t, const std::string& path, std::vector<T>& out) {
     if (t.kind != Tree::Kind::kList) {
-      d_.add(t.where, path, "expected a list of strings, e.g. [a, b], got " + t.describe());
+      d_.add(t.where, path, std::string("expected ") + list_example(static_cast<T*>(nullptr)) + ", got " + t.describe());
       return false;
     }
     bool ok = true;
     out.clear();
     for (std::size_t i = 0; i < t.items.size(); ++i) {
-      std::string v;
+      T v{};
       ok = read(t.items[i], path + "[" + std::to_string(i) + "]", v) && ok;
       out.push_back(v);
     }

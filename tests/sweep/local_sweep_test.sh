@@ -72,4 +72,14 @@ grep -q "2/2 runs done" "$work/resume.log" || { cat "$work/resume.log"; fail "re
 "$caerl" report "$work/tiny" --out "$work/report" --no-plots
 grep -q "| fw_td3 |" "$work/report/results.md" || fail "the report lacks the fw_td3 row"
 grep -q "Pendulum-v1__td3__s0 | done | 400/400" "$work/report/results.md" || fail "the report lacks the run list"
+# 5. the Slurm job script without Slurm (--no-submit): flags override the file's sweep.slurm
+"$caerl" sweep "$sweep_file" --backend slurm --no-submit --out "$work/sbatch" --partition long \
+  --account proj42 --time 12:00:00 --mem 3G --sbatch=--qos=high > "$work/sbatch.log"
+script=$work/sbatch/slurm/sweep.sbatch
+for line in "#SBATCH --array=0-1" "#SBATCH --partition=long" "#SBATCH --account=proj42" \
+            "#SBATCH --time=12:00:00" "#SBATCH --mem=3G" "#SBATCH --cpus-per-task=1" "#SBATCH --qos=high" \
+            "#SBATCH --signal=B:TERM@120"; do
+  grep -qxF -- "$line" "$script" || { cat "$script"; fail "the job script lacks '$line'"; }
+done
+grep -q "not submitted (--no-submit)" "$work/sbatch.log" || fail "--no-submit should say so"
 echo "local sweep test: OK"
