@@ -9,8 +9,6 @@ cd "$(dirname "$0")/.."
 caerl=build/release/src/caerl
 $caerl sweep experiments/quickstart.yaml --out runs/quickstart
 $caerl report runs/quickstart --out runs/quickstart/report
-echo
-sed -n '/^## Observation/,/^## Cost/p' runs/quickstart/report/results.md | sed '$d'
 echo "full report: runs/quickstart/report/results.md (protocol, cost table, every run)"
 if [[ -f runs/quickstart/report/curves_position.png ]]; then
   echo "learning curves: runs/quickstart/report/curves_position.png (and .pdf)"

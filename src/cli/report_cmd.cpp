@@ -2,6 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -44,7 +46,14 @@ void add_report_command(CLI::App& app) {
   cmd->add_option("--plot-script", o->plot_script, "The plotter")->capture_default_str();
   cmd->callback([o] {
     algos::set_torch_threads(1);
-    for (const auto& f : report::write_report(*o)) std::printf("wrote %s\n", f.c_str());
+    const auto files = report::write_report(*o);
+    for (const auto& f : files) std::printf("wrote %s\n", f.c_str());
+    // the summary (results.txt) on the terminal
+    for (const auto& f : files) {
+      if (f.size() < 12 || f.compare(f.size() - 12, 12, "/results.txt") != 0) continue;
+      std::ifstream in(f);
+      std::printf("\n%s", std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()).c_str());
+    }
   });
 }
 
