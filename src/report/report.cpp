@@ -209,7 +209,8 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
   for (const auto& d : dirs) {
     RunRecord r;
     r.dir = d;
-    const config::RunConfig c = config::load_run_config(d + "/config.yaml");
+    r.config_path = d + "/config.yaml";
+    const config::RunConfig c = config::load_run_config(r.config_path);
     r.env = c.env.id;
     r.obs = c.env.obs;
     r.algo = c.algo.name;
@@ -232,6 +233,34 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
     if (r.final_evals > 0) r.final_score = s / r.final_evals;
     // a finished run without an evaluation in its window cannot be scored: show it as partial
     if (r.complete() && r.final_evals == 0) r.state = "unscored";
+    runs.push_back(std::move(r));
+  }
+  // a sweep root lists every run it was asked for in configs/: those without a run directory
+  // yet are shown as not started, never silently missing
+  std::vector<std::string> planned;
+  for (auto it = fs::recursive_directory_iterator(runs_dir); it != fs::recursive_directory_iterator(); ++it) {
+    const fs::path p = it->path();
+    if (it->is_directory() && (p.filename() == "checkpoints" || p.filename() == "report")) {
+      it.disable_recursion_pending();
+      continue;
+    }
+    if (!it->is_regular_file() || p.extension() != ".yaml" || p.parent_path().filename() != "configs") continue;
+    const fs::path run = p.parent_path().parent_path() / p.stem();
+    if (!fs::exists(run / "metrics.csv")) planned.push_back(p.string());
+  }
+  std::sort(planned.begin(), planned.end());
+  for (const auto& p : planned) {
+    RunRecord r;
+    r.dir = (fs::path(p).parent_path().parent_path() / fs::path(p).stem()).string();
+    const config::RunConfig c = config::load_run_config(p);
+    r.env = c.env.id;
+    r.obs = c.env.obs;
+    r.algo = c.algo.name;
+    r.seed = c.seed;
+    r.total_steps = c.train.total_steps;
+    r.group = group_of(fs::path(p).stem().string(), r.env, r.algo, r.seed);
+    r.config_path = p;
+    r.state = "not started";
     runs.push_back(std::move(r));
   }
   return runs;
@@ -390,7 +419,7 @@ std::vector<std::string> write_report(const ReportOptions& o) {
         if (it == cells.end()) continue;
         const Cell& c = it->second;
         const RunRecord& first = c.done.empty() ? *c.partial.front() : *c.done.front();
-        const config::RunConfig cfg = config::load_run_config(first.dir + "/config.yaml");
+        const config::RunConfig cfg = config::load_run_config(first.config_path);
         const auto& spec = envs::env_spec(cfg.env.id);
         const auto model = envs::ObsModel::parse(cfg.env.obs, spec);
         const auto algo = algos::make_algorithm(cfg, {model.dim(), spec.act_dim});

@@ -28,6 +28,7 @@ struct ReportOptions {
 
 struct RunRecord {
   std::string dir;
+  std::string config_path;            // <dir>/config.yaml, or the sweep's configs/<run>.yaml
   std::string env, obs, algo, group;  // group: the line label ("cae_td3", "cae_td3__history-5")
   std::int64_t seed = 0;
   std::int64_t total_steps = 0;
@@ -42,7 +43,8 @@ struct RunRecord {
 };
 
 // every run directory (a directory holding config.yaml and metrics.csv) under `runs_dir`,
-// sorted by path; `final_fraction` picks the scoring window
+// sorted by path, then the runs a sweep root lists in configs/ that have no run directory yet
+// (state "not started"); `final_fraction` picks the scoring window
 std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction);
 
 // the paper's Table 2 cell ("-157.70 \pm 11.77" as mean, std) for an algorithm on an env under

@@ -223,8 +223,14 @@ TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, p
   make_run(0, 1000, "finished", -1000.0);  // final 20%: steps 800, 900, 1000 -> -100
   make_run(1, 1000, "finished", -1200.0);  // -> -300
   make_run(2, 600, "interrupted", 0.0);
+  // a run the sweep configured but never started
+  std::filesystem::create_directories(root + "/configs");
+  std::ofstream(root + "/configs/Pendulum-v1__fw_td3__s3.yaml")
+      << config::to_yaml(config::parse_run_config_string(
+             "", "t", {"algo.name=fw_td3", "env.obs=position", "train.total_steps=1000", "seed=3"}));
   const auto runs = report::collect_runs(root, 0.2);
-  REQUIRE(runs.size() == 3);
+  REQUIRE(runs.size() == 4);
+  CHECK(runs[3].state == "not started");
   CHECK(runs[0].final_evals == 3);
   CHECK(runs[0].final_score == Approx(-100.0));
   CHECK(runs[1].final_score == Approx(-300.0));
@@ -240,7 +246,7 @@ TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, p
   std::ifstream f(o.out_dir + "/results.md");
   const std::string md((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   CHECK_THAT(md, Catch::Contains("| fw_td3 | **-200.00 ± 100.00** (n=2)<br>paper: -160.70 ± 10.44"
-                                 "<br>not finished: s2 interrupted at 600/1k |"));
+                                 "<br>not finished: s2 interrupted at 600/1k, s3 not started at 0/1k |"));
   CHECK_THAT(md, Catch::Contains("| Pendulum-v1 | position | fw_td3 |"));
   CHECK_THAT(md, Catch::Contains("| 250.0 | 1.11 |"));  // steps/s and hours per 1M steps
   std::ifstream c(o.out_dir + "/curves_position.csv");
