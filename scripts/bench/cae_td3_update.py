@@ -29,13 +29,13 @@ parameter counts (actor + both critics, and the paper's Table 3 rule: actor + on
 """
 import argparse
 import copy
-import statistics
-import time
 
 import numpy as np
 import torch
 import torch.nn as nn
 import torch.nn.functional as F
+
+from bench_common import report_rate
 
 # caerl's cae_td3 defaults (src/config/schema.h: algo.cae.*, algo.hidden, TD3 hyperparameters)
 CHANNELS, KERNEL_TIME, KERNEL_FEATURE, HEADS, FEATURE = 32, 3, 3, 4, 64
@@ -216,16 +216,7 @@ def main():
             polyak(actor_target, actor)
             polyak(critic_target, critic)
 
-    for _ in range(20):
-        update()
-    rates = []
-    for _ in range(a.rounds):
-        t0 = time.perf_counter()
-        for _ in range(a.updates):
-            update()
-        rates.append(a.updates / (time.perf_counter() - t0))
-    print(f"python cae_td3: {statistics.median(rates):.1f} updates/s "
-          f"(median of {a.rounds} rounds of {a.updates} updates)")
+    report_rate("cae_td3", update, a.updates, a.rounds, warmup=20, digits=1)
 
 
 if __name__ == "__main__":

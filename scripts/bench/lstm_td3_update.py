@@ -20,12 +20,12 @@ one update includes sampling its batch, as in `caerl bench update`.
 import argparse
 import copy
 import itertools
-import statistics
-import time
 
 import numpy as np
 import torch
 import torch.nn as nn
+
+from bench_common import report_rate
 
 
 def relu_layers(sizes_in, sizes):
@@ -200,16 +200,7 @@ def main():
                     p_t.mul_(polyak)
                     p_t.add_((1 - polyak) * p_)
 
-    for _ in range(20):
-        update()
-    rates = []
-    for _ in range(a.rounds):
-        t0 = time.perf_counter()
-        for _ in range(a.updates):
-            update()
-        rates.append(a.updates / (time.perf_counter() - t0))
-    print(f"python lstm_td3: {statistics.median(rates):.1f} updates/s "
-          f"(median of {a.rounds} rounds of {a.updates} updates)")
+    report_rate("lstm_td3", update, a.updates, a.rounds, warmup=20, digits=1)
 
 
 if __name__ == "__main__":

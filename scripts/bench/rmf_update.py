@@ -21,13 +21,13 @@ Prints one line: `python rmf: <updates/s> updates/s (median of R rounds of K upd
 """
 import argparse
 import copy
-import statistics
-import time
 
 import numpy as np
 import torch
 import torch.nn as nn
 import torch.nn.functional as F
+
+from bench_common import report_rate
 
 
 def embedder(n_in, n_out):
@@ -191,15 +191,7 @@ def main():
         soft_update(critic_target, critic, tau)
         soft_update(actor_target, actor, tau)
 
-    for _ in range(a.warmup):
-        update()
-    rates = []
-    for _ in range(a.rounds):
-        t0 = time.perf_counter()
-        for _ in range(a.updates):
-            update()
-        rates.append(a.updates / (time.perf_counter() - t0))
-    print(f"python rmf: {statistics.median(rates):.2f} updates/s (median of {a.rounds} rounds of {a.updates} updates)")
+    report_rate("rmf", update, a.updates, a.rounds, warmup=a.warmup, digits=2)
 
 
 if __name__ == "__main__":

@@ -9,13 +9,13 @@ Prints one line: `python td3: <updates/s> updates/s (median of R rounds of K upd
 """
 import argparse
 import copy
-import statistics
-import time
 
 import numpy as np
 import torch
 import torch.nn as nn
 import torch.nn.functional as F
+
+from bench_common import report_rate
 
 
 class Actor(nn.Module):
@@ -108,15 +108,7 @@ def main():
             for p_, tp in zip(actor.parameters(), actor_target.parameters()):
                 tp.data.copy_(0.005 * p_.data + 0.995 * tp.data)
 
-    for _ in range(20):
-        update()
-    rates = []
-    for _ in range(a.rounds):
-        t0 = time.perf_counter()
-        for _ in range(a.updates):
-            update()
-        rates.append(a.updates / (time.perf_counter() - t0))
-    print(f"python td3: {statistics.median(rates):.1f} updates/s (median of {a.rounds} rounds of {a.updates} updates)")
+    report_rate("td3", update, a.updates, a.rounds, warmup=20, digits=1)
 
 
 if __name__ == "__main__":
