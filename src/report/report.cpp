@@ -131,6 +131,21 @@ std::string group_of(const std::string& dir_name, const std::string& env, const 
   return algo;
 }
 
+// a run's identity from its config: env, observation, algorithm, seed, steps, line label
+RunRecord from_config(const std::string& dir, const std::string& config_path) {
+  RunRecord r;
+  r.dir = dir;
+  r.config_path = config_path;
+  const config::RunConfig c = config::load_run_config(config_path);
+  r.env = c.env.id;
+  r.obs = c.env.obs;
+  r.algo = c.algo.name;
+  r.seed = c.seed;
+  r.total_steps = c.train.total_steps;
+  r.group = group_of(fs::path(dir).filename().string(), r.env, r.algo, r.seed);
+  return r;
+}
+
 template <class T>
 std::size_t rank(const std::vector<T>& order, const T& x) {
   return static_cast<std::size_t>(std::find(order.begin(), order.end(), x) - order.begin());
@@ -207,16 +222,7 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
   std::sort(dirs.begin(), dirs.end());
   std::vector<RunRecord> runs;
   for (const auto& d : dirs) {
-    RunRecord r;
-    r.dir = d;
-    r.config_path = d + "/config.yaml";
-    const config::RunConfig c = config::load_run_config(r.config_path);
-    r.env = c.env.id;
-    r.obs = c.env.obs;
-    r.algo = c.algo.name;
-    r.seed = c.seed;
-    r.total_steps = c.train.total_steps;
-    r.group = group_of(fs::path(d).filename().string(), r.env, r.algo, r.seed);
+    RunRecord r = from_config(d, d + "/config.yaml");
     const sweep::RunStatus st = sweep::read_status(d, r.total_steps);
     r.state = st.state;
     read_metrics(d + "/metrics.csv", r);
@@ -250,16 +256,7 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
   }
   std::sort(planned.begin(), planned.end());
   for (const auto& p : planned) {
-    RunRecord r;
-    r.dir = (fs::path(p).parent_path().parent_path() / fs::path(p).stem()).string();
-    const config::RunConfig c = config::load_run_config(p);
-    r.env = c.env.id;
-    r.obs = c.env.obs;
-    r.algo = c.algo.name;
-    r.seed = c.seed;
-    r.total_steps = c.train.total_steps;
-    r.group = group_of(fs::path(p).stem().string(), r.env, r.algo, r.seed);
-    r.config_path = p;
+    RunRecord r = from_config((fs::path(p).parent_path().parent_path() / fs::path(p).stem()).string(), p);
     r.state = "not started";
     runs.push_back(std::move(r));
   }
