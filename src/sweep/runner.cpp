@@ -140,7 +140,6 @@ std::string tail(const std::string& path, std::size_t n) {
 
 struct Child {
   pid_t pid = -1;
-  Clock::time_point started;
 };
 
 pid_t spawn(const std::string& caerl, const std::vector<std::string>& args, const std::string& log) {
@@ -270,7 +269,6 @@ int run_local(const Sweep& s, const LocalOptions& o) {
       const Run& r = s.runs[i];
       child[i].pid = spawn(o.caerl, {"train", config_path(o.root, r), "--out", run_dir(o.root, r), "--quiet"},
                            log_path(o.root, r));
-      child[i].started = Clock::now();
       label[i] = "";
       ++running;
     }
