@@ -36,6 +36,7 @@ add_library(caerl_core STATIC
   algos/td3.cpp
   nets/lstm_td3.cpp
   algos/lstm_td3.cpp
+  nets/attention_kernels.cpp
   nets/cae.cpp
   algos/cae_td3.cpp
   nets/rmf.cpp

@@ -79,7 +79,6 @@ std::mutex g_count_mutex;            // guards g_count (callbacks may run on aut
 MatmulCount* g_count = nullptr;      // the count being taken, null when none
 at::CallbackHandle g_handle = at::INVALID_CALLBACK_HANDLE;
 thread_local int t_depth = 0;        // counted product ops open on this thread
-thread_local std::int64_t t_empty_b = -1, t_empty_l = 0, t_empty_c = 0;  // last op: empty [b, l, c]
 
 std::vector<std::int64_t> tensor_sizes(const at::RecordFunction& fn, std::size_t i) {
   const auto in = fn.inputs();
@@ -87,18 +86,6 @@ std::vector<std::int64_t> tensor_sizes(const at::RecordFunction& fn, std::size_t
   const auto& t = in[i].toTensor();
   if (!t.defined()) return {};
   return t.sizes().vec();
-}
-
-std::vector<std::int64_t> int_list(const c10::IValue& v) {
-  if (v.isIntList()) return v.toIntVector();
-  std::vector<std::int64_t> out;
-  if (v.isList()) {
-    for (const c10::IValue& e : v.toListRef()) {
-      if (!e.isInt()) return {};
-      out.push_back(e.toInt());
-    }
-  }
-  return out;
 }
 
 struct Product {
@@ -161,37 +148,25 @@ std::string dims(std::int64_t m, std::int64_t k, std::int64_t n) {
 
 std::unique_ptr<at::ObserverContext> on_start(const at::RecordFunction& fn) {
   const std::string name = fn.name();
-  const bool backward_node = fn.scope() == at::RecordScope::BACKWARD_FUNCTION;
   std::lock_guard<std::mutex> lock(g_count_mutex);
   if (g_count == nullptr) return nullptr;
   MatmulCount& c = *g_count;
   ++c.seen[name];
+  if (fn.scope() == at::RecordScope::BACKWARD_FUNCTION) return nullptr;  // seen; its ops count
 
-  // the hand-written attention (nets/cae.cpp): backward = its autograd node, grad [B, L, C]
-  if (backward_node) {
-    if (name.find("AttentionFn") != std::string::npos) {
-      const auto g = tensor_sizes(fn, 0);
-      if (g.size() == 3) {
-        add(c, "cae attention backward (hand-written loops)", "attention backward",
-            8.0 * static_cast<double>(g[0] * g[1] * g[1] * g[2]), true);
-      } else {
-        ++c.uncounted[name];
-      }
+  // the hand-written attention kernels (nets/cae.cpp), named RecordFunctions with qkv [B, L, 3C]:
+  // forward q k^T and p v (2 B L^2 C each), backward four products of the same size
+  if (name == "caerl::attention_forward" || name == "caerl::attention_backward") {
+    const bool fwd = name == "caerl::attention_forward";
+    const auto qkv = tensor_sizes(fn, 0);
+    if (qkv.size() == 3) {
+      add(c, fwd ? "cae attention forward (hand-written loops)" : "cae attention backward (hand-written loops)",
+          fwd ? "attention forward" : "attention backward",
+          (fwd ? 4.0 : 8.0) * static_cast<double>(qkv[0] * qkv[1] * qkv[1] * (qkv[2] / 3)), true);
+    } else {
+      ++c.uncounted[name];
     }
     return nullptr;
-  }
-  // ... forward = the allocation of its output [B, L, C] directly followed by that of the
-  // attention weights [B, H, L, L] (nothing else in caerl allocates this pair)
-  const bool empty = name == "aten::empty";
-  const auto shape = empty && !fn.inputs().empty() ? int_list(fn.inputs()[0]) : std::vector<std::int64_t>{};
-  const std::int64_t pb = t_empty_b, pl = t_empty_l, pc = t_empty_c;
-  t_empty_b = -1;
-  if (empty && shape.size() == 3) {
-    t_empty_b = shape[0], t_empty_l = shape[1], t_empty_c = shape[2];
-  } else if (empty && shape.size() == 4 && pb >= 0 && t_depth == 0 && shape[0] == pb &&
-             shape[2] == pl && shape[3] == pl && shape[1] > 0 && pc % shape[1] == 0) {
-    add(c, "cae attention forward (hand-written loops)", "attention forward",
-        4.0 * static_cast<double>(pb * pl * pl * pc), true);
   }
 
   std::string op = name.rfind("aten::", 0) == 0 ? name.substr(6) : std::string();
@@ -249,7 +224,6 @@ MatmulCount count_matmul_flops(const std::function<void()>& fn) {
     g_count = &c;
   }
   t_depth = 0;
-  t_empty_b = -1;
   g_handle = at::addGlobalCallback(at::RecordFunctionCallback(&on_start, &on_end)
                                        .needsInputs(true)
                                        .scopes({at::RecordScope::FUNCTION, at::RecordScope::BACKWARD_FUNCTION}));

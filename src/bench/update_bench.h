@@ -21,9 +21,8 @@ namespace caerl::bench {
 // op is counted (mv runs addmv_, ger runs outer: nested products are not counted again);
 // composites (aten::linear, aten::matmul, einsum) are not counted themselves, only the products
 // they dispatch to. Hand-written kernels that are no aten op are added explicitly: caerl's
-// packed attention (nets/cae.cpp), 4·B·L²·C forward (Q K^T and P V) and 8·B·L²·C backward, its
-// forward recognised by its two output allocations ([B, L, C] then [B, H, L, L]), its backward
-// by its autograd node.
+// packed attention (nets/cae.cpp), 4·B·L²·C forward (Q K^T and P V) and 8·B·L²·C backward,
+// recognised by the RecordFunctions it runs in ("caerl::attention_forward", "..._backward").
 struct FlopTally {
   std::int64_t calls = 0;
   double flops = 0.0;

@@ -1,9 +1,11 @@
 #include "nets/cae.h"
 
+#include <ATen/ops/addmm.h>
 #include <ATen/ops/cat.h>
 #include <ATen/ops/constant_pad_nd.h>
 #include <ATen/ops/linear.h>
-#include <ATen/ops/stack.h>
+#include <ATen/core/grad_mode.h>
+#include <ATen/record_function.h>
 #include <ATen/ops/zeros.h>
 #include <torch/types.h>
 #include <torch/autograd.h>
@@ -11,10 +13,15 @@
 #include <torch/nn/init.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "core/error.h"
+#include "nets/attention_kernels.h"
 
 namespace caerl::nets {
 
@@ -36,125 +43,66 @@ SelfAttentionImpl::SelfAttentionImpl(std::int64_t channels, std::int64_t heads)
 
 namespace {
 
-// Scaled dot-product attention over many tiny matrices (B * H of [L, dh], L <= ~100), as one
-// custom autograd function with plain loops: LibTorch 1.13's CPU bmm runs one small GEMM (with
-// select/as_strided dispatch overhead) per matrix, which made attention ~10x slower than its
-// arithmetic. Input: the packed projection qkv [B, L, 3C] (q, k, v side by side, C = H * dh,
-// head h = channels h*dh .. h*dh+dh-1), so there are no slices, permutes or copies around it;
-// mask [B, L] additive (0 or -1e9) or undefined. Output [B, L, C].
-template <int DH>  // DH > 0: head size known at compile time (vectorised); 0: runtime dh
-struct AttentionKernel {
-  static void forward(const float* QKV, const float* M, float* O, float* P, std::int64_t B,
-                      std::int64_t L, std::int64_t C, std::int64_t H, std::int64_t dh_rt) {
-    const std::int64_t dh = DH > 0 ? DH : dh_rt, S = 3 * C;
-    const float scale = 1.0f / std::sqrt(static_cast<float>(dh));
-    for (std::int64_t b = 0; b < B; ++b) {
-      const float* m = M ? M + b * L : nullptr;
-      for (std::int64_t h = 0; h < H; ++h) {
-        const float* Qb = QKV + b * L * S + h * dh;
-        const float* Kb = Qb + C;
-        const float* Vb = Qb + 2 * C;
-        float* Ob = O + b * L * C + h * dh;
-        for (std::int64_t i = 0; i < L; ++i) {
-          float* pi = P + ((b * H + h) * L + i) * L;
-          const float* qi = Qb + i * S;
-          float mx = -std::numeric_limits<float>::infinity();
-          for (std::int64_t j = 0; j < L; ++j) {
-            const float* kj = Kb + j * S;
-            float s = 0.0f;
-            for (std::int64_t e = 0; e < dh; ++e) s += qi[e] * kj[e];
-            s = s * scale + (m ? m[j] : 0.0f);
-            pi[j] = s;
-            mx = std::max(mx, s);
-          }
-          float sum = 0.0f;
-          for (std::int64_t j = 0; j < L; ++j) {
-            pi[j] = std::exp(pi[j] - mx);
-            sum += pi[j];
-          }
-          const float inv = 1.0f / sum;
-          float acc[DH > 0 ? static_cast<std::size_t>(DH) : 64u] = {};
-          float* oi = Ob + i * C;
-          if (DH == 0) std::fill(oi, oi + dh, 0.0f);
-          for (std::int64_t j = 0; j < L; ++j) {
-            pi[j] *= inv;
-            const float pj = pi[j];
-            const float* vj = Vb + j * S;
-            if (DH > 0) {
-              for (std::int64_t e = 0; e < dh; ++e) acc[e] += pj * vj[e];
-            } else {
-              for (std::int64_t e = 0; e < dh; ++e) oi[e] += pj * vj[e];
-            }
-          }
-          if (DH > 0) std::copy(acc, acc + dh, oi);
-        }
-      }
-    }
+// Memory reused from call to call for internal tensors of the attention block (the packed
+// projection qkv [B, L, 3C] and its gradient, the residual sum and its gradient): writing freshly
+// allocated memory costs first-touch page faults (glibc gives large freed blocks back to the
+// kernel and maps them again later; faults are slow in a VM), which took longer than the kernels
+// themselves. A buffer is handed out again only once nothing else holds it or a view of it
+// (tensor and storage use count 1: the engine has consumed the gradient, the graph that saved the
+// tensor is gone), so it is never shared. Per thread; at most kMaxBuffers (beyond that, plain
+// allocations), as many as are in use at once (about a dozen for cae_td3's update).
+torch::Tensor reusable(at::IntArrayRef sizes, const at::TensorOptions& options) {
+  thread_local std::vector<torch::Tensor> pool;
+  constexpr std::size_t kMaxBuffers = 64;
+  auto idle = [](const torch::Tensor& t) { return t.use_count() == 1 && t.storage().use_count() == 1; };
+  for (const auto& t : pool) {
+    if (t.sizes() == sizes && t.dtype() == options.dtype() && idle(t)) return t;
   }
+  auto fresh = torch::empty(sizes, options);
+  if (pool.size() < kMaxBuffers) pool.push_back(fresh);
+  return fresh;
+}
 
-  static void backward(const float* QKV, const float* P, const float* G, float* D, std::int64_t B,
-                       std::int64_t L, std::int64_t C, std::int64_t H, std::int64_t dh_rt,
-                       float* dp) {
-    const std::int64_t dh = DH > 0 ? DH : dh_rt, S = 3 * C;
-    const float scale = 1.0f / std::sqrt(static_cast<float>(dh));
-    for (std::int64_t b = 0; b < B; ++b) {
-      for (std::int64_t h = 0; h < H; ++h) {
-        const std::int64_t off = b * L * S + h * dh;
-        const float* Qb = QKV + off;
-        const float* Kb = Qb + C;
-        const float* Vb = Qb + 2 * C;
-        float* DQb = D + off;
-        float* DKb = DQb + C;
-        float* DVb = DQb + 2 * C;
-        const float* Gb = G + b * L * C + h * dh;
-        for (std::int64_t i = 0; i < L; ++i) {
-          const float* pi = P + ((b * H + h) * L + i) * L;
-          const float* gi = Gb + i * C;
-          const float* qi = Qb + i * S;
-          float rowsum = 0.0f;
-          for (std::int64_t j = 0; j < L; ++j) {
-            const float* vj = Vb + j * S;
-            float* dvj = DVb + j * S;
-            const float pij = pi[j];
-            float d = 0.0f;
-            for (std::int64_t e = 0; e < dh; ++e) {
-              d += gi[e] * vj[e];
-              dvj[e] += pij * gi[e];
-            }
-            dp[j] = d;
-            rowsum += pij * d;
-          }
-          float* dqi = DQb + i * S;
-          for (std::int64_t j = 0; j < L; ++j) {
-            const float ds = pi[j] * (dp[j] - rowsum) * scale;
-            const float* kj = Kb + j * S;
-            float* dkj = DKb + j * S;
-            for (std::int64_t e = 0; e < dh; ++e) {
-              dqi[e] += ds * kj[e];
-              dkj[e] += ds * qi[e];
-            }
-          }
-        }
-      }
-    }
-  }
-};
+// o [B, L, C] and, when keep_p (for the backward), the attention weights p [B, H, L, L]; p is
+// undefined otherwise (nothing allocated: a 1.6 MB p per call, even untouched, made glibc shrink
+// and regrow its heap, ~1000 extra page faults per update). Both kernels run inside a named
+// RecordFunction with qkv as input, so that profilers and the FLOP counter of `caerl bench update`
+// (src/bench/update_bench.cpp) see them: "caerl::attention_forward" / "caerl::attention_backward".
+std::pair<torch::Tensor, torch::Tensor> attention_forward(const torch::Tensor& qkv_in,
+                                                          const torch::Tensor& mask_in,
+                                                          std::int64_t heads, bool keep_p) {
+  CAERL_CHECK(qkv_in.dim() == 3 && qkv_in.size(2) % (3 * heads) == 0 && qkv_in.scalar_type() == at::kFloat,
+              "attention: expected float qkv [B, L, 3 * heads * dh], got ", qkv_in.sizes());
+  const auto qkv = qkv_in.contiguous();
+  RECORD_FUNCTION("caerl::attention_forward", std::vector<c10::IValue>({qkv}));
+  const auto B = qkv.size(0), L = qkv.size(1), C = qkv.size(2) / 3;
+  auto o = torch::empty({B, L, C}, qkv.options());
+  const auto p = keep_p ? torch::empty({B, heads, L, L}, qkv.options()) : torch::Tensor();
+  const torch::Tensor mask = mask_in.defined() ? mask_in.contiguous() : mask_in;
+  const float* M = mask.defined() ? mask.data_ptr<float>() : nullptr;
+  float* P = keep_p ? p.data_ptr<float>() : nullptr;
+  kernels::attention_forward(qkv.data_ptr<float>(), M, o.data_ptr<float>(), P, B, L, C, heads);
+  return {o, p};
+}
+
+// dL/dqkv [B, L, 3C] (in reused memory) from qkv, the weights p and go = dL/do [B, L, C]
+torch::Tensor attention_backward(const torch::Tensor& qkv, const torch::Tensor& p, const torch::Tensor& go_in,
+                                 std::int64_t heads) {
+  RECORD_FUNCTION("caerl::attention_backward", std::vector<c10::IValue>({qkv}));
+  const auto go = go_in.contiguous();
+  const auto B = qkv.size(0), L = qkv.size(1), C = qkv.size(2) / 3;
+  auto d = reusable(qkv.sizes(), qkv.options());  // every element written
+  kernels::attention_backward(qkv.data_ptr<float>(), p.data_ptr<float>(), go.data_ptr<float>(),
+                              d.data_ptr<float>(), B, L, C, heads);
+  return d;
+}
 
 struct AttentionFn : public torch::autograd::Function<AttentionFn> {
+  // the mask as an optional: autograd::Function cannot take an undefined tensor argument
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& qkv_in,
-                               const torch::Tensor& mask_in, std::int64_t heads) {
+                               const c10::optional<torch::Tensor>& mask_in, std::int64_t heads) {
     const auto qkv = qkv_in.contiguous();
-    const auto B = qkv.size(0), L = qkv.size(1), C = qkv.size(2) / 3, dh = C / heads;
-    auto o = torch::empty({B, L, C}, qkv.options());
-    auto p = torch::empty({B, heads, L, L}, qkv.options());
-    const torch::Tensor mask = mask_in.defined() ? mask_in.contiguous() : mask_in;
-    const float* M = mask.defined() ? mask.data_ptr<float>() : nullptr;
-    if (dh == 8) {
-      AttentionKernel<8>::forward(qkv.data_ptr<float>(), M, o.data_ptr<float>(), p.data_ptr<float>(), B, L, C, heads, dh);
-    } else {
-      CAERL_CHECK(dh <= 64, "attention: head size ", dh, " > 64 not supported");
-      AttentionKernel<0>::forward(qkv.data_ptr<float>(), M, o.data_ptr<float>(), p.data_ptr<float>(), B, L, C, heads, dh);
-    }
+    auto [o, p] = attention_forward(qkv, mask_in.has_value() ? *mask_in : torch::Tensor(), heads, true);
     ctx->save_for_backward({qkv, p});
     ctx->saved_data["heads"] = heads;
     return o;
@@ -164,32 +112,125 @@ struct AttentionFn : public torch::autograd::Function<AttentionFn> {
                                                torch::autograd::tensor_list grads) {
     const auto saved = ctx->get_saved_variables();
     const auto &qkv = saved[0], &p = saved[1];
-    const auto go = grads[0].contiguous();
-    const std::int64_t H = ctx->saved_data["heads"].toInt();
-    const auto B = qkv.size(0), L = qkv.size(1), C = qkv.size(2) / 3, dh = C / H;
-    auto d = torch::zeros_like(qkv);
-    std::vector<float> dp(static_cast<std::size_t>(L));
-    if (dh == 8) {
-      AttentionKernel<8>::backward(qkv.data_ptr<float>(), p.data_ptr<float>(), go.data_ptr<float>(),
-                                   d.data_ptr<float>(), B, L, C, H, dh, dp.data());
-    } else {
-      AttentionKernel<0>::backward(qkv.data_ptr<float>(), p.data_ptr<float>(), go.data_ptr<float>(),
-                                   d.data_ptr<float>(), B, L, C, H, dh, dp.data());
-    }
-    return {d, torch::Tensor(), torch::Tensor()};
+    return {attention_backward(qkv, p, grads[0], ctx->saved_data["heads"].toInt()), torch::Tensor(),
+            torch::Tensor()};
+  }
+};
+
+// qkv = x W_in^T + b_in (into reused memory), then the attention: the in-projection inside the
+// node, so that qkv is not a graph tensor. Gradients as AddmmBackward0 would give them (the same
+// products): dx = D W_in, dW_in = D^T x, db_in = sum_rows D, with D = dL/dqkv.
+torch::Tensor in_projection(const torch::Tensor& x, const torch::Tensor& w, const torch::Tensor& b) {
+  const auto B = x.size(0), L = x.size(1), C = x.size(2);
+  auto qkv = reusable({B, L, w.size(0)}, x.options());
+  auto out = qkv.view({B * L, w.size(0)});
+  at::addmm_out(out, b, x.view({B * L, C}), w.t());  // as at::linear on a contiguous [B, L, C]
+  return qkv;
+}
+
+struct ProjectedAttentionFn : public torch::autograd::Function<ProjectedAttentionFn> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x_in,
+                               const torch::Tensor& w, const torch::Tensor& b,
+                               const c10::optional<torch::Tensor>& mask_in, std::int64_t heads) {
+    const auto x = x_in.contiguous();
+    const auto qkv = in_projection(x, w, b);
+    auto [o, p] = attention_forward(qkv, mask_in.has_value() ? *mask_in : torch::Tensor(), heads, true);
+    ctx->save_for_backward({x, w, qkv, p});
+    ctx->saved_data["heads"] = heads;
+    return o;
+  }
+
+  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
+                                               torch::autograd::tensor_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const auto &x = saved[0], &w = saved[1], &qkv = saved[2], &p = saved[3];
+    const auto B = qkv.size(0), L = qkv.size(1), C = qkv.size(2) / 3;
+    const auto d = attention_backward(qkv, p, grads[0], ctx->saved_data["heads"].toInt());
+    const auto d2 = d.view({B * L, 3 * C});
+    torch::Tensor dx, dw, db;
+    if (ctx->needs_input_grad(0)) dx = d2.mm(w).view({B, L, C});
+    if (ctx->needs_input_grad(1)) dw = d2.t().mm(x.view({B * L, C}));
+    if (ctx->needs_input_grad(2)) db = d2.sum(0);
+    return {dx, dw, db, torch::Tensor(), torch::Tensor()};
+  }
+};
+
+// y = LayerNorm(x + a) over the last dimension (weight w, bias b): the sum r goes to reused
+// memory and is saved, instead of being a graph tensor; the backward reads dy with its strides
+// (the mean pooling's gradient is an expanded [B, 1, C] row) and gives the same dr to x and a
+struct ResidualNormFn : public torch::autograd::Function<ResidualNormFn> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
+                               const torch::Tensor& a, const torch::Tensor& w, const torch::Tensor& b,
+                               double eps) {
+    auto [y, r, stats] = run(x, a, w, b, eps);
+    ctx->save_for_backward({r, w, stats});
+    return y;
+  }
+
+  static std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> run(const torch::Tensor& x_in,
+                                                                     const torch::Tensor& a_in,
+                                                                     const torch::Tensor& w_in,
+                                                                     const torch::Tensor& b_in, double eps) {
+    const auto x = x_in.contiguous(), a = a_in.contiguous(), w = w_in.contiguous(), b = b_in.contiguous();
+    const auto C = x.size(-1), N = x.numel() / C;
+    auto r = reusable(x.sizes(), x.options());
+    auto y = torch::empty(x.sizes(), x.options());
+    auto stats = torch::empty({N, 2}, x.options());
+    kernels::residual_norm_forward(x.data_ptr<float>(), a.data_ptr<float>(), w.data_ptr<float>(), b.data_ptr<float>(),
+                          r.data_ptr<float>(), y.data_ptr<float>(), stats.data_ptr<float>(), N, C,
+                          static_cast<float>(eps));
+    return {y, r, stats};
+  }
+
+  static torch::autograd::tensor_list backward(torch::autograd::AutogradContext* ctx,
+                                               torch::autograd::tensor_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const auto &r = saved[0], &w = saved[1], &stats = saved[2];
+    auto dy = grads[0];
+    const auto C = r.size(2), L = r.size(1), N = r.numel() / C;
+    if (dy.stride(2) != 1) dy = dy.contiguous();
+    auto dr = reusable(r.sizes(), r.options());  // every element written
+    auto dw = torch::empty({C}, r.options()), db = torch::empty({C}, r.options());
+    kernels::residual_norm_backward(r.data_ptr<float>(), stats.data_ptr<float>(), w.contiguous().data_ptr<float>(),
+                           dy.data_ptr<float>(), dy.stride(0), dy.stride(1), L, dr.data_ptr<float>(),
+                           dw.data_ptr<float>(), db.data_ptr<float>(), N, C);
+    return {dr, dr, dw, db, torch::Tensor()};
   }
 };
 
 }  // namespace
 
+torch::Tensor residual_layer_norm(const torch::Tensor& x, const torch::Tensor& a, const torch::Tensor& weight,
+                                  const torch::Tensor& bias, double eps) {
+  CAERL_CHECK(x.dim() == 3 && x.sizes() == a.sizes() && x.scalar_type() == at::kFloat &&
+                  a.scalar_type() == at::kFloat && weight.numel() == x.size(2) && bias.numel() == x.size(2),
+              "residual_layer_norm: expected float x, a [B, L, C] and weight, bias [C], got ", x.sizes(), ", ",
+              a.sizes(), ", ", weight.sizes(), ", ", bias.sizes());
+  if (at::GradMode::is_enabled() &&
+      (x.requires_grad() || a.requires_grad() || weight.requires_grad() || bias.requires_grad())) {
+    return ResidualNormFn::apply(x, a, weight, bias, eps);
+  }
+  return std::get<0>(ResidualNormFn::run(x, a, weight, bias, eps));
+}
+
 torch::Tensor packed_attention(const torch::Tensor& qkv, const torch::Tensor& key_mask, std::int64_t heads) {
-  return AttentionFn::apply(qkv, key_mask, heads);
+  // without a gradient to compute, the kernel alone (no autograd node, P not written)
+  if (!(at::GradMode::is_enabled() && qkv.requires_grad())) return attention_forward(qkv, key_mask, heads, false).first;
+  return AttentionFn::apply(qkv, key_mask.defined() ? c10::optional<torch::Tensor>(key_mask) : c10::nullopt, heads);
 }
 
 torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& x, const torch::Tensor& key_mask) {
-  // one matmul for q, k, v side by side: [B, L, 3C]
-  const auto qkv = at::linear(x, in_proj_weight, in_proj_bias);
-  const auto o = packed_attention(qkv, key_mask, heads_);  // [B, L, C]
+  CAERL_CHECK(x.dim() == 3 && x.size(2) == channels_ && x.scalar_type() == at::kFloat,
+              "attention: expected float [B, L, ", channels_, "], got ", x.sizes());
+  // one matmul for q, k, v side by side: qkv [B, L, 3C], then packed_attention -> [B, L, C]; the
+  // two in one autograd node (ProjectedAttentionFn), or without a node when no gradient is needed
+  torch::Tensor o;
+  if (at::GradMode::is_enabled() && (x.requires_grad() || in_proj_weight.requires_grad() || in_proj_bias.requires_grad())) {
+    o = ProjectedAttentionFn::apply(x, in_proj_weight, in_proj_bias,
+                                    key_mask.defined() ? c10::optional<torch::Tensor>(key_mask) : c10::nullopt, heads_);
+  } else {
+    o = attention_forward(in_projection(x.contiguous(), in_proj_weight, in_proj_bias), key_mask, heads_, false).first;
+  }
   return at::linear(o, out_proj_weight, out_proj_bias);
 }
 
@@ -198,6 +239,17 @@ torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& x, const torch::Te
 
 namespace {
 std::int64_t tokens_of(const CaeEncoderOptions& o) { return o.grid_tokens ? o.steps * o.features : o.steps; }
+
+// every entry of the mask is 1 (a float mask; anything else takes the general path)
+bool all_valid(const torch::Tensor& mask) {
+  if (mask.scalar_type() != at::kFloat) return false;
+  const auto m = mask.contiguous();
+  const float* p = m.data_ptr<float>();
+  for (std::int64_t i = 0, n = m.numel(); i < n; ++i) {
+    if (p[i] != 1.0f) return false;
+  }
+  return true;
+}
 
 torch::Tensor uniform_param(torch::nn::Module& m, const std::string& name, at::IntArrayRef shape,
                             double fan_in) {
@@ -225,6 +277,25 @@ CaeEncoderImpl::CaeEncoderImpl(const CaeEncoderOptions& o) : o_(o) {
     }
   }
   inside_ = register_buffer("inside", torch::tensor(inside).view({o.features, o.kernel_feature}));
+  // patch_index_[(t * D + d) * kt * kf + j * kf + k]: where tap (j, k) of grid cell (t, d) reads
+  // x flattened to T * D, or T * D (a zero) outside the grid; a constant, not a buffer
+  {
+    const auto T = o.steps, D = o.features, kt = o.kernel_time, kf = o.kernel_feature;
+    const auto pt = (kt - 1) / 2;
+    std::vector<std::int64_t> index;
+    index.reserve(static_cast<std::size_t>(T * D * kt * kf));
+    for (std::int64_t t = 0; t < T; ++t) {
+      for (std::int64_t d = 0; d < D; ++d) {
+        for (std::int64_t j = 0; j < kt; ++j) {
+          for (std::int64_t k = 0; k < kf; ++k) {
+            const auto tt = t + j - pt, dd = d + k - pf;
+            index.push_back(tt >= 0 && tt < T && dd >= 0 && dd < D ? tt * D + dd : T * D);
+          }
+        }
+      }
+    }
+    patch_index_ = torch::tensor(index, torch::kLong);
+  }
   if (o.positional) {
     positional_ = register_parameter("positional", torch::empty({tokens_of(o), C}).normal_(0.0, 0.02));
   }
@@ -238,11 +309,10 @@ CaeEncoderImpl::CaeEncoderImpl(const CaeEncoderOptions& o) : o_(o) {
 }
 
 torch::Tensor CaeEncoderImpl::conv_features(const torch::Tensor& x) {
-  const auto T = x.size(1), D = x.size(2), C = o_.channels;
+  const auto B = x.size(0), T = x.size(1), D = x.size(2), C = o_.channels;
   CAERL_CHECK(T == o_.steps && D == o_.features, "CAE encoder: expected [B, ", o_.steps, ", ",
               o_.features, "], got [B, ", T, ", ", D, "]");
   const auto kt = o_.kernel_time, kf = o_.kernel_feature;
-  const auto pt = (kt - 1) / 2, pf = (kf - 1) / 2;
 
   // 1. depthwise-separable convolution on the T x D grid, "same" zero padding:
   //      h = depthwise conv along time, 1 -> C channels (kernel kt x 1: each filter sees one column)
@@ -251,32 +321,33 @@ torch::Tensor CaeEncoderImpl::conv_features(const torch::Tensor& x) {
   //    The three are linear before the ReLU, so they are evaluated exactly as one matmul of the
   //    kt x kf input patches with the composed kernel Wp diag(wf_k * wt_j) (same parameters, same
   //    function, one kernel instead of a dozen; checked against the layer-by-layer form in tests).
-  std::vector<torch::Tensor> patches;  // [B, T, D] each, input data (no gradient)
-  {
-    const auto xp = at::constant_pad_nd(x, {pf, kf - 1 - pf, pt, kt - 1 - pt});  // [B, T+kt-1, D+kf-1]
-    for (std::int64_t j = 0; j < kt; ++j) {
-      for (std::int64_t k = 0; k < kf; ++k) patches.push_back(xp.slice(1, j, j + T).slice(2, k, k + D));
-    }
-  }
-  const auto P = at::stack(patches, -1);  // [B, T, D, kt * kf], index j * kf + k
+  //    The patches come from one gather: P[b, t, d, j*kf + k] = x[b, t + j - pt, d + k - pf], read
+  //    from x flattened with a zero appended (patch_index_ points there outside the grid).
+  const auto xf = at::constant_pad_nd(x.reshape({B, T * D}), {0, 1});      // [B, T*D + 1]
+  const auto P = xf.index_select(1, patch_index_).view({B, T, D, kt * kf});  // [B, T, D, kt * kf]
   // composed kernel: A[c', j*kf+k] = sum_c Wp[c', c] wf[k, c] wt[c, j]
   const auto K = (time_weight_.unsqueeze(2) * feature_weight_.t().unsqueeze(1)).reshape({C, kt * kf});
   const auto A = pointwise_->weight.matmul(K);  // [C, kt * kf]
   // bias: h's bias reaches y only where the feature-shifted position is inside the grid
   const auto y_bias = inside_.matmul(feature_weight_ * time_bias_) + feature_bias_;  // [D, C]
   const auto z_bias = at::linear(y_bias, pointwise_->weight, pointwise_->bias);     // [D, C]
-  return (at::linear(P, A) + z_bias).relu();  // [B, T, D, C]
+  auto z = at::linear(P, A);  // [B, T, D, C]
+  z.add_(z_bias);             // in place: neither the product's backward nor the sum's needs z
+  return z.relu_();
 }
 
 torch::Tensor CaeEncoderImpl::forward(const torch::Tensor& x, const torch::Tensor& mask) {
   const auto B = x.size(0), T = x.size(1), D = x.size(2), C = o_.channels;
   const auto z = conv_features(x);  // [B, T, D, C]
+  // No padded step (always so with random_prefix windows): the masking below would add 0 to the
+  // attention scores and weight every token by 1, so it is skipped (the same values, bit for bit).
+  const bool full = all_valid(mask);
 
   // tokens: every grid cell (both axes) or one per time step. [B, L, C]
-  torch::Tensor tokens, valid;  // valid [B, L]
+  torch::Tensor tokens, valid;  // valid [B, L] (not when full)
   if (o_.grid_tokens) {
     tokens = z.reshape({B, T * D, C});
-    valid = mask.unsqueeze(2).expand({B, T, D}).reshape({B, T * D});
+    if (!full) valid = mask.unsqueeze(2).expand({B, T, D}).reshape({B, T * D});
   } else {
     tokens = z.mean(2);
     valid = mask;
@@ -285,18 +356,26 @@ torch::Tensor CaeEncoderImpl::forward(const torch::Tensor& x, const torch::Tenso
 
   // 2. multi-head self-attention across all tokens, residual + LayerNorm; padded steps are
   //    masked out as keys
-  const auto key_mask = (1.0 - valid) * -1e9;  // [B, L]
+  const auto key_mask = full ? torch::Tensor() : (1.0 - valid) * -1e9;  // [B, L] (undefined: none)
   for (std::size_t i = 0; i < attention_.size(); ++i) {
-    tokens = attention_norm_[i]->forward(tokens + attention_[i]->forward(tokens, key_mask));
+    auto& norm = attention_norm_[i];
+    const auto attended = attention_[i]->forward(tokens, key_mask);
+    tokens = norm->weight.defined()
+                 ? residual_layer_norm(tokens, attended, norm->weight, norm->bias, norm->options.eps())
+                 : norm->forward(tokens + attended);
   }
 
   // 3. pooling over the valid tokens, then Linear + LayerNorm: the compact history feature
   torch::Tensor pooled;
-  const auto w = valid.unsqueeze(2);  // [B, L, 1]
-  if (o_.max_pooling) {
-    pooled = std::get<0>((tokens + (1.0 - w) * -1e9).max(1));
+  if (full) {
+    pooled = o_.max_pooling ? std::get<0>(tokens.max(1)) : tokens.sum(1) / static_cast<double>(tokens.size(1));
   } else {
-    pooled = (tokens * w).sum(1) / w.sum(1).clamp_min(1.0);
+    const auto w = valid.unsqueeze(2);  // [B, L, 1]
+    if (o_.max_pooling) {
+      pooled = std::get<0>((tokens + (1.0 - w) * -1e9).max(1));
+    } else {
+      pooled = (tokens * w).sum(1) / w.sum(1).clamp_min(1.0);
+    }
   }
   return out_norm_->forward(project_->forward(pooled));  // [B, F]
 }

@@ -48,6 +48,12 @@ class SelfAttentionImpl : public torch::nn::Module {
 torch::Tensor packed_attention(const torch::Tensor& qkv, const torch::Tensor& key_mask, std::int64_t heads);
 TORCH_MODULE(SelfAttention);
 
+// LayerNorm(x + a) over the last dimension, for x, a [B, L, C] and the LayerNorm's weight and
+// bias [C]: the residual connection and the normalisation in one hand-written forward and backward
+// (cae.cpp)
+torch::Tensor residual_layer_norm(const torch::Tensor& x, const torch::Tensor& a, const torch::Tensor& weight,
+                                  const torch::Tensor& bias, double eps);
+
 class CaeEncoderImpl : public torch::nn::Module {
  public:
   explicit CaeEncoderImpl(const CaeEncoderOptions& o);
@@ -64,6 +70,7 @@ class CaeEncoderImpl : public torch::nn::Module {
   torch::Tensor feature_weight_, feature_bias_;  // [kf, C], [C]: depthwise, kernel 1 x kf
   torch::nn::Linear pointwise_{nullptr};         // C -> C (1 x 1)
   torch::Tensor inside_;                         // [D, kf] zero-padding indicator (buffer)
+  torch::Tensor patch_index_;                    // [T * D * kt * kf] gather index of the patches (not a buffer)
   torch::Tensor positional_;                     // [L, C]
   std::vector<SelfAttention> attention_;
   std::vector<torch::nn::LayerNorm> attention_norm_;

@@ -16,6 +16,7 @@
 
 #include "core/error.h"
 #include "nets/mlp.h"
+#include "nets/simd.h"
 
 namespace caerl::nets {
 
@@ -33,11 +34,7 @@ using torch::autograd::variable_list;
 #else
 #define CAERL_SIMD_CLONES
 #endif
-#if defined(__GNUC__)
-#define CAERL_ALWAYS_INLINE inline __attribute__((always_inline))
-#else
-#define CAERL_ALWAYS_INLINE inline
-#endif
+#define CAERL_ALWAYS_INLINE CAERL_SIMD_INLINE
 
 constexpr std::int64_t kLanes = 16;
 typedef float Vec __attribute__((vector_size(kLanes * sizeof(float))));
@@ -54,27 +51,11 @@ CAERL_ALWAYS_INLINE void store(float* p, const Vec& v, std::int64_t n) {
   std::memcpy(p, &v, static_cast<std::size_t>(n) * sizeof(float));
 }
 
-// x <- exp(x): Cephes' expf (range reduction by ln 2, degree-6 polynomial; ~1 ulp), the input
-// clamped to [-87, 88] so that 2^n stays a normal float
+// x <- exp(x), the input clamped to [-87, 88] so that 2^n stays a normal float
 CAERL_ALWAYS_INLINE void exp_inplace(Vec& x) {
   x = x < -87.0f ? Vec{} - 87.0f : x;
   x = x > 88.0f ? Vec{} + 88.0f : x;
-  // n = round(x / ln 2), by adding and removing 1.5 * 2^23
-  const Vec n = (x * 1.44269504088896341f + 12582912.0f) - 12582912.0f;
-  x = x - n * 0.693359375f;
-  x = x - n * -2.12194440e-4f;
-  const Vec x2 = x * x;
-  Vec y = Vec{} + 1.9875691500e-4f;
-  y = y * x + 1.3981999507e-3f;
-  y = y * x + 8.3334519073e-3f;
-  y = y * x + 4.1665795894e-2f;
-  y = y * x + 1.6666665459e-1f;
-  y = y * x + 5.0000001201e-1f;
-  y = y * x2 + x + 1.0f;
-  const IVec bits = (__builtin_convertvector(n, IVec) + 127) << 23;  // 2^n
-  Vec scale;
-  std::memcpy(&scale, &bits, sizeof scale);
-  x = y * scale;
+  simd::cephes_exp<Vec, IVec>(x);
 }
 CAERL_ALWAYS_INLINE void sigmoid_inplace(Vec& x) {  // 1 / (1 + exp(-x))
   x = -x;
