@@ -135,7 +135,10 @@ class Td3Agent final : public Algorithm {
       }
       const auto actor_loss = -q.mean();
       actor_opt_->zero_grad();
-      actor_loss.backward();
+      // gradients for the actor's parameters only: the critic's would be discarded (its next
+      // zero_grad), and parts of the critic that do not see pi(s̄_t) (an observation encoder)
+      // are then skipped by the backward altogether
+      actor_loss.backward({}, c10::nullopt, false, actor_->parameters());
       actor_opt_->step();
       nets::polyak(*actor_target_, *actor_, o_.tau);
       nets::polyak(*critic_target_, *critic_, o_.tau);
