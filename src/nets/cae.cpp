@@ -5,6 +5,7 @@
 #include <ATen/ops/constant_pad_nd.h>
 #include <ATen/ops/linear.h>
 #include <ATen/core/grad_mode.h>
+#include <ATen/Parallel.h>
 #include <ATen/record_function.h>
 #include <ATen/ops/zeros.h>
 #include <torch/types.h>
@@ -68,6 +69,8 @@ torch::Tensor reusable(at::IntArrayRef sizes, const at::TensorOptions& options) 
 // and regrow its heap, ~1000 extra page faults per update). Both kernels run inside a named
 // RecordFunction with qkv as input, so that profilers and the FLOP counter of `caerl bench update`
 // (src/bench/update_bench.cpp) see them: "caerl::attention_forward" / "caerl::attention_backward".
+constexpr std::int64_t kSamplesPerTask = 32;  // the attention kernels' grain over the batch
+
 std::pair<torch::Tensor, torch::Tensor> attention_forward(const torch::Tensor& qkv_in,
                                                           const torch::Tensor& mask_in,
                                                           std::int64_t heads, bool keep_p) {
@@ -81,7 +84,14 @@ std::pair<torch::Tensor, torch::Tensor> attention_forward(const torch::Tensor& q
   const torch::Tensor mask = mask_in.defined() ? mask_in.contiguous() : mask_in;
   const float* M = mask.defined() ? mask.data_ptr<float>() : nullptr;
   float* P = keep_p ? p.data_ptr<float>() : nullptr;
-  kernels::attention_forward(qkv.data_ptr<float>(), M, o.data_ptr<float>(), P, B, L, C, heads);
+  const float* Q = qkv.data_ptr<float>();
+  float* O = o.data_ptr<float>();
+  // samples are independent: split over torch's intra-op threads (one with train.threads = 1);
+  // each sample's arithmetic is the same whatever the split, so results do not depend on it
+  at::parallel_for(0, B, kSamplesPerTask, [&](std::int64_t b0, std::int64_t b1) {
+    kernels::attention_forward(Q + b0 * L * 3 * C, M != nullptr ? M + b0 * L : nullptr, O + b0 * L * C,
+                               P != nullptr ? P + b0 * heads * L * L : nullptr, b1 - b0, L, C, heads);
+  });
   return {o, p};
 }
 
@@ -92,8 +102,12 @@ torch::Tensor attention_backward(const torch::Tensor& qkv, const torch::Tensor& 
   const auto go = go_in.contiguous();
   const auto B = qkv.size(0), L = qkv.size(1), C = qkv.size(2) / 3;
   auto d = reusable(qkv.sizes(), qkv.options());  // every element written
-  kernels::attention_backward(qkv.data_ptr<float>(), p.data_ptr<float>(), go.data_ptr<float>(),
-                              d.data_ptr<float>(), B, L, C, heads);
+  const float *Q = qkv.data_ptr<float>(), *P = p.data_ptr<float>(), *G = go.data_ptr<float>();
+  float* D = d.data_ptr<float>();
+  at::parallel_for(0, B, kSamplesPerTask, [&](std::int64_t b0, std::int64_t b1) {
+    kernels::attention_backward(Q + b0 * L * 3 * C, P + b0 * heads * L * L, G + b0 * L * C, D + b0 * L * 3 * C,
+                                b1 - b0, L, C, heads);
+  });
   return d;
 }
 
