@@ -479,14 +479,19 @@ CaeCriticImpl::CaeCriticImpl(const CaeNetOptions& o) : o_(o) {
 }
 
 torch::Tensor CaeCriticImpl::forward(const torch::Tensor& obs, const torch::Tensor& act,
-                                     const torch::Tensor& mask) {
+                                     const torch::Tensor& mask, bool obs_grad) {
   const auto B = obs.size(0), W = obs.size(1);
   const auto a_t = act.select(1, W - 1);  // [B, A]
   std::vector<torch::Tensor> parts;
   if (o_.variant == 1) {
     parts = {obs_encoder_->forward(at::cat({obs, act}, 2), mask), a_t};
-  } else {
+  } else if (obs_grad) {
     parts.push_back(obs_encoder_->forward(obs, mask));
+  } else {
+    torch::NoGradGuard no_grad;
+    parts.push_back(obs_encoder_->forward(obs, mask));
+  }
+  if (o_.variant != 1) {
     if (act_encoder_) {
       parts.push_back(act_encoder_->forward(act, mask));
       parts.push_back(a_t);
@@ -512,7 +517,9 @@ std::pair<torch::Tensor, torch::Tensor> CaeTwinCritic::forward(const torch::Tens
 
 torch::Tensor CaeTwinCritic::q1(const torch::Tensor& obs, const torch::Tensor& act,
                                 const torch::Tensor& mask) {
-  return q1_->forward(obs, act, mask);
+  // the actor loss: its gradient reaches the actor through act only, so the observation
+  // encoder (which does not see act, except in variant 1) runs without an autograd graph
+  return q1_->forward(obs, act, mask, /*obs_grad=*/false);
 }
 
 std::int64_t CaeTwinCritic::single_critic_params() const { return count_params(*q1_); }

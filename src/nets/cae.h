@@ -116,8 +116,10 @@ class CaeActor : public ActorBase {
 class CaeCriticImpl : public torch::nn::Module {
  public:
   explicit CaeCriticImpl(const CaeNetOptions& o);
-  // obs [B, W, D], act [B, W, A], mask [B, W] -> [B, 1]
-  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask);
+  // obs [B, W, D], act [B, W, A], mask [B, W] -> [B, 1]; obs_grad false: the observation
+  // encoder's output carries no gradient (the actor loss, which needs d/d act only)
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask,
+                        bool obs_grad = true);
 
  private:
   CaeNetOptions o_;

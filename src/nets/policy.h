@@ -39,7 +39,9 @@ class TwinCriticBase : public torch::nn::Module {
   virtual std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs,
                                                           const torch::Tensor& act,
                                                           const torch::Tensor& mask) = 0;
-  // Q1 only (the actor loss); default: the first of forward()
+  // Q1 only, for the actor loss: only its gradient with respect to act is used, so parts that do
+  // not depend on act may run without an autograd graph (CAE-TD3's observation encoder); default:
+  // the first of forward()
   virtual torch::Tensor q1(const torch::Tensor& obs, const torch::Tensor& act,
                            const torch::Tensor& mask) {
     return forward(obs, act, mask).first;
