@@ -357,7 +357,7 @@ std::vector<std::string> write_report(const ReportOptions& o) {
           std::string line = obs + "  " + e + "  " + g + ": ";
           if (!c.done.empty()) {
             const std::string v = num(c.mean) + " ± " + num(c.std);
-            line += v + " (" + std::to_string(c.done.size()) + " seeds)";
+            line += v + " (" + std::to_string(c.done.size()) + (c.done.size() == 1 ? " seed)" : " seeds)");
             const bool b = best[e] == g;
             m = (b ? "**" + v + "**" : v) + " (n=" + std::to_string(c.done.size()) + ")";
             const std::string tv = num(c.mean) + " \\pm " + num(c.std);
