@@ -84,11 +84,12 @@ struct EvalArgs {
   std::string run_dir;
   int episodes = 0;
   std::string checkpoint;
+  std::string trajectory;
 };
 
 void run_eval(const EvalArgs& a) {
   algos::set_torch_threads(1);
-  const auto e = train::evaluate_run(a.run_dir, a.episodes, a.checkpoint);
+  const auto e = train::evaluate_run(a.run_dir, a.episodes, a.checkpoint, a.trajectory);
   std::printf("checkpoint step %lld: return %.2f +- %.2f over %d episodes (mean length %.1f)\n",
               static_cast<long long>(e.checkpoint_step), e.return_mean, e.return_std, e.episodes,
               e.length_mean);
@@ -112,6 +113,8 @@ void add_train_commands(CLI::App& app) {
   ev->add_option("--episodes", e->episodes, "Episodes (default: the run's eval.episodes)")
       ->check(CLI::PositiveNumber);
   ev->add_option("--checkpoint", e->checkpoint, "Checkpoint file (default: checkpoints/latest.ckpt)");
+  ev->add_option("--trajectory", e->trajectory,
+                 "Write every step (episode,t,obs_*,action_*,reward) to this CSV file");
   ev->callback([e] { run_eval(*e); });
 }
 

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <vector>
 
@@ -49,8 +50,10 @@ void uniform_action(Rng& rng, std::vector<float>& a) {
 
 // deterministic evaluation; the env is re-seeded each time, so every evaluation of a run starts
 // from the same initial states (as in the reference TD3's eval_policy)
+// trajectory (optional): one CSV row per step, episode,t,obs_*,action_*,reward (the observation
+// the action was taken on, the reward it earned)
 EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episodes,
-                          std::uint64_t seed, buffer::EpisodeStart mode) {
+                          std::uint64_t seed, buffer::EpisodeStart mode, std::FILE* trajectory = nullptr) {
   const int N = algo.history();
   const auto ctx = algos::ActContext::kEval;
   env.seed(derive_seed(seed, "eval"));
@@ -58,6 +61,12 @@ EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episo
   buffer::HistoryWindow hist(N, env.obs_dim(), env.act_dim());
   std::vector<float> a(static_cast<std::size_t>(env.act_dim())), prev(a.size());
   std::vector<double> returns, lengths;
+  if (trajectory != nullptr) {
+    std::fprintf(trajectory, "episode,t");
+    for (int i = 0; i < env.obs_dim(); ++i) std::fprintf(trajectory, ",obs_%d", i);
+    for (int i = 0; i < env.act_dim(); ++i) std::fprintf(trajectory, ",action_%d", i);
+    std::fprintf(trajectory, ",reward\n");
+  }
   for (int k = 0; k < episodes; ++k) {
     hist.reset(env.reset().data());
     algo.begin_episode(ctx);
@@ -75,6 +84,13 @@ EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episo
       }
       std::vector<double> ad(a.begin(), a.end());
       const auto r = env.step(ad);
+      if (trajectory != nullptr) {
+        std::fprintf(trajectory, "%d,%d", k, len);
+        const float* o = hist.obs() + static_cast<std::ptrdiff_t>(N) * env.obs_dim();  // o_t
+        for (int i = 0; i < env.obs_dim(); ++i) std::fprintf(trajectory, ",%.9g", static_cast<double>(o[i]));
+        for (float v : a) std::fprintf(trajectory, ",%.9g", static_cast<double>(v));
+        std::fprintf(trajectory, ",%.9g\n", r.reward);
+      }
       hist.push(a.data(), env.observation().data());
       prev = a;
       prev_reward = static_cast<float>(r.reward);
@@ -516,7 +532,8 @@ TrainResult train(const config::RunConfig& cfg, const TrainOptions& opts) {
   return run.run();
 }
 
-EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::string& checkpoint) {
+EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::string& checkpoint,
+                        const std::string& trajectory) {
   const std::string cfg_path = run_dir + "/config.yaml";
   CAERL_CHECK(fs::exists(cfg_path), run_dir, ": not a run directory (no config.yaml)");
   const config::RunConfig cfg = config::load_run_config(cfg_path, {});
@@ -529,9 +546,15 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
   auto algo = algos::make_algorithm(cfg, {env->obs_dim(), env->act_dim()});
   std::istringstream is(c.sections.at("algo"));
   algo->load(is);
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> traj(nullptr, std::fclose);
+  if (!trajectory.empty()) {
+    traj.reset(std::fopen(trajectory.c_str(), "w"));
+    CAERL_CHECK(traj != nullptr, trajectory, ": cannot write the trajectory file");
+  }
   EvalResult e = run_evaluation(*algo, *env, episodes > 0 ? episodes : static_cast<int>(cfg.eval.episodes),
                                 static_cast<std::uint64_t>(cfg.seed),
-                                buffer::parse_episode_start(cfg.buffer.episode_start));
+                                buffer::parse_episode_start(cfg.buffer.episode_start), traj.get());
+  if (traj != nullptr) CAERL_CHECK(std::fclose(traj.release()) == 0, trajectory, ": write failed");
   e.checkpoint_step = c.step;
   return e;
 }

@@ -39,8 +39,11 @@ struct EvalResult {
   int episodes = 0;
   std::int64_t checkpoint_step = 0;
 };
-// evaluates the policy of a checkpoint (default: run_dir/checkpoints/latest.ckpt)
-EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::string& checkpoint);
+// evaluates the policy of a checkpoint (default: run_dir/checkpoints/latest.ckpt), the same
+// episodes as the run's own evaluations; trajectory non-empty: every step written there as CSV
+// (episode,t,obs_*,action_*,reward)
+EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::string& checkpoint,
+                        const std::string& trajectory = "");
 
 // the checkpoint of a run directory that `--resume` continues from
 std::string latest_checkpoint_path(const std::string& run_dir);

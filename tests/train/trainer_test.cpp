@@ -2,6 +2,7 @@
 #include "train/trainer.h"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -146,4 +147,25 @@ TEST_CASE("caerl eval evaluates a run's checkpoint", "[unit][train]") {
   CHECK(e.checkpoint_step == 800);
   CHECK(e.return_mean <= 0.0);
   CHECK_THROWS_WITH(train::evaluate_run("test_runs/nonexistent", 1, ""), Catch::Contains("not a run directory"));
+
+  SECTION("--trajectory writes every step of the same episodes") {
+    const auto t = train::evaluate_run("test_runs/evalrun", 7, "", "test_runs/evalrun_traj.csv");
+    CHECK(t.return_mean == e.return_mean);  // the same evaluation episodes
+    std::ifstream in("test_runs/evalrun_traj.csv");
+    std::string line;
+    REQUIRE(std::getline(in, line));
+    CHECK(line.rfind("episode,t,obs_0,", 0) == 0);
+    CHECK(line.find(",action_0,") != std::string::npos);
+    CHECK(line.substr(line.size() - 7) == ",reward");
+    int rows = 0;
+    double reward_sum = 0.0;
+    while (std::getline(in, line)) {
+      ++rows;
+      reward_sum += std::stod(line.substr(line.rfind(',') + 1));
+    }
+    CHECK(rows == static_cast<int>(std::lround(t.length_mean * 7)));
+    CHECK(reward_sum / 7 == Approx(t.return_mean).margin(1e-6));
+    CHECK_THROWS_WITH(train::evaluate_run("test_runs/evalrun", 1, "", "test_runs/no/such/dir/t.csv"),
+                      Catch::Contains("cannot write the trajectory file"));
+  }
 }
