@@ -35,7 +35,8 @@ namespace {
 //   - R = 4 query rows at a time share every load of K^T, V^T and the head rows (4 independent
 //     accumulators per FMA chain).
 // Other head sizes run the same code on zero-padded copies of the head rows (dh rounded up to a
-// multiple of 8). Reductions run in a fixed order (no threads): results are bit-identical run to
+// multiple of 8). Reductions run in a fixed order (no threads inside a call; samples are
+// independent, so splitting the batch changes nothing): results are bit-identical run to
 // run; they differ from a plain loop in the last bits (summation order, FMA, expf within ~1 ulp).
 
 #if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)

@@ -81,6 +81,8 @@ std::pair<torch::Tensor, torch::Tensor> attention_forward(const torch::Tensor& q
   const auto B = qkv.size(0), L = qkv.size(1), C = qkv.size(2) / 3;
   auto o = torch::empty({B, L, C}, qkv.options());
   const auto p = keep_p ? torch::empty({B, heads, L, L}, qkv.options()) : torch::Tensor();
+  CAERL_CHECK(!mask_in.defined() || (mask_in.sizes() == at::IntArrayRef({B, L}) && mask_in.scalar_type() == at::kFloat),
+              "attention: expected a float key mask [", B, ", ", L, "], got ", mask_in.sizes());
   const torch::Tensor mask = mask_in.defined() ? mask_in.contiguous() : mask_in;
   const float* M = mask.defined() ? mask.data_ptr<float>() : nullptr;
   float* P = keep_p ? p.data_ptr<float>() : nullptr;

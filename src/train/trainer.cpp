@@ -4,6 +4,7 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -89,7 +90,7 @@ EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episo
         const float* o = hist.obs() + static_cast<std::ptrdiff_t>(N) * env.obs_dim();  // o_t
         for (int i = 0; i < env.obs_dim(); ++i) std::fprintf(trajectory, ",%.9g", static_cast<double>(o[i]));
         for (float v : a) std::fprintf(trajectory, ",%.9g", static_cast<double>(v));
-        std::fprintf(trajectory, ",%.9g\n", r.reward);
+        std::fprintf(trajectory, ",%.17g\n", r.reward);
       }
       hist.push(a.data(), env.observation().data());
       prev = a;
@@ -549,12 +550,15 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> traj(nullptr, std::fclose);
   if (!trajectory.empty()) {
     traj.reset(std::fopen(trajectory.c_str(), "w"));
-    CAERL_CHECK(traj != nullptr, trajectory, ": cannot write the trajectory file");
+    CAERL_CHECK(traj != nullptr, trajectory, ": cannot write the trajectory file (", std::strerror(errno), ")");
   }
   EvalResult e = run_evaluation(*algo, *env, episodes > 0 ? episodes : static_cast<int>(cfg.eval.episodes),
                                 static_cast<std::uint64_t>(cfg.seed),
                                 buffer::parse_episode_start(cfg.buffer.episode_start), traj.get());
-  if (traj != nullptr) CAERL_CHECK(std::fclose(traj.release()) == 0, trajectory, ": write failed");
+  if (traj != nullptr) {
+    const bool failed = std::ferror(traj.get()) != 0;
+    CAERL_CHECK(std::fclose(traj.release()) == 0 && !failed, trajectory, ": write failed (disk full?)");
+  }
   e.checkpoint_step = c.step;
   return e;
 }

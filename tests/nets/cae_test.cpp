@@ -16,6 +16,7 @@
 #include <ATen/ops/randn.h>
 #include <ATen/ops/softmax.h>
 #include <ATen/ops/zeros.h>
+#include <ATen/Parallel.h>
 #include <torch/autograd.h>
 #include <torch/nn/modules/activation.h>
 #include <torch/nn/modules/conv.h>
@@ -323,6 +324,60 @@ TEST_CASE("the CAE encoder equals a plain layer-by-layer implementation, gradien
       INFO(kv.key());
       REQUIRE(kv.value().grad().defined());
       CHECK(max_abs(kv.value().grad().to(at::kDouble), ref[kv.key()].grad()) < 1e-4);
+    }
+  }
+}
+
+TEST_CASE("the attention kernels give the same bits however the batch is split over threads",
+          "[unit][nets][cae]") {
+  torch::manual_seed(11);
+  const int64_t B = 70, L = 20, C = 32, H = 4;  // B > 2 x the kernels' 32 samples per task
+  const auto base = at::randn({B, L, 3 * C});
+  auto mask = (at::rand({B, L}) < 0.2).to(at::kFloat) * -1e9;
+  mask.select(1, L - 1).fill_(0.0);
+  const auto w = at::randn({B, L, C});
+  auto run = [&](int threads) {
+    const int before = at::get_num_threads();
+    at::set_num_threads(threads);
+    auto x = base.clone().set_requires_grad(true);
+    const auto y = nets::packed_attention(x, mask, H);
+    (y * w).sum().backward();
+    at::set_num_threads(before);
+    return std::make_pair(y.detach(), x.grad());
+  };
+  const auto [y1, g1] = run(1);
+  const auto [y2, g2] = run(2);
+  CHECK(at::equal(y1, y2));
+  CHECK(at::equal(g1, g2));
+  // and each sample alone gives its rows of the batched result
+  for (int64_t b : {0, 31, 32, 69}) {
+    auto x = base.slice(0, b, b + 1).clone().set_requires_grad(true);
+    const auto y = nets::packed_attention(x, mask.slice(0, b, b + 1), H);
+    (y * w.slice(0, b, b + 1)).sum().backward();
+    CHECK(at::equal(y.detach(), y1.slice(0, b, b + 1)));
+    CHECK(at::equal(x.grad(), g1.slice(0, b, b + 1)));
+  }
+  CHECK_THROWS_WITH(nets::packed_attention(base, mask.slice(0, 0, 1), H), Catch::Contains("mask"));
+}
+
+TEST_CASE("CaeTwinCritic::q1 (the actor loss) equals Q1 of forward(), and so does its gradient in act",
+          "[unit][nets][cae]") {
+  torch::manual_seed(12);
+  const int64_t B = 6, W = 4, D = 5, A = 3;
+  const auto obs = at::randn({B, W, D});
+  const auto mask = at::ones({B, W});
+  for (int variant = 0; variant <= 3; ++variant) {
+    for (bool action_history : {true, false}) {
+      INFO("variant " << variant << " action_history " << action_history);
+      nets::CaeTwinCritic critic(hopper_p(variant, action_history));
+      const auto base = at::rand({B, W, A}) * 2 - 1;
+      auto a1 = base.clone().set_requires_grad(true), a2 = base.clone().set_requires_grad(true);
+      const auto q_full = critic.forward(obs, a1, mask).first;
+      const auto q_actor = critic.q1(obs, a2, mask);
+      CHECK(at::equal(q_full, q_actor));
+      q_full.sum().backward();
+      q_actor.sum().backward();
+      CHECK(at::equal(a1.grad(), a2.grad()));
     }
   }
 }
