@@ -229,14 +229,20 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
     r.steps_done = std::max(st.step, r.eval_steps.empty() ? 0 : r.eval_steps.back());
     r.steps_per_s = read_timing_sps(d + "/timing.yaml");
     const double from = (1.0 - final_fraction) * static_cast<double>(r.total_steps);
-    double s = 0.0;
+    double s = 0.0, first = 0.0;
+    bool same = true;
     for (std::size_t i = 0; i < r.eval_steps.size(); ++i) {
       if (static_cast<double>(r.eval_steps[i]) >= from) {
+        if (r.final_evals == 0) first = r.eval_returns[i];
+        if (r.eval_returns[i] != first) same = false;
         s += r.eval_returns[i];
         ++r.final_evals;
       }
     }
     if (r.final_evals > 0) r.final_score = s / r.final_evals;
+    // evaluations start from the same states every time (re-seeded), so identical returns mean
+    // an unchanged deterministic policy, e.g. an actor saturated at the action bounds
+    r.constant_final = r.final_evals >= 3 && same;
     // a finished run without an evaluation in its window cannot be scored: show it as partial
     if (r.complete() && r.final_evals == 0) r.state = "unscored";
     runs.push_back(std::move(r));
@@ -452,15 +458,20 @@ std::vector<std::string> write_report(const ReportOptions& o) {
   // every run, and the learning curves
   md << "\n## Runs\n\n| run | state | steps | final-" << pct << "% score (evaluations) |\n|---|---|---|---|\n";
   std::ofstream runs_csv(out / "runs.csv");
-  runs_csv << "dir,env,obs,group,algo,seed,state,steps_done,total_steps,final_score,final_evals,steps_per_s\n";
+  runs_csv << "dir,env,obs,group,algo,seed,state,steps_done,total_steps,final_score,final_evals,steps_per_s,"
+              "constant_final\n";
+  bool any_constant = false;
   std::map<std::string, std::ofstream> curves;
   for (const auto& r : runs) {
     const std::string rel = fs::relative(r.dir, o.runs_dir).string();
     md << "| " << rel << " | " << r.state << " | " << r.steps_done << "/" << r.total_steps << " | "
-       << (r.complete() ? num(r.final_score) + " (" + std::to_string(r.final_evals) + ")" : "-") << " |\n";
+       << (r.complete() ? num(r.final_score) + " (" + std::to_string(r.final_evals) + ")" : "-")
+       << (r.constant_final ? " ‡" : "") << " |\n";
+    any_constant = any_constant || r.constant_final;
     runs_csv << rel << "," << r.env << "," << r.obs << "," << r.group << "," << r.algo << "," << r.seed << ","
              << r.state << "," << r.steps_done << "," << r.total_steps << ","
-             << (r.complete() ? num(r.final_score, 4) : "") << "," << r.final_evals << "," << num(r.steps_per_s, 3) << "\n";
+             << (r.complete() ? num(r.final_score, 4) : "") << "," << r.final_evals << "," << num(r.steps_per_s, 3)
+             << "," << (r.constant_final ? 1 : 0) << "\n";
     auto [it, fresh] = curves.try_emplace(r.obs);
     if (fresh) {
       const fs::path p = out / ("curves_" + r.obs + ".csv");
@@ -480,6 +491,12 @@ std::vector<std::string> write_report(const ReportOptions& o) {
   }
   for (auto& [obs, f] : curves) f.close();
   written.push_back((out / "runs.csv").string());
+  if (any_constant) {
+    md << "\n‡ Every evaluation in the final window returned exactly the same value. Evaluations start "
+       << "from the same states each time, so the deterministic policy did not change there (for example "
+       << "an actor saturated at the action bounds, whose tanh passes no gradient; `caerl eval RUN_DIR "
+       << "--trajectory FILE.csv` shows its actions). Such runs are scored like any other.\n";
+  }
 
   // the figures
   md << "\n## Learning curves\n\n";

@@ -38,6 +38,7 @@ struct RunRecord {
   std::vector<double> eval_returns;
   double final_score = 0.0;           // mean eval return over the final window (done runs)
   int final_evals = 0;                // evaluations in that window
+  bool constant_final = false;        // >= 3 of them, all exactly equal: the policy did not change
   double steps_per_s = 0.0;           // timing.yaml of the last session (0: unknown)
   bool complete() const { return state == "done"; }
 };

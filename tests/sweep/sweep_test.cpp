@@ -223,14 +223,29 @@ TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, p
   make_run(0, 1000, "finished", -1000.0);  // final 20%: steps 800, 900, 1000 -> -100
   make_run(1, 1000, "finished", -1200.0);  // -> -300
   make_run(2, 600, "interrupted", 0.0);
+  // a finished seed whose final evaluations are identical (a policy that stopped changing)
+  {
+    const std::string d = root + "/Pendulum-v1__td3__s0";
+    std::filesystem::create_directories(d);
+    std::ofstream(d + "/config.yaml") << config::to_yaml(config::parse_run_config_string(
+        "", "t", {"algo.name=td3", "env.obs=position", "train.total_steps=1000", "seed=0"}));
+    std::ofstream m(d + "/metrics.csv");
+    m << "step,eval/return_mean,eval/return_std\n";
+    for (int t = 0; t <= 1000; t += 100) m << t << "," << (t < 700 ? -900.0 + t : -1414.411714) << ",1\n";
+    std::ofstream(d + "/status.yaml") << "state: finished\nstep: 1000\n";
+  }
   // a run the sweep configured but never started
   std::filesystem::create_directories(root + "/configs");
   std::ofstream(root + "/configs/Pendulum-v1__fw_td3__s3.yaml")
       << config::to_yaml(config::parse_run_config_string(
              "", "t", {"algo.name=fw_td3", "env.obs=position", "train.total_steps=1000", "seed=3"}));
   const auto runs = report::collect_runs(root, 0.2);
-  REQUIRE(runs.size() == 4);
-  CHECK(runs[3].state == "not started");
+  REQUIRE(runs.size() == 5);
+  CHECK(runs[3].state == "done");
+  CHECK(runs[3].constant_final);
+  CHECK(runs[3].final_score == Approx(-1414.411714));
+  CHECK_FALSE(runs[0].constant_final);
+  CHECK(runs[4].state == "not started");
   CHECK(runs[0].final_evals == 3);
   CHECK(runs[0].final_score == Approx(-100.0));
   CHECK(runs[1].final_score == Approx(-300.0));
@@ -249,6 +264,8 @@ TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, p
                                  "<br>not finished: s2 interrupted at 600/1k, s3 not started at 0/1k |"));
   CHECK_THAT(md, Catch::Contains("| Pendulum-v1 | position | fw_td3 |"));
   CHECK_THAT(md, Catch::Contains("| 250.0 | 1.11 |"));  // steps/s and hours per 1M steps
+  CHECK_THAT(md, Catch::Contains("| Pendulum-v1__td3__s0 | done | 1000/1000 | -1414.41 (3) ‡ |"));
+  CHECK_THAT(md, Catch::Contains("‡ Every evaluation in the final window returned exactly the same value"));
   std::ifstream c(o.out_dir + "/curves_position.csv");
   std::string header, first;
   std::getline(c, header);
