@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "algos/algorithm.h"
+#include "algos/torch_runtime.h"
 #include "buffer/history.h"
 #include "buffer/replay_buffer.h"
 #include "config/yaml_reader.h"
@@ -218,6 +220,13 @@ class Run {
                "{} parameters (actor + twin critic)",
                dir_, cfg_.algo.name, cfg_.env.id, cfg_.env.obs, env_->env().spec().obs_dim,
                env_->obs_dim(), cfg_.seed, cfg_.train.total_steps, N_, p.total);
+    // what the timings (and the last bits of the results) depend on, for the record
+    auto env_var = [](const char* name) {
+      const char* v = std::getenv(name);
+      return v != nullptr ? std::string(v) : std::string("(unset)");
+    };
+    log_->info("BLAS {}, OPENBLAS_CORETYPE={}, OPENBLAS_L2_SIZE={}, {} torch thread(s)", algos::blas_library(),
+               env_var("OPENBLAS_CORETYPE"), env_var("OPENBLAS_L2_SIZE"), algos::torch_threads());
 
     if (!resuming) {
       begin_episode();
