@@ -44,7 +44,6 @@ namespace {
 #else
 #define CAERL_CAE_CLONES
 #endif
-#define CAERL_CAE_INLINE CAERL_SIMD_INLINE
 #define CAERL_CAE_UNROLL _Pragma("GCC unroll 8")  // the loops over a block's rows: registers, not memory
 
 constexpr std::int64_t kW = 8;  // lanes
@@ -54,11 +53,11 @@ typedef std::int32_t IVec __attribute__((vector_size(kW * sizeof(std::int32_t)))
 template <int R>
 using Vecs = Vec[static_cast<std::size_t>(R)];  // one per query row of a block
 
-CAERL_CAE_INLINE void load(Vec& v, const float* p) { std::memcpy(&v, p, sizeof v); }
-CAERL_CAE_INLINE void store(float* p, const Vec& v) { std::memcpy(p, &v, sizeof v); }
-CAERL_CAE_INLINE float hsum(const Vec& v) { return ((v[0] + v[4]) + (v[1] + v[5])) + ((v[2] + v[6]) + (v[3] + v[7])); }
+CAERL_SIMD_INLINE void load(Vec& v, const float* p) { std::memcpy(&v, p, sizeof v); }
+CAERL_SIMD_INLINE void store(float* p, const Vec& v) { std::memcpy(p, &v, sizeof v); }
+CAERL_SIMD_INLINE float hsum(const Vec& v) { return ((v[0] + v[4]) + (v[1] + v[5])) + ((v[2] + v[6]) + (v[3] + v[7])); }
 // dst[0, n) = src[0, n) (full vectors, then the tail)
-CAERL_CAE_INLINE void copy_row(float* dst, const float* src, std::int64_t n) {
+CAERL_SIMD_INLINE void copy_row(float* dst, const float* src, std::int64_t n) {
   std::int64_t j = 0;
   for (; j + kW <= n; j += kW) {
     Vec v;
@@ -75,13 +74,13 @@ CAERL_CAE_INLINE void copy_row(float* dst, const float* src, std::int64_t n) {
 #endif
 
 // the sum and the maximum of the 8 lanes, in every lane (three shuffle steps)
-CAERL_CAE_INLINE void hsum_all(Vec& v) {
+CAERL_SIMD_INLINE void hsum_all(Vec& v) {
   v += CAERL_CAE_SHUFFLE(v, v, 4, 5, 6, 7, 0, 1, 2, 3);
   v += CAERL_CAE_SHUFFLE(v, v, 2, 3, 0, 1, 6, 7, 4, 5);
   v += CAERL_CAE_SHUFFLE(v, v, 1, 0, 3, 2, 5, 4, 7, 6);
 }
-CAERL_CAE_INLINE void vmax(Vec& a, const Vec& b) { a = b > a ? b : a; }
-CAERL_CAE_INLINE void hmax_all(Vec& v) {
+CAERL_SIMD_INLINE void vmax(Vec& a, const Vec& b) { a = b > a ? b : a; }
+CAERL_SIMD_INLINE void hmax_all(Vec& v) {
   vmax(v, CAERL_CAE_SHUFFLE(v, v, 4, 5, 6, 7, 0, 1, 2, 3));
   vmax(v, CAERL_CAE_SHUFFLE(v, v, 2, 3, 0, 1, 6, 7, 4, 5));
   vmax(v, CAERL_CAE_SHUFFLE(v, v, 1, 0, 3, 2, 5, 4, 7, 6));
@@ -89,7 +88,7 @@ CAERL_CAE_INLINE void hmax_all(Vec& v) {
 
 // dst[e * ld + j] = src[j * stride + e] for e < 8, j < n: n head rows of 8 floats (n <= 8) to 8
 // rows of n, through an in-register 8 x 8 transpose; lanes n .. 7 of dst become 0
-CAERL_CAE_INLINE void transpose8(float* dst, std::int64_t ld, const float* src, std::int64_t stride, std::int64_t n) {
+CAERL_SIMD_INLINE void transpose8(float* dst, std::int64_t ld, const float* src, std::int64_t stride, std::int64_t n) {
   Vec r[kW];
   CAERL_CAE_UNROLL for (int k = 0; k < kW; ++k) {
     if (k < n) {
@@ -117,7 +116,7 @@ CAERL_CAE_INLINE void transpose8(float* dst, std::int64_t ld, const float* src, 
 
 // dst[e * Lp + j] = src[j * stride + e] for e < dh, j < L: K^T or V^T of one head
 template <std::int64_t DH>
-CAERL_CAE_INLINE void transpose_head(float* dst, std::int64_t Lp, const float* src, std::int64_t stride,
+CAERL_SIMD_INLINE void transpose_head(float* dst, std::int64_t Lp, const float* src, std::int64_t stride,
                                      std::int64_t L, std::int64_t dh) {
   if (DH == kW) {
     for (std::int64_t j = 0; j < L; j += kW) transpose8(dst + j, Lp, src + j * stride, stride, std::min(kW, L - j));
@@ -131,7 +130,7 @@ CAERL_CAE_INLINE void transpose_head(float* dst, std::int64_t Lp, const float* s
 // x <- exp(x) for the softmax's x = s - max s <= 0: Cephes' expf (range reduction by ln 2 in two
 // parts, its polynomial; ~1 ulp); x < -87 (masked keys at -1e9, padding keys at -inf) gives
 // exactly 0 (expf's value there is below 2e-38, and 0 from -104 on)
-CAERL_CAE_INLINE void softmax_exp(Vec& x) {
+CAERL_SIMD_INLINE void softmax_exp(Vec& x) {
   const IVec under = x < -87.0f;
   x = under ? Vec{} - 87.0f : x;
   simd::cephes_exp<Vec, IVec>(x);
@@ -154,7 +153,7 @@ Dims dims_of(std::int64_t L, std::int64_t dh) {
 // chunks at a time (independent accumulators), handed to finish(acc, c) in the order of c:
 // q k^T (t = K^T) in the forward, dO v^T (t = V^T) in the backward
 template <int R, class Finish>
-CAERL_CAE_INLINE void rows_times_chunks(const float* x, std::int64_t xs, std::int64_t i0, const float* t,
+CAERL_SIMD_INLINE void rows_times_chunks(const float* x, std::int64_t xs, std::int64_t i0, const float* t,
                                         std::int64_t dh, const Dims& d, Finish&& finish) {
   std::int64_t c = 0;
   for (; c + 2 <= d.nc; c += 2) {
@@ -188,7 +187,7 @@ CAERL_CAE_INLINE void rows_times_chunks(const float* x, std::int64_t xs, std::in
 // out_r = sum_j w[r * Lp + j] y_j over the keys j < L, for vector c of the head rows y_j (at stride
 // ys); even and odd keys in separate accumulators: p V in the forward, ds K in the backward
 template <int R>
-CAERL_CAE_INLINE void weighted_rows(const float* w, const float* y, std::int64_t ys, std::int64_t c, const Dims& d,
+CAERL_SIMD_INLINE void weighted_rows(const float* w, const float* y, std::int64_t ys, std::int64_t c, const Dims& d,
                                     Vecs<R>& out) {
   Vecs<R> acc, acc2;
   CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] = Vec{}, acc2[r] = Vec{};
@@ -222,7 +221,7 @@ struct HeadFwd {
 };
 
 template <int R, std::int64_t DH>  // DH = 8: the head size known at compile time (one vector); 0: any
-CAERL_CAE_INLINE void forward_rows(const HeadFwd& a, const Dims& d, std::int64_t i0) {
+CAERL_SIMD_INLINE void forward_rows(const HeadFwd& a, const Dims& d, std::int64_t i0) {
   const std::int64_t ne = DH > 0 ? 1 : d.ne, dh = DH > 0 ? DH : d.dh;
   Vecs<R> mx;
   CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) mx[r] = Vec{} - std::numeric_limits<float>::infinity();
@@ -274,7 +273,7 @@ CAERL_CAE_INLINE void forward_rows(const HeadFwd& a, const Dims& d, std::int64_t
 }
 
 template <std::int64_t DH>
-CAERL_CAE_INLINE void forward_head(const HeadFwd& a, const Dims& d) {
+CAERL_SIMD_INLINE void forward_head(const HeadFwd& a, const Dims& d) {
   std::int64_t i = 0;
   for (; i + kRows <= d.L; i += kRows) forward_rows<kRows, DH>(a, d, i);
   for (; i < d.L; ++i) forward_rows<1, DH>(a, d, i);
@@ -282,7 +281,7 @@ CAERL_CAE_INLINE void forward_head(const HeadFwd& a, const Dims& d) {
 
 // the whole forward: QKV [B, L, 3C], M [B, L] or null -> O [B, L, C], P [B, H, L, L] (or null)
 template <std::int64_t DH>
-CAERL_CAE_INLINE void attention_forward_impl(const float* QKV, const float* M, float* O, float* P,
+CAERL_SIMD_INLINE void attention_forward_impl(const float* QKV, const float* M, float* O, float* P,
                                              std::int64_t B, std::int64_t L, std::int64_t C,
                                              std::int64_t H) {
   const Dims d = dims_of(L, C / H);
@@ -341,7 +340,7 @@ struct HeadBwd {
 };
 
 template <int R, std::int64_t DH>
-CAERL_CAE_INLINE void backward_rows(const HeadBwd& a, const Dims& d, std::int64_t i0) {
+CAERL_SIMD_INLINE void backward_rows(const HeadBwd& a, const Dims& d, std::int64_t i0) {
   const std::int64_t ne = DH > 0 ? 1 : d.ne, dh = DH > 0 ? DH : d.dh;
   CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) copy_row(a.p + r * d.Lp, a.P + (i0 + r) * d.L, d.L);
   // dp, 8 keys at a time (two chunks at once), and the row sums of p * dp
@@ -392,7 +391,7 @@ CAERL_CAE_INLINE void backward_rows(const HeadBwd& a, const Dims& d, std::int64_
 }
 
 template <std::int64_t DH>
-CAERL_CAE_INLINE void backward_head(const HeadBwd& a, const Dims& d) {
+CAERL_SIMD_INLINE void backward_head(const HeadBwd& a, const Dims& d) {
   std::int64_t i = 0;
   for (; i + kRows <= d.L; i += kRows) backward_rows<kRows, DH>(a, d, i);
   for (; i < d.L; ++i) backward_rows<1, DH>(a, d, i);
@@ -401,7 +400,7 @@ CAERL_CAE_INLINE void backward_head(const HeadBwd& a, const Dims& d) {
 // the whole backward: QKV [B, L, 3C], P [B, H, L, L], G [B, L, C] -> D = dL/dQKV [B, L, 3C]
 // (every element written)
 template <std::int64_t DH>
-CAERL_CAE_INLINE void attention_backward_impl(const float* QKV, const float* P, const float* G,
+CAERL_SIMD_INLINE void attention_backward_impl(const float* QKV, const float* P, const float* G,
                                               float* D, std::int64_t B, std::int64_t L,
                                               std::int64_t C, std::int64_t H) {
   const Dims d = dims_of(L, C / H);

@@ -14,7 +14,6 @@
 #include <torch/nn/init.h>
 
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <string>
 #include <tuple>
@@ -113,12 +112,20 @@ torch::Tensor attention_backward(const torch::Tensor& qkv, const torch::Tensor& 
   return d;
 }
 
+// autograd::Function cannot take an undefined tensor argument: the key mask crosses into the
+// nodes as an optional, and comes out as an undefined tensor when there is none
+c10::optional<torch::Tensor> optional_mask(const torch::Tensor& mask) {
+  return mask.defined() ? c10::optional<torch::Tensor>(mask) : c10::nullopt;
+}
+torch::Tensor mask_or_none(const c10::optional<torch::Tensor>& mask) {
+  return mask.has_value() ? *mask : torch::Tensor();
+}
+
 struct AttentionFn : public torch::autograd::Function<AttentionFn> {
-  // the mask as an optional: autograd::Function cannot take an undefined tensor argument
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& qkv_in,
                                const c10::optional<torch::Tensor>& mask_in, std::int64_t heads) {
     const auto qkv = qkv_in.contiguous();
-    auto [o, p] = attention_forward(qkv, mask_in.has_value() ? *mask_in : torch::Tensor(), heads, true);
+    auto [o, p] = attention_forward(qkv, mask_or_none(mask_in), heads, true);
     ctx->save_for_backward({qkv, p});
     ctx->saved_data["heads"] = heads;
     return o;
@@ -150,7 +157,7 @@ struct ProjectedAttentionFn : public torch::autograd::Function<ProjectedAttentio
                                const c10::optional<torch::Tensor>& mask_in, std::int64_t heads) {
     const auto x = x_in.contiguous();
     const auto qkv = in_projection(x, w, b);
-    auto [o, p] = attention_forward(qkv, mask_in.has_value() ? *mask_in : torch::Tensor(), heads, true);
+    auto [o, p] = attention_forward(qkv, mask_or_none(mask_in), heads, true);
     ctx->save_for_backward({x, w, qkv, p});
     ctx->saved_data["heads"] = heads;
     return o;
@@ -232,7 +239,7 @@ torch::Tensor residual_layer_norm(const torch::Tensor& x, const torch::Tensor& a
 torch::Tensor packed_attention(const torch::Tensor& qkv, const torch::Tensor& key_mask, std::int64_t heads) {
   // without a gradient to compute, the kernel alone (no autograd node, P not written)
   if (!(at::GradMode::is_enabled() && qkv.requires_grad())) return attention_forward(qkv, key_mask, heads, false).first;
-  return AttentionFn::apply(qkv, key_mask.defined() ? c10::optional<torch::Tensor>(key_mask) : c10::nullopt, heads);
+  return AttentionFn::apply(qkv, optional_mask(key_mask), heads);
 }
 
 torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& x, const torch::Tensor& key_mask) {
@@ -243,7 +250,7 @@ torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& x, const torch::Te
   torch::Tensor o;
   if (at::GradMode::is_enabled() && (x.requires_grad() || in_proj_weight.requires_grad() || in_proj_bias.requires_grad())) {
     o = ProjectedAttentionFn::apply(x, in_proj_weight, in_proj_bias,
-                                    key_mask.defined() ? c10::optional<torch::Tensor>(key_mask) : c10::nullopt, heads_);
+                                    optional_mask(key_mask), heads_);
   } else {
     o = attention_forward(in_projection(x.contiguous(), in_proj_weight, in_proj_bias), key_mask, heads_, false).first;
   }

@@ -34,35 +34,34 @@ using torch::autograd::variable_list;
 #else
 #define CAERL_SIMD_CLONES
 #endif
-#define CAERL_ALWAYS_INLINE CAERL_SIMD_INLINE
 
 constexpr std::int64_t kLanes = 16;
 typedef float Vec __attribute__((vector_size(kLanes * sizeof(float))));
 typedef std::int32_t IVec __attribute__((vector_size(kLanes * sizeof(std::int32_t))));
 
-CAERL_ALWAYS_INLINE void load(Vec& v, const float* p) { std::memcpy(&v, p, sizeof v); }
-CAERL_ALWAYS_INLINE void store(float* p, const Vec& v) { std::memcpy(p, &v, sizeof v); }
+CAERL_SIMD_INLINE void load(Vec& v, const float* p) { std::memcpy(&v, p, sizeof v); }
+CAERL_SIMD_INLINE void store(float* p, const Vec& v) { std::memcpy(p, &v, sizeof v); }
 // the first n < kLanes lanes (the others zero)
-CAERL_ALWAYS_INLINE void load(Vec& v, const float* p, std::int64_t n) {
+CAERL_SIMD_INLINE void load(Vec& v, const float* p, std::int64_t n) {
   v = Vec{};
   std::memcpy(&v, p, static_cast<std::size_t>(n) * sizeof(float));
 }
-CAERL_ALWAYS_INLINE void store(float* p, const Vec& v, std::int64_t n) {
+CAERL_SIMD_INLINE void store(float* p, const Vec& v, std::int64_t n) {
   std::memcpy(p, &v, static_cast<std::size_t>(n) * sizeof(float));
 }
 
 // x <- exp(x), the input clamped to [-87, 88] so that 2^n stays a normal float
-CAERL_ALWAYS_INLINE void exp_inplace(Vec& x) {
+CAERL_SIMD_INLINE void exp_inplace(Vec& x) {
   x = x < -87.0f ? Vec{} - 87.0f : x;
   x = x > 88.0f ? Vec{} + 88.0f : x;
   simd::cephes_exp<Vec, IVec>(x);
 }
-CAERL_ALWAYS_INLINE void sigmoid_inplace(Vec& x) {  // 1 / (1 + exp(-x))
+CAERL_SIMD_INLINE void sigmoid_inplace(Vec& x) {  // 1 / (1 + exp(-x))
   x = -x;
   exp_inplace(x);
   x = 1.0f / (1.0f + x);
 }
-CAERL_ALWAYS_INLINE void tanh_inplace(Vec& x) {  // 2 / (1 + exp(-2x)) - 1
+CAERL_SIMD_INLINE void tanh_inplace(Vec& x) {  // 2 / (1 + exp(-2x)) - 1
   x = -2.0f * x;
   exp_inplace(x);
   x = 2.0f / (1.0f + x) - 1.0f;
@@ -70,7 +69,7 @@ CAERL_ALWAYS_INLINE void tanh_inplace(Vec& x) {  // 2 / (1 + exp(-2x)) - 1
 
 // forward of one row block: gates (+ b_hh) in, activated out; c_{t-1} -> c~, tanh(c~), h~
 template <bool kFirst>
-CAERL_ALWAYS_INLINE void forward_block(Vec& i, Vec& f, Vec& g, Vec& o, const Vec* bias,
+CAERL_SIMD_INLINE void forward_block(Vec& i, Vec& f, Vec& g, Vec& o, const Vec* bias,
                                        const Vec& c_prev, Vec& c, Vec& tc, Vec& h) {
   i += bias[0];
   f += bias[1];
@@ -88,7 +87,7 @@ CAERL_ALWAYS_INLINE void forward_block(Vec& i, Vec& f, Vec& g, Vec& o, const Vec
 
 // one row of a forward step, lanes [j, j + n) of each gate block
 template <bool kFirst>
-CAERL_ALWAYS_INLINE void forward_lanes(float* z, const float* bias, const float* cp, float* c,
+CAERL_SIMD_INLINE void forward_lanes(float* z, const float* bias, const float* cp, float* c,
                                        float* tc, float* h, std::int64_t H, std::int64_t j,
                                        std::int64_t n) {
   Vec i, f, g, o, b[4], cpv{}, cv, tv, hv;
@@ -149,7 +148,7 @@ void lstm_step_forward(float* __restrict z, const float* __restrict bias,
 
 // backward of one row block: from the activated gates, tanh(c~), c_{t-1} and the gradients of
 // h_t, c_t to those of the pre-activation gates and of c_{t-1}
-CAERL_ALWAYS_INLINE void backward_block(const Vec& i, const Vec& f, const Vec& g, const Vec& o,
+CAERL_SIMD_INLINE void backward_block(const Vec& i, const Vec& f, const Vec& g, const Vec& o,
                                         const Vec& tc, const Vec& c_prev, const Vec& dh,
                                         const Vec& dc, Vec& dzi, Vec& dzf, Vec& dzg, Vec& dzo,
                                         Vec& dc_prev) {
@@ -161,7 +160,7 @@ CAERL_ALWAYS_INLINE void backward_block(const Vec& i, const Vec& f, const Vec& g
   dc_prev = dcs * f;
 }
 
-CAERL_ALWAYS_INLINE void backward_lanes(const float* gates, const float* tc, const float* cp,
+CAERL_SIMD_INLINE void backward_lanes(const float* gates, const float* tc, const float* cp,
                                         const float* dh, const float* dc, float* dz,
                                         float* dc_prev, std::int64_t H, std::int64_t j,
                                         std::int64_t n) {
