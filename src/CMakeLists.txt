@@ -1,6 +1,7 @@
 # caerl_core: everything but the CLI, compiled once, linked by `caerl` and the tests.
 add_library(caerl_core STATIC
   core/strings.cpp
+  core/gemm.cpp
   envs/env.cpp
   envs/mujoco_env.cpp
   envs/hopper.cpp
@@ -50,7 +51,11 @@ target_compile_definitions(caerl_core PRIVATE
 target_link_libraries(caerl_core
   PUBLIC spdlog::spdlog
   PUBLIC torch
-  PRIVATE mujoco::mujoco yaml-cpp Threads::Threads caerl_warnings caerl_sanitizers)
+  PRIVATE mujoco::mujoco yaml-cpp Threads::Threads caerl_warnings caerl_sanitizers
+  PUBLIC ${CMAKE_DL_LIBS})
+# core/gemm.cpp defines the BLAS symbol sgemm_ that LibTorch calls for every float matrix
+# product; every executable linking the core exports it, so LibTorch's calls resolve to it
+target_link_options(caerl_core INTERFACE "LINKER:--export-dynamic-symbol=sgemm_")
 
 add_executable(caerl cli/main.cpp cli/rollout.cpp cli/bench.cpp cli/train_cmd.cpp cli/params_cmd.cpp
   cli/config_cmd.cpp cli/sweep_cmd.cpp cli/report_cmd.cpp)

@@ -6,6 +6,7 @@ target_link_libraries(caerl_test_main PUBLIC Catch2::Catch2 caerl_core)
 add_executable(caerl_tests
   core/rng_test.cpp
   core/strings_test.cpp
+  core/gemm_test.cpp
   envs/env_spec_test.cpp
   envs/hopper_test.cpp
   envs/walker2d_test.cpp

@@ -20,6 +20,7 @@
 
 #include "algos/algorithm.h"
 #include "buffer/replay_buffer.h"
+#include "core/gemm.h"
 #include "config/schema.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
@@ -314,27 +315,42 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
     }
   });
   std::vector<double> both, upd, samp;
-  for (int k = 0; k < o.rounds; ++k) {
-    double ts = 0, tu = 0;
-    for (int i = 0; i < o.updates; ++i) {
-      auto t0 = Clock::now();
-      sample();
-      auto t1 = Clock::now();
-      update();
-      auto t2 = Clock::now();
-      ts += std::chrono::duration<double>(t1 - t0).count();
-      tu += std::chrono::duration<double>(t2 - t1).count();
+  auto rounds = [&] {
+    both.clear(), upd.clear(), samp.clear();
+    for (int k = 0; k < o.rounds; ++k) {
+      double ts = 0, tu = 0;
+      for (int i = 0; i < o.updates; ++i) {
+        auto t0 = Clock::now();
+        sample();
+        auto t1 = Clock::now();
+        update();
+        auto t2 = Clock::now();
+        ts += std::chrono::duration<double>(t1 - t0).count();
+        tu += std::chrono::duration<double>(t2 - t1).count();
+      }
+      both.push_back(o.updates / (ts + tu));
+      upd.push_back(o.updates / tu);
+      samp.push_back(1e6 * ts / o.updates);
     }
-    both.push_back(o.updates / (ts + tu));
-    upd.push_back(o.updates / tu);
-    samp.push_back(1e6 * ts / o.updates);
-  }
+  };
+  rounds();
   r.updates_per_s = median(both);
   r.update_only_per_s = median(upd);
   r.sample_us = median(samp);
+  r.gemm = gemm::describe();
 
   // the machine's matmul rate, in this process and thread setting
   r.mm_1024_gflops = measure_matmul_gflops(1024, 1024, 1024);
+  if (gemm::backend() == gemm::Backend::kOneDnn && gemm::interposed()) {
+    // the same rounds (the algorithm carries on from where it is) on LibTorch's BLAS route
+    struct Restore {
+      ~Restore() { gemm::set_backend(gemm::Backend::kOneDnn); }
+    } restore;
+    gemm::set_backend(gemm::Backend::kBlas);
+    rounds();
+    r.blas_updates_per_s = median(both);
+    r.blas_mm_1024_gflops = measure_matmul_gflops(1024, 1024, 1024);
+  }
   r.mm_256_gflops = measure_matmul_gflops(256, 256, 256);
   if (r.count.top_m > 0) {
     r.mm_top_gflops = measure_matmul_gflops(r.count.top_m, r.count.top_k, r.count.top_n, r.count.top_batch);

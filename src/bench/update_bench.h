@@ -86,6 +86,12 @@ struct UpdateBenchResult {
   double mm_1024_gflops = 0.0;  // 1024^3 sgemm
   double mm_256_gflops = 0.0;   // 256^3 sgemm
   double mm_top_gflops = 0.0;   // the update's most FLOP-heavy product shape (count.top_*)
+
+  // the process's GEMM (core/gemm.h) and, when it is oneDNN, the same rounds with LibTorch's
+  // BLAS route switched in for comparison (0 when not measured)
+  std::string gemm;
+  double blas_updates_per_s = 0.0;
+  double blas_mm_1024_gflops = 0.0;
 };
 
 UpdateBenchResult bench_update(const UpdateBenchOptions& o);

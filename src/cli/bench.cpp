@@ -61,6 +61,7 @@ struct UnsetRun {
   double python_updates_per_s = 0;
   std::vector<double> losses;
   double gflop_per_update = 0, mm_1024 = 0, mm_256 = 0;  // its own count and matmul rates
+  double blas_updates_per_s = 0, blas_mm_1024 = 0;       // on LibTorch's BLAS route
 };
 UnsetRun run_unset_child(const bench::UpdateBenchOptions& o) {
   std::string cmd = "env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE /proc/" + std::to_string(getpid()) +
@@ -78,6 +79,7 @@ UnsetRun run_unset_child(const bench::UpdateBenchOptions& o) {
     if (std::sscanf(line, "fingerprint-python %lf", &v) == 1) u.python_updates_per_s = v;
     if (std::sscanf(line, "fingerprint-flops %lf", &v) == 1) u.gflop_per_update = v;
     std::sscanf(line, "fingerprint-matmul %lf %lf", &u.mm_1024, &u.mm_256);
+    std::sscanf(line, "fingerprint-blas %lf %lf", &u.blas_updates_per_s, &u.blas_mm_1024);
     if (std::strncmp(line, "fingerprint-losses", 18) == 0) {
       char* s = line + 18;
       char* end = nullptr;
@@ -133,10 +135,20 @@ void print_count(const bench::UpdateBenchResult& r) {
               r.mm_1024_gflops > 0 ? 100.0 * alone / r.mm_1024_gflops : 0.0);
 }
 
+// "the same update on LibTorch's BLAS route (CAERL_GEMM=blas), same process: 196.4 updates/s,
+// 1024^3 sgemm 107.3 GFLOP/s; oneDNN/BLAS 1.52x"
+void print_blas(const char* indent, double onednn_rate, double blas_rate, double blas_mm) {
+  if (blas_rate <= 0) return;
+  std::printf("%sthe same update on LibTorch's BLAS route (CAERL_GEMM=blas), this process: %.1f updates/s, "
+              "1024^3 sgemm %.1f GFLOP/s; oneDNN / BLAS: %.2fx\n",
+              indent, blas_rate, blas_mm, onednn_rate / blas_rate);
+}
+
 void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
   algos::set_torch_threads(1);
   const auto r = bench::bench_update(o);
   if (fingerprint) {
+    std::printf("fingerprint-blas %.3f %.3f\n", r.blas_updates_per_s, r.blas_mm_1024_gflops);
     std::printf("fingerprint-rate %.3f\nfingerprint-python %.3f\nfingerprint-flops %.17g\n"
                 "fingerprint-matmul %.3f %.3f\nfingerprint-losses",
                 r.updates_per_s, r.python_updates_per_s, r.gflop_per_update(), r.mm_1024_gflops,
@@ -146,6 +158,7 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
     return;
   }
   std::printf("BLAS: %s\n", algos::blas_library().c_str());
+  std::printf("GEMM: %s\n", r.gemm.c_str());
   std::printf("%s on %s (%s): obs %d, act %d, history N = %d, batch %d, %d rounds of %d updates, 1 thread\n",
               o.algo.c_str(), o.env.c_str(), o.obs.c_str(), r.obs_dim, r.act_dim, r.history, r.batch,
               o.rounds, o.updates);
@@ -156,6 +169,7 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
               100.0 * r.sample_us / update_us, update_us);
   print_achieved("", r.gflop_per_update(), r.updates_per_s, r.mm_1024_gflops, r.mm_256_gflops);
   print_count(r);
+  print_blas("", r.updates_per_s, r.blas_updates_per_s, r.blas_mm_1024_gflops);
   if (r.python_updates_per_s > 0) {
     std::printf("%s", r.python_line.c_str());
     std::printf("ratio caerl/python: %.2fx\n", r.updates_per_s / r.python_updates_per_s);
@@ -182,6 +196,7 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
                   u.losses.size(), worst);
       std::printf("  caerl %s: %.1f updates/s\n", o.algo.c_str(), u.updates_per_s);
       print_achieved("  ", u.gflop_per_update, u.updates_per_s, u.mm_1024, u.mm_256);
+      print_blas("  ", u.updates_per_s, u.blas_updates_per_s, u.blas_mm_1024);
       if (u.python_updates_per_s > 0) {
         std::printf("  python %s: %.1f updates/s\n", o.algo.c_str(), u.python_updates_per_s);
         std::printf("  ratio caerl/python: %.2fx\n", u.updates_per_s / u.python_updates_per_s);

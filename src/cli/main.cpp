@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/gemm.h"
 
 int main(int argc, char** argv) {
   // glibc's default trim/mmap thresholds cause page-fault storms with LibTorch's allocation
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   caerl::cli::add_report_command(app);
 
   try {
+    caerl::gemm::backend();  // an unknown CAERL_GEMM is an error before anything runs
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

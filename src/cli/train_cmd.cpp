@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "algos/torch_runtime.h"
+#include "core/gemm.h"
 #include "cli/commands.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
@@ -31,7 +32,7 @@ extern "C" void on_signal(int) {
 
 void check_blas() {
   const std::string lib = algos::blas_library();
-  if (algos::blas_is_reference()) {
+  if (gemm::backend() == gemm::Backend::kBlas && algos::blas_is_reference()) {
     spdlog::warn("BLAS in use is '{}', the reference implementation: training will be ~40x slower. "
                  "Install libopenblas0-openmp (./scripts/setup.sh does) and select it with "
                  "update-alternatives --set libblas.so.3-x86_64-linux-gnu "

@@ -18,6 +18,7 @@
 
 #include "algos/algorithm.h"
 #include "algos/torch_runtime.h"
+#include "core/gemm.h"
 #include "buffer/history.h"
 #include "buffer/replay_buffer.h"
 #include "config/yaml_reader.h"
@@ -225,8 +226,9 @@ class Run {
       const char* v = std::getenv(name);
       return v != nullptr ? std::string(v) : std::string("(unset)");
     };
-    log_->info("BLAS {}, OPENBLAS_CORETYPE={}, OPENBLAS_L2_SIZE={}, {} torch thread(s)", algos::blas_library(),
-               env_var("OPENBLAS_CORETYPE"), env_var("OPENBLAS_L2_SIZE"), algos::torch_threads());
+    log_->info("GEMM {}; BLAS {}, OPENBLAS_CORETYPE={}, OPENBLAS_L2_SIZE={}, {} torch thread(s)",
+               gemm::describe(), algos::blas_library(), env_var("OPENBLAS_CORETYPE"),
+               env_var("OPENBLAS_L2_SIZE"), algos::torch_threads());
 
     if (!resuming) {
       begin_episode();

@@ -1,0 +1,148 @@
+#include "core/gemm.h"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <mutex>
+
+#include "core/error.h"
+
+namespace {
+
+using BlasSgemm = void (*)(const char*, const char*, const int*, const int*, const int*, const float*,
+                           const float*, const int*, const float*, const int*, const float*, float*,
+                           const int*);
+// oneDNN's C API (dnnl.h): row-major, int64 dimensions, returns dnnl_status_t (0 = success)
+using DnnlSgemm = int (*)(char, char, std::int64_t, std::int64_t, std::int64_t, float, const float*,
+                          std::int64_t, const float*, std::int64_t, float, float*, std::int64_t);
+
+struct State {
+  BlasSgemm blas = nullptr;
+  DnnlSgemm dnnl = nullptr;
+  std::atomic<int> backend{-1};  // -1: not chosen yet
+  std::atomic<std::uint64_t> calls{0};
+};
+
+State& state() {
+  static State s;
+  return s;
+}
+
+std::once_flag g_resolved;
+
+void resolve() {
+  std::call_once(g_resolved, [] {
+    State& s = state();
+    s.blas = reinterpret_cast<BlasSgemm>(dlsym(RTLD_NEXT, "sgemm_"));
+    s.dnnl = reinterpret_cast<DnnlSgemm>(dlsym(RTLD_DEFAULT, "dnnl_sgemm"));
+    if (s.dnnl == nullptr) {
+      // LibTorch normally has it loaded already; a process without LibTorch may still use it
+      if (void* h = dlopen("libdnnl.so.2", RTLD_NOW | RTLD_GLOBAL)) {
+        s.dnnl = reinterpret_cast<DnnlSgemm>(dlsym(h, "dnnl_sgemm"));
+      }
+    }
+  });
+}
+
+caerl::gemm::Backend choose() {
+  resolve();
+  State& s = state();
+  const char* env = std::getenv("CAERL_GEMM");
+  const std::string want = env != nullptr ? env : "";
+  if (want == "blas") return caerl::gemm::Backend::kBlas;
+  if (want.empty() || want == "onednn") {
+    if (s.dnnl != nullptr) return caerl::gemm::Backend::kOneDnn;
+    if (want == "onednn") throw caerl::Error("CAERL_GEMM=onednn: dnnl_sgemm (libdnnl.so.2) not found");
+    return caerl::gemm::Backend::kBlas;
+  }
+  throw caerl::Error("CAERL_GEMM='" + want + "': unknown GEMM backend; known: onednn, blas");
+}
+
+std::string library_of(const void* fn) {
+  Dl_info info;
+  if (fn != nullptr && dladdr(fn, &info) != 0 && info.dli_fname != nullptr) return info.dli_fname;
+  return "?";
+}
+
+char upper(char t) { return t == 'n' ? 'N' : t == 't' ? 'T' : t == 'c' || t == 'C' ? 'T' : t; }
+
+}  // namespace
+
+// The Fortran BLAS entry point LibTorch calls (column-major; any trailing hidden string-length
+// arguments of the Fortran ABI are ignored). Column-major C = op(A) op(B) is row-major
+// C^T = op(B)^T op(A)^T: dnnl_sgemm gets the operands swapped.
+extern "C" __attribute__((visibility("default"))) void sgemm_(const char* transa, const char* transb,
+                                                              const int* m, const int* n, const int* k,
+                                                              const float* alpha, const float* a,
+                                                              const int* lda, const float* b,
+                                                              const int* ldb, const float* beta,
+                                                              float* c, const int* ldc) {
+  State& s = state();
+  s.calls.fetch_add(1, std::memory_order_relaxed);
+  if (caerl::gemm::backend() == caerl::gemm::Backend::kOneDnn && *m > 0 && *n > 0 && *k > 0) {
+    const int status = s.dnnl(upper(*transb), upper(*transa), *n, *m, *k, *alpha, b, *ldb, a, *lda,
+                              *beta, c, *ldc);
+    if (status == 0) return;
+    // invalid arguments for oneDNN (it is stricter on leading dimensions): the BLAS decides
+  }
+  if (s.blas == nullptr) {
+    // no BLAS behind us: only reachable with degenerate sizes; do what BLAS does for them
+    if (*m <= 0 || *n <= 0) return;
+    for (int j = 0; j < *n; ++j) {
+      for (int i = 0; i < *m; ++i) {
+        float& x = c[static_cast<std::int64_t>(j) * *ldc + i];
+        x = *beta == 0.0f ? 0.0f : *beta * x;
+      }
+    }
+    return;
+  }
+  s.blas(transa, transb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc);
+}
+
+namespace caerl::gemm {
+
+Backend backend() {
+  State& s = state();
+  int b = s.backend.load(std::memory_order_acquire);
+  if (b < 0) {
+    b = static_cast<int>(choose());
+    int expected = -1;
+    s.backend.compare_exchange_strong(expected, b);
+    b = s.backend.load(std::memory_order_acquire);
+  }
+  return static_cast<Backend>(b);
+}
+
+void set_backend(Backend b) {
+  resolve();
+  CAERL_CHECK(b != Backend::kOneDnn || state().dnnl != nullptr,
+              "GEMM backend onednn: dnnl_sgemm (libdnnl.so.2) not found");
+  state().backend.store(static_cast<int>(b), std::memory_order_release);
+}
+
+bool onednn_available() {
+  resolve();
+  return state().dnnl != nullptr;
+}
+
+const char* name(Backend b) { return b == Backend::kOneDnn ? "onednn" : "blas"; }
+
+bool interposed() {
+  return dlsym(RTLD_DEFAULT, "sgemm_") == reinterpret_cast<void*>(&sgemm_);
+}
+
+std::string describe() {
+  resolve();
+  const State& s = state();
+  std::string d = backend() == Backend::kOneDnn
+                      ? "oneDNN dnnl_sgemm (" + library_of(reinterpret_cast<const void*>(s.dnnl)) + ")"
+                      : "BLAS sgemm_ (" + library_of(reinterpret_cast<const void*>(s.blas)) + ")";
+  if (!interposed()) d += " [not active: the executable does not export sgemm_, LibTorch calls its BLAS directly]";
+  return d;
+}
+
+std::uint64_t calls() { return state().calls.load(std::memory_order_relaxed); }
+
+}  // namespace caerl::gemm

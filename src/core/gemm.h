@@ -1,0 +1,39 @@
+// Which single-precision GEMM the process's matrix products run on.
+//
+// Debian's LibTorch does every float matrix product (at::mm, addmm, linear, bmm) through the
+// Fortran BLAS symbol `sgemm_` of libblas.so.3 (OpenBLAS once scripts/setup.sh has run). The
+// caerl executables define `sgemm_` themselves and export it (src/CMakeLists.txt), so LibTorch's
+// calls land here first and go to one of:
+//   - oneDNN's dnnl_sgemm (libdnnl.so.2, which LibTorch itself loads; its own JIT kernels for
+//     the processor's widest ISA, AVX-512 where present): the default. Measured here ~1.8x
+//     OpenBLAS as this machine is set (OPENBLAS_CORETYPE=Haswell pins OpenBLAS to AVX2 kernels;
+//     docs/performance.md);
+//   - the BLAS `sgemm_` the dynamic linker would have used (dlsym RTLD_NEXT): CAERL_GEMM=blas,
+//     or when libdnnl is not loaded.
+// No torch here: the switch is plain C ABI plumbing, usable by any translation unit.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace caerl::gemm {
+
+enum class Backend { kOneDnn, kBlas };
+
+// the backend products run on now (chosen on first use: CAERL_GEMM=onednn|blas, default onednn
+// when dnnl_sgemm can be found; an unknown CAERL_GEMM value throws caerl::Error)
+Backend backend();
+// switch at run time (benchmarks measure both in one process); throws if oneDNN is asked for and
+// not available
+void set_backend(Backend b);
+bool onednn_available();
+// "oneDNN dnnl_sgemm (/usr/lib/.../libdnnl.so.2)" or "BLAS sgemm_ (/usr/lib/.../libblas.so.3)";
+// says so when the interposition is not active (the executable does not export sgemm_)
+std::string describe();
+const char* name(Backend b);
+// true when LibTorch's sgemm_ calls reach this module (the executable exports the symbol)
+bool interposed();
+// number of sgemm_ calls that went through this module (both backends), for tests
+std::uint64_t calls();
+
+}  // namespace caerl::gemm
