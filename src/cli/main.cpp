@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "cli/commands.h"
 #include "core/error.h"
@@ -38,7 +39,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "caerl: error: %s\n", e.what());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "caerl: internal error: %s\n", e.what());
+    // LibTorch's errors (c10::Error) carry a stack trace of its frames: keep the message
+    std::string what = e.what();
+    for (const char* marker : {"\nException raised from", "\nframe #"}) {
+      const auto cut = what.find(marker);
+      if (cut != std::string::npos) what.resize(cut);
+    }
+    std::fprintf(stderr, "caerl: internal error: %s\n", what.c_str());
     return 1;
   }
   return 0;

@@ -100,8 +100,14 @@ void sweep_status(const SweepArgs& a) {
   const std::string root = a.out.empty() ? sweep::default_root(s) : a.out;
   std::vector<sweep::RunStatus> st;
   int done = 0, running = 0, problem = 0;
+  std::vector<std::string> conflicts;
   for (const auto& r : s.runs) {
     st.push_back(sweep::read_status(sweep::run_dir(root, r), r.config.train.total_steps));
+    const std::string c = sweep::config_conflict(sweep::run_dir(root, r), r.config);
+    if (!c.empty()) {
+      st.back().state = "other config";
+      conflicts.push_back(c);
+    }
     done += st.back().state == "done";
     running += st.back().state == "running";
     problem += st.back().state == "failed" || st.back().state == "stopped";
@@ -109,6 +115,7 @@ void sweep_status(const SweepArgs& a) {
   std::printf("%s -> %s\n%s", s.file.c_str(), root.c_str(), sweep::format_status_table(s, st).c_str());
   std::printf("%d/%zu done, %d running, %d failed or stopped, %zu not finished\n", done, s.runs.size(),
               running, problem, s.runs.size() - static_cast<std::size_t>(done));
+  for (const auto& c : conflicts) std::printf("other config: %s\n", c.c_str());
 }
 
 void add_common(CLI::App* cmd, SweepArgs& a) {

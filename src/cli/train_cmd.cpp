@@ -66,8 +66,24 @@ void run_train(const TrainArgs& a) {
   } else {
     cfg = config::load_run_config(a.config, a.sets);
     opts.run_dir = a.out.empty() ? train::default_run_dir(cfg) : a.out;
+    namespace fs = std::filesystem;
+    CAERL_CHECK(!fs::exists(opts.run_dir) || fs::is_directory(opts.run_dir), opts.run_dir,
+                ": exists and is not a directory; --out names the run directory");
     // re-running into an existing run directory continues it (sweeps rely on this)
-    opts.resume = std::filesystem::exists(train::latest_checkpoint_path(opts.run_dir));
+    opts.resume = fs::exists(train::latest_checkpoint_path(opts.run_dir));
+    const std::string old_cfg = opts.run_dir + "/config.yaml";
+    if (!opts.resume && fs::exists(old_cfg)) {
+      // a run directory without a checkpoint (stopped before its first one) starts over, but only
+      // for the same run: never overwrite the results of another config
+      bool same = false;
+      try {
+        same = config::config_hash(config::load_run_config(old_cfg, {})) == config::config_hash(cfg);
+      } catch (const Error&) {
+        same = false;
+      }
+      CAERL_CHECK(same, opts.run_dir, ": holds a run of a different config (", old_cfg,
+                  ") and no checkpoint; refusing to overwrite it: choose another --out");
+    }
   }
   opts.quiet = a.quiet;
   opts.stop = &g_stop;

@@ -201,13 +201,20 @@ class Run {
     lock_ = RunDirLock(dir_);  // before anything is written: one process per run directory
     log_ = make_logger(dir_, opts_.quiet);
     const std::string ckpt_path = latest_checkpoint_path(dir_);
-    const bool resuming = opts_.resume && fs::exists(ckpt_path);
+    // resuming needs the checkpoint: without it the run would start over and overwrite its results
+    CAERL_CHECK(!opts_.resume || fs::exists(ckpt_path), dir_, ": nothing to resume (no ", ckpt_path,
+                "); the run stopped before its first checkpoint: start it again with `caerl train ",
+                dir_, "/config.yaml --out ", dir_, "`");
+    const bool resuming = opts_.resume;
     std::int64_t metrics_off = 0, episodes_off = 0;
     if (resuming) {
       const Checkpoint c = read_checkpoint(ckpt_path);
       CAERL_CHECK(c.config_hash == hash_, "checkpoint ", ckpt_path,
                   " was written by a different config (hash ", c.config_hash, ", this config ", hash_,
                   "); refusing to resume. Start a new run directory or restore the original config.");
+      CAERL_CHECK(c.step <= cfg_.train.total_steps, "checkpoint ", ckpt_path, " is at step ", c.step,
+                  ", beyond train.total_steps (", cfg_.train.total_steps, "): raise train.total_steps to ",
+                  "continue the run, or evaluate it with `caerl eval ", dir_, "`");
       restore(c, metrics_off, episodes_off);
       log_->info("resumed from {} at step {}", ckpt_path, t_);
     } else {
@@ -241,23 +248,39 @@ class Run {
     last_log_step_ = t_;
 
     TrainResult res;
-    while (t_ < cfg_.train.total_steps) {
-      if (opts_.stop && opts_.stop->load()) {
-        save_checkpoint(ckpt_path);
-        log_->info("stopped at step {}: checkpoint written, resume with `caerl train --resume {}`", t_, dir_);
-        write_status("interrupted");
-        res.interrupted = true;
-        break;
+    try {
+      while (t_ < cfg_.train.total_steps) {
+        if (opts_.stop && opts_.stop->load()) {
+          save_checkpoint(ckpt_path);
+          log_->info("stopped at step {}: checkpoint written, resume with `caerl train --resume {}`", t_, dir_);
+          write_status("interrupted");
+          res.interrupted = true;
+          break;
+        }
+        step_once();
+        if (t_ % cfg_.eval.every == 0) evaluate_and_record();
+        if (t_ % cfg_.train.log_every == 0) progress();
+        if (t_ % cfg_.train.checkpoint_every == 0 || t_ == cfg_.train.total_steps) save_checkpoint(ckpt_path);
       }
-      step_once();
-      if (t_ % cfg_.eval.every == 0) evaluate_and_record();
-      if (t_ % cfg_.train.log_every == 0) progress();
-      if (t_ % cfg_.train.checkpoint_every == 0 || t_ == cfg_.train.total_steps) save_checkpoint(ckpt_path);
+    } catch (const std::exception& e) {
+      // whatever stopped the loop (a non-finite loss or action, a failed write, ...): the run is
+      // failed, not merely stopped (a resume would meet the same error), and the log says why;
+      // checkpoints/latest.ckpt stays the last good state
+      log_->error("failed at step {}: {}", t_, e.what());
+      try {
+        write_status("failed");
+      } catch (const std::exception& e2) {
+        log_->error("could not write status.yaml: {}", e2.what());
+      }
+      throw;
     }
     res.steps = t_;
     res.completed = t_ >= cfg_.train.total_steps;
     res.last_eval_return = last_eval_;
-    if (res.completed) {
+    if (res.completed && t_ == t_begin) {
+      log_->info("already finished at step {} (nothing to do; timing.yaml keeps the training session's figures)", t_);
+      write_status("finished");
+    } else if (res.completed) {
       const double wall = since(t_start);
       log_->info("done: {} steps in {} ({:.0f} steps/s this session); last eval return {:.2f}", t_,
                  format_duration(wall), static_cast<double>(t_ - t_begin) / std::max(wall, 1e-9), last_eval_);
@@ -345,7 +368,6 @@ class Run {
     if (!std::isfinite(s.critic_loss) || (s.actor_updated && !std::isfinite(s.actor_loss))) {
       const std::string path = dir_ + "/checkpoints/failed_step_" + std::to_string(t_) + ".ckpt";
       save_checkpoint(path);
-      write_status("failed");
       throw Error(dir_, "non-finite loss at step " + std::to_string(t_) + " (critic " +
                             std::to_string(s.critic_loss) + ", actor " + std::to_string(s.actor_loss) +
                             "); stopped. The state is in " + path +

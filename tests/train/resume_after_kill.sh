@@ -39,7 +39,25 @@ grep -q "state: finished" "$work/killed/status.yaml" || { echo "FAIL: resumed ru
 grep -q "step: 4000" "$work/killed/status.yaml" || { echo "FAIL: resumed run did not reach 4000 steps"; exit 1; }
 cmp "$work/full/metrics.csv" "$work/killed/metrics.csv" || { echo "FAIL: metrics.csv differs"; exit 1; }
 cmp "$work/full/episodes.csv" "$work/killed/episodes.csv" || { echo "FAIL: episodes.csv differs"; exit 1; }
-# a second resume of a finished run is a no-op
+# a second resume of a finished run is a no-op (timing.yaml keeps the training session's figures)
+cp "$work/killed/timing.yaml" "$work/timing.before"
 "$caerl" train --resume "$work/killed" --quiet
 cmp "$work/full/metrics.csv" "$work/killed/metrics.csv"
+cmp "$work/timing.before" "$work/killed/timing.yaml" || { echo "FAIL: a no-op resume rewrote timing.yaml"; exit 1; }
 echo "resume after kill -9: identical metrics.csv and episodes.csv"
+
+# --resume without a checkpoint refuses and leaves the results alone
+cp -r "$work/full" "$work/nockpt"
+rm "$work/nockpt/checkpoints/latest.ckpt"
+if "$caerl" train --resume "$work/nockpt" --quiet 2> "$work/err.txt"; then
+  echo "FAIL: --resume without a checkpoint succeeded"; exit 1
+fi
+grep -q "nothing to resume" "$work/err.txt" || { echo "FAIL: message: $(cat "$work/err.txt")"; exit 1; }
+cmp "$work/full/metrics.csv" "$work/nockpt/metrics.csv" || { echo "FAIL: metrics.csv touched"; exit 1; }
+# ... and so does training another config into that directory
+if "$caerl" train "$work/cfg.yaml" --set seed=4 --out "$work/nockpt" --quiet 2> "$work/err.txt"; then
+  echo "FAIL: another config overwrote a run directory"; exit 1
+fi
+grep -q "different config" "$work/err.txt" || { echo "FAIL: message: $(cat "$work/err.txt")"; exit 1; }
+cmp "$work/full/metrics.csv" "$work/nockpt/metrics.csv" || { echo "FAIL: metrics.csv touched"; exit 1; }
+echo "no checkpoint: resume refused, another config refused, results untouched"
