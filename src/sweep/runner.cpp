@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "config/yaml_reader.h"
 #include "core/strings.h"
 #include "train/run_lock.h"
 
@@ -69,6 +70,43 @@ RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_
     s.state = trainer_state;  // interrupted, failed
   }
   return s;
+}
+
+std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg) {
+  const std::string path = run_dir + "/config.yaml";
+  if (!fs::exists(path)) return "";
+  config::RunConfig old;
+  try {
+    old = config::load_run_config(path, {});
+  } catch (const Error& e) {
+    return path + ": cannot be read as a run config (" + std::string(e.what()) + ")";
+  }
+  if (config::config_hash(old) == config::config_hash(cfg)) return "";
+  // the first differing line of the two resolved configs (train.total_steps may differ: a
+  // sweep with a larger budget extends its runs)
+  std::istringstream a(config::to_yaml(old, false)), b(config::to_yaml(cfg, false));
+  std::string la, lb;
+  while (std::getline(a, la) && std::getline(b, lb)) {
+    if (la != lb && la.find("total_steps:") == std::string::npos) {
+      return path + ": trained with a different config than the sweep's (run: '" + trim(la) +
+             "', sweep: '" + trim(lb) + "')";
+    }
+  }
+  return path + ": trained with a different config than the sweep's";
+}
+
+void check_no_conflicts(const Sweep& s, const std::string& root) {
+  std::string all;
+  int n = 0;
+  for (const Run& r : s.runs) {
+    const std::string c = config_conflict(run_dir(root, r), r.config);
+    if (c.empty()) continue;
+    all += "\n  " + c;
+    ++n;
+  }
+  CAERL_CHECK(n == 0, s.file, ": ", n, " run director", n == 1 ? "y" : "ies", " under ", root,
+              " hold runs of another config (the sweep file or --set changed since they ran); "
+              "nothing was started. Use another --out, or restore the settings they ran with:", all);
 }
 
 namespace {
@@ -171,6 +209,7 @@ pid_t spawn(const std::string& caerl, const std::vector<std::string>& args, cons
 }  // namespace
 
 int run_local(const Sweep& s, const LocalOptions& o) {
+  check_no_conflicts(s, o.root);
   const std::size_t n = s.runs.size();
   std::error_code ec;
   fs::create_directories(fs::path(o.root) / "logs", ec);
@@ -355,6 +394,7 @@ std::string index_ranges(const std::vector<std::size_t>& idx) {
 
 int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   const fs::path root = fs::absolute(o.root);
+  check_no_conflicts(s, root.string());
   const fs::path dir = root / "slurm";
   std::error_code ec;
   fs::create_directories(dir, ec);

@@ -26,6 +26,11 @@ struct RunStatus {
   std::int64_t last_eval_step = -1;  // -1: no evaluation yet
 };
 RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps);
+// "" when run_dir holds no run yet or a run of cfg (train.total_steps aside); else why not,
+// naming run_dir/config.yaml and the first differing setting
+std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg);
+// throws one caerl::Error listing every run directory of the sweep that holds another config
+void check_no_conflicts(const Sweep& s, const std::string& root);
 
 // "run  state  step  steps/s  last eval  ETA" with one row per run; `extra` overrides the state
 // column per run when non-empty (the local runner's "queued", "failed (exit 1)")

@@ -187,7 +187,11 @@ void parse_axes(const Tree& t, Diagnostics& d, std::vector<Axis>& axes) {
 }
 
 std::int64_t scaled(std::int64_t v, double f) {
-  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(static_cast<double>(v) * f)));
+  const double x = static_cast<double>(v) * f;
+  // 2^62: beyond it llround is undefined (a --budget of 1e20 gave 1-step runs)
+  CAERL_CHECK(std::isfinite(x) && x < 4.6e18, "--budget ", f, ": scales a step count of ", v,
+              " beyond what a run can count (", x, " steps)");
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(x)));
 }
 
 }  // namespace

@@ -72,6 +72,15 @@ grep -q "2/2 runs done" "$work/resume.log" || { cat "$work/resume.log"; fail "re
 "$caerl" report "$work/tiny" --out "$work/report" --no-plots
 grep -q "| fw_td3 |" "$work/report/results.md" || fail "the report lacks the fw_td3 row"
 grep -q "Pendulum-v1__td3__s0 | done | 400/400" "$work/report/results.md" || fail "the report lacks the run list"
+# 4b. the same sweep with another setting into the same root: refused before anything runs (the
+# finished runs were trained with the old one), and `sweep status` says which
+if "$caerl" sweep "$sweep_file" --out "$work/tiny" --set algo.tau=0.01 > "$work/conflict.log" 2>&1; then
+  cat "$work/conflict.log"; fail "a sweep with another config ran into the old root"
+fi
+grep -q "hold runs of another config" "$work/conflict.log" || { cat "$work/conflict.log"; fail "no conflict message"; }
+grep -q "tau: 0.005', sweep: 'tau: 0.01'" "$work/conflict.log" || { cat "$work/conflict.log"; fail "the differing key is not named"; }
+"$caerl" sweep status "$sweep_file" --out "$work/tiny" --set algo.tau=0.01 > "$work/conflict_status.log"
+grep -q "other config" "$work/conflict_status.log" || { cat "$work/conflict_status.log"; fail "status does not flag the other config"; }
 # 5. the Slurm job script without Slurm (--no-submit): flags override the file's sweep.slurm
 "$caerl" sweep "$sweep_file" --backend slurm --no-submit --out "$work/sbatch" --partition long \
   --account proj42 --time 12:00:00 --mem 3G --sbatch=--qos=high > "$work/sbatch.log"
