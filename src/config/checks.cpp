@@ -25,7 +25,7 @@ std::string format_double(double v) {
 }
 
 bool NumberCheck::holds(double v) const {
-  if (std::isnan(v)) return false;
+  if (!std::isfinite(v)) return false;  // no setting has a meaningful infinite value
   if (lo_ && (lo_open_ ? !(v > *lo_) : !(v >= *lo_))) return false;
   if (hi_ && (hi_open_ ? !(v < *hi_) : !(v <= *hi_))) return false;
   return true;
@@ -42,10 +42,13 @@ std::string NumberCheck::describe() const {
 }
 
 std::string NumberCheck::expectation(const char* kind) const {
-  const std::string article = kind[0] == 'i' ? "an " : "a ";
+  // only bounded below: say that infinity is out too (".inf" passes "> 0")
+  const bool say_finite = !hi_ && kind[0] == 'n';
+  const std::string article = say_finite ? "a " : kind[0] == 'i' ? "an " : "a ";
+  const std::string what = (say_finite ? "finite " : "") + std::string(kind);
   // "a positive integer" reads better than "an integer > 0"
-  if (lo_ && !hi_ && lo_open_ && *lo_ == 0.0) return std::string("a positive ") + kind;
-  return article + kind + " " + describe();
+  if (lo_ && !hi_ && lo_open_ && *lo_ == 0.0) return "a positive " + what;
+  return article + what + " " + describe();
 }
 
 std::string NumberCheck::operator()(std::int64_t v) const {

@@ -2,6 +2,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -132,6 +133,48 @@ void restamp(Tree& t, const Source& where) {
   }
 }
 
+// true when the quoted scalar whose opening quote is at text[pos] is closed before the end of
+// the text (YAML escapes: \" in double quotes, '' in single quotes); true as well when text[pos]
+// is no quote (nothing to check)
+bool quote_closed(const std::string& text, std::size_t pos) {
+  if (pos >= text.size() || (text[pos] != '"' && text[pos] != '\'')) return true;
+  const char q = text[pos];
+  for (std::size_t i = pos + 1; i < text.size(); ++i) {
+    if (q == '"' && text[i] == '\\') {
+      ++i;
+    } else if (text[i] == q) {
+      if (q == '\'' && i + 1 < text.size() && text[i + 1] == '\'') {
+        ++i;
+      } else {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+// yaml-cpp 0.7 ends a quoted scalar that is never closed at the end of the file, silently
+// swallowing every line after it into the string: report it at the opening quote
+// (true: found one; the file is then treated like one with a syntax error)
+bool check_quotes(const YAML::Node& n, const std::string& text, const std::string& file, Diagnostics& d) {
+  if (n.IsScalar()) {
+    const YAML::Mark m = n.Mark();
+    if (n.Tag() != "?" && m.pos >= 0 && !quote_closed(text, static_cast<std::size_t>(m.pos))) {
+      d.add(source_of(m, file), "", "unclosed quote: this quoted string runs to the end of the file");
+      return true;
+    }
+  } else if (n.IsSequence()) {
+    for (const auto& item : n) {
+      if (check_quotes(item, text, file, d)) return true;
+    }
+  } else if (n.IsMap()) {
+    for (const auto& kv : n) {
+      if (check_quotes(kv.first, text, file, d) || check_quotes(kv.second, text, file, d)) return true;
+    }
+  }
+  return false;
+}
+
 bool read_text(const std::string& path, std::string& out, std::string& why) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
@@ -140,6 +183,16 @@ bool read_text(const std::string& path, std::string& out, std::string& why) {
   }
   if (fs::is_directory(path, ec)) {
     why = "is a directory";
+    return false;
+  }
+  // not a device or a FIFO (which would block or never end), and of a config file's size
+  if (!fs::is_regular_file(path, ec)) {
+    why = "not a regular file";
+    return false;
+  }
+  constexpr std::uintmax_t kMaxBytes = 16u << 20;
+  if (fs::file_size(path, ec) > kMaxBytes) {
+    why = "larger than 16 MiB: not a config file";
     return false;
   }
   std::ifstream in(path, std::ios::binary);
@@ -205,6 +258,7 @@ class Composer {
                  " (a second '---'?)");
     }
     const YAML::Node node = docs.empty() ? YAML::Node() : docs[0];
+    if (check_quotes(node, text, name, d_)) return Tree::map(Source{name});
     Tree t = convert(node, name, "", d_);
     if (t.kind == Tree::Kind::kNull) return Tree::map(Source{name});  // an empty file
     if (t.kind != Tree::Kind::kMap) {

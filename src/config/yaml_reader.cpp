@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <initializer_list>
 #include <limits>
 #include <optional>
 #include <utility>
@@ -175,6 +176,41 @@ RunConfig read_run_config(const Tree& root, Diagnostics& d) {
 }  // namespace detail
 
 namespace {
+// the source of the value at a key path, or null when the tree does not set it (a default)
+const Source* value_source(const detail::Tree& t, std::initializer_list<const char*> path) {
+  const detail::Tree* cur = &t;
+  for (const char* k : path) {
+    if (cur->kind != detail::Tree::Kind::kMap) return nullptr;
+    const detail::Tree::Entry* e = cur->find(k);
+    if (e == nullptr) return nullptr;
+    cur = &e->value;
+  }
+  return &cur->where;
+}
+
+// checks that involve several fields (each field's own range is checked as it is read), at the
+// first of the fields the files or --set gave
+void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics& d) {
+  using Path = std::initializer_list<const char*>;
+  auto at = [&](Path a, Path b) {
+    if (const Source* s = value_source(t, a)) return *s;
+    if (const Source* s = value_source(t, b)) return *s;
+    return t.where;
+  };
+  const auto& cae = c.algo.cae;
+  const bool uses_cae = c.algo.name == "cae_td3" || c.algo.name == "cae_td3_fo";
+  if (uses_cae && cae.heads > 0 && cae.channels % cae.heads != 0) {
+    d.add(at({"algo", "cae", "heads"}, {"algo", "cae", "channels"}), "algo.cae.heads",
+          "must divide algo.cae.channels (" + std::to_string(cae.channels) + "), got " +
+              std::to_string(cae.heads));
+  }
+  if (c.train.batch_size > c.buffer.capacity) {
+    d.add(at({"train", "batch_size"}, {"buffer", "capacity"}), "train.batch_size",
+          "larger than buffer.capacity (" + std::to_string(c.buffer.capacity) + "), got " +
+              std::to_string(c.train.batch_size));
+  }
+}
+
 // lays the preset of the algorithm the tree names under the tree (see config/presets.h)
 void apply_preset(detail::Tree& t, detail::Diagnostics& d) {
   const detail::Tree::Entry* algo = t.find("algo");
@@ -204,7 +240,8 @@ bool detail::finish_run_config(Tree t, const std::vector<std::string>& sets, Dia
   out = read_run_config(t, d);
   if (d.size() != before) return false;
   resolve(out);
-  return true;
+  cross_checks(t, out, d);
+  return d.size() == before;
 }
 
 RunConfig load_run_config(const std::string& path, const std::vector<std::string>& sets) {

@@ -283,6 +283,28 @@ TEST_CASE("bool fields accept true and false only", "[unit][config]") {
         "f.yaml:1:7: flag: expected true or false, got \"true\"");
 }
 
+TEST_CASE("an unclosed quote is an error, not a string that swallows the rest of the file", "[unit][config]") {
+  // yaml-cpp 0.7 accepts both and reads the lines after the quote as part of the string
+  CHECK(errors_of_text("env:\n  obs: \"position\ntrain:\n  total_steps: 300\n") ==
+        "t.yaml:2:8: unclosed quote: this quoted string runs to the end of the file");
+  CHECK(errors_of_text("env:\n  obs: 'position\n") ==
+        "t.yaml:2:8: unclosed quote: this quoted string runs to the end of the file");
+  // closed quotes, with YAML's escapes inside, are fine
+  CHECK(parse_run_config_string("env:\n  obs: 'position'\nalgo: {name: \"td3\"}\n", "t.yaml", {}).env.obs ==
+        "position");
+  CHECK(errors_of_text("experiment: 'a''b'\n").find("unclosed") == std::string::npos);
+  CHECK(errors_of_text("experiment: \"a\\\"b\"\n").find("unclosed") == std::string::npos);
+}
+
+TEST_CASE("checks across fields name the field the user wrote", "[unit][config]") {
+  CHECK(errors_of_text("algo:\n  name: cae_td3\n  cae: {heads: 3}\n") ==
+        "t.yaml:3:16: algo.cae.heads: must divide algo.cae.channels (32), got 3");
+  CHECK(errors_of_text("algo: {name: cae_td3}\n", {"algo.cae.channels=30"}) ==
+        "--set algo.cae.channels=30: algo.cae.heads: must divide algo.cae.channels (30), got 4");
+  CHECK(errors_of_text("train: {batch_size: 512}\nbuffer: {capacity: 100}\n") ==
+        "t.yaml:1:21: train.batch_size: larger than buffer.capacity (100), got 512");
+}
+
 TEST_CASE("range and choice checks", "[unit][config]") {
   CHECK(errors_of_text("algo:\n  tau: 1.5\n") ==
         "t.yaml:2:8: algo.tau: expected a number in (0, 1], got 1.5");
@@ -291,7 +313,12 @@ TEST_CASE("range and choice checks", "[unit][config]") {
   CHECK(errors_of_text("algo:\n  gamma: .nan\n") ==
         "t.yaml:2:10: algo.gamma: expected a number in [0, 1], got .nan");
   CHECK(errors_of_text("algo:\n  actor_lr: -1e-3\n") ==
-        "t.yaml:2:13: algo.actor_lr: expected a positive number, got -0.001");
+        "t.yaml:2:13: algo.actor_lr: expected a positive finite number, got -0.001");
+  // bounded below only: infinity is not a learning rate or a noise scale either
+  CHECK(errors_of_text("algo:\n  actor_lr: .inf\n") ==
+        "t.yaml:2:13: algo.actor_lr: expected a positive finite number, got .inf");
+  CHECK(errors_of_text("algo:\n  exploration_noise: .inf\n") ==
+        "t.yaml:2:22: algo.exploration_noise: expected a finite number >= 0, got .inf");
   CHECK(errors_of_text("algo:\n  history: -2\n") ==
         "t.yaml:2:12: algo.history: expected an integer >= -1, got -2");
   CHECK(errors_of_text("train:\n  batch_size: 0\n") ==
@@ -358,6 +385,11 @@ TEST_CASE("include problems name the file and the including line", "[unit][confi
         d + "/absent.yaml: cannot read the config file: no such file");
   CHECK(errors_of([&] { load_run_config(d, {}); }) ==
         d + ": cannot read the config file: is a directory");
+
+  // a device or a FIFO would block or never end: only regular files are read
+  const std::string dev = dir.write("dev.yaml", "include: /dev/zero\n");
+  CHECK(errors_of([&] { load_run_config(dev, {}); }) ==
+        d + "/dev.yaml:1:10: include: cannot read '/dev/zero': not a regular file");
 
   const std::string bad = dir.write("bad_include.yaml", "include: {a: 1}\n");
   CHECK(errors_of([&] { load_run_config(bad, {}); }) ==
