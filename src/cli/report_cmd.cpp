@@ -9,6 +9,7 @@
 
 #include "algos/torch_runtime.h"
 #include "cli/commands.h"
+#include "cli/option_checks.h"
 #include "report/report.h"
 
 namespace caerl::cli {
@@ -36,10 +37,10 @@ void add_report_command(CLI::App& app) {
   cmd->add_option("--out", o->out_dir, "Where the report goes (default: RUNS_DIR/report)");
   cmd->add_option("--final-fraction", o->final_fraction,
                   "Share of the training steps at the end that scores a run")
-      ->check(CLI::Range(0.01, 1.0))
+      ->check(number_in(0.01, 1.0))
       ->capture_default_str();
   cmd->add_option("--smooth", o->smooth, "Moving average over this many evaluations in the plots")
-      ->check(CLI::PositiveNumber)
+      ->check(positive_integer())
       ->capture_default_str();
   cmd->add_flag("--no-plots", [o](std::int64_t) { o->plots = false; }, "Write the tables and CSV only");
   cmd->add_option("--python", o->python, "Python with matplotlib")->capture_default_str();

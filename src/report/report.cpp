@@ -3,8 +3,10 @@
 #include "report/report.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -84,29 +86,109 @@ const std::vector<std::string> kAlgoOrder = {"cae_td3", "cae_td3_fo", "rmf", "fw
 
 std::vector<std::string> split_csv(const std::string& line) { return split(line, ','); }
 
-void read_metrics(const std::string& path, RunRecord& r) {
+// the whole cell as an integer / a finite number (std::stoll and std::stod accept a prefix:
+// "300junk" is 300)
+bool parse_integer(const std::string& s, std::int64_t& v) {
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  return ec == std::errc() && end == s.data() + s.size() && !s.empty();
+}
+// (1e999 reads as inf, for the finiteness check to name it)
+bool parse_number(const std::string& s, double& v) {
+  char* end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return !s.empty() && end == s.c_str() + s.size();
+}
+
+// reads the evaluations of <run>/metrics.csv into r.eval_steps / r.eval_returns. Every row is
+// one evaluation (the trainer writes one per evaluation): a row with the header's number of
+// cells, a step after the previous row's and within the run's train.total_steps, and a finite
+// number in each eval/* column. Each bad row goes to `problems` as "FILE:LINE: ..." (at most a few per
+// file). `writing`: the trainer may still be appending, so a last line without its newline is
+// a row being written and is skipped.
+void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vector<std::string>& problems) {
   std::ifstream f(path);
+  CAERL_CHECK(f, path, ": cannot open");
   std::string line;
-  if (!std::getline(f, line)) return;
+  if (!std::getline(f, line)) {
+    r.problem = path + ": empty file (no header, no evaluations)";
+    return;
+  }
   const auto header = split_csv(trim(line));
   const auto col = [&](const std::string& name) {
     return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
   const std::size_t cs = col("step"), cr = col("eval/return_mean");
-  CAERL_CHECK(cs < header.size() && cr < header.size(), path,
-              ":1: expected the columns step and eval/return_mean in the header");
-  int lineno = 1;
+  if (cs >= header.size() || cr >= header.size()) {
+    problems.push_back(path + ":1: expected the columns step and eval/return_mean in the header");
+    return;
+  }
+  constexpr int kMaxProblems = 5;  // per file
+  int bad = 0, lineno = 1, previous_line = 0;
+  const auto problem = [&](const std::string& message) {
+    if (++bad <= kMaxProblems) problems.push_back(path + ":" + std::to_string(lineno) + ": " + message);
+  };
   while (std::getline(f, line)) {
     ++lineno;
-    const auto cells = split_csv(trim(line));
-    if (cells.size() <= std::max(cs, cr) || trim(cells[cr]).empty()) continue;
-    try {
-      r.eval_steps.push_back(std::stoll(cells[cs]));
-      r.eval_returns.push_back(std::stod(cells[cr]));
-    } catch (const std::exception&) {
-      throw Error(path + ":" + std::to_string(lineno), "malformed row: " + line);
+    // getline sets eof when the line had no newline: the last line, possibly half-written
+    if (writing && f.eof()) break;
+    const std::string row = trim(line);
+    if (row.empty()) continue;
+    const auto cells = split_csv(row);
+    if (cells.size() != header.size()) {
+      problem("expected " + std::to_string(header.size()) + " comma-separated cells as in the header, got " +
+              std::to_string(cells.size()) + ": " + row);
+      continue;
     }
+    const std::string step_text = trim(cells[cs]);
+    std::int64_t step = 0;
+    if (!parse_integer(step_text, step)) {
+      problem("column step: '" + step_text + "' is not an integer");
+      continue;
+    }
+    // every evaluation column (eval/return_mean, eval/return_std, ...) holds a finite number
+    std::string eval_problem;
+    for (std::size_t i = 0; i < header.size() && eval_problem.empty(); ++i) {
+      if (header[i].rfind("eval/", 0) != 0) continue;
+      const std::string text = trim(cells[i]);
+      double v = 0.0;
+      if (text.empty()) {
+        // the trainer writes a NaN as an empty cell
+        eval_problem = "column " + header[i] + ": empty (every row is an evaluation; a NaN is written empty)";
+      } else if (!parse_number(text, v)) {
+        eval_problem = "column " + header[i] + ": '" + text + "' is not a number";
+      } else if (!std::isfinite(v)) {
+        eval_problem = "column " + header[i] + ": '" + text + "' is not a finite number";
+      }
+    }
+    if (!eval_problem.empty()) {
+      problem(eval_problem);
+      continue;
+    }
+    double ret = 0.0;
+    parse_number(trim(cells[cr]), ret);
+    if (step < 0) {
+      problem("column step: expected a step >= 0, got " + step_text);
+      continue;
+    }
+    if (!r.eval_steps.empty() && step <= r.eval_steps.back()) {
+      problem("step " + step_text + (step == r.eval_steps.back() ? " repeats" : " comes before") +
+              " the step of line " + std::to_string(previous_line) + " (" + std::to_string(r.eval_steps.back()) +
+              "): a duplicated or out-of-order row");
+      continue;
+    }
+    if (step > r.total_steps) {
+      problem("step " + step_text + " is beyond the run's train.total_steps (" + std::to_string(r.total_steps) +
+              " in " + r.config_path + ")");
+      continue;
+    }
+    r.eval_steps.push_back(step);
+    r.eval_returns.push_back(ret);
+    previous_line = lineno;
   }
+  if (bad > kMaxProblems) {
+    problems.push_back(path + ": " + std::to_string(bad - kMaxProblems) + " more bad rows");
+  }
+  if (bad == 0 && r.eval_steps.empty()) r.problem = path + ": no evaluations (a header only)";
 }
 
 double read_timing_sps(const std::string& path) {
@@ -185,7 +267,7 @@ std::string partial_note(const Cell& c) {
   std::vector<std::string> parts;
   for (const auto* r : c.partial) {
     parts.push_back("s" + std::to_string(r->seed) + " " + r->state + " at " + steps_short(r->steps_done) + "/" +
-                    steps_short(r->total_steps));
+                    steps_short(r->total_steps) + (r->problem.empty() ? "" : " (" + r->problem + ")"));
   }
   return join(parts, ", ");
 }
@@ -205,6 +287,8 @@ bool paper_table2(const std::string& algo, const std::string& env, const std::st
 }
 
 std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction) {
+  CAERL_CHECK(std::isfinite(final_fraction) && final_fraction > 0.0 && final_fraction <= 1.0,
+              "final fraction: expected a number in (0, 1], got ", final_fraction);
   CAERL_CHECK(fs::is_directory(runs_dir), runs_dir, ": not a directory");
   std::vector<std::string> dirs;
   for (auto it = fs::recursive_directory_iterator(runs_dir); it != fs::recursive_directory_iterator(); ++it) {
@@ -221,11 +305,13 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
   }
   std::sort(dirs.begin(), dirs.end());
   std::vector<RunRecord> runs;
+  std::vector<std::string> problems;  // every bad row of every run, thrown together
   for (const auto& d : dirs) {
     RunRecord r = from_config(d, d + "/config.yaml");
     const sweep::RunStatus st = sweep::read_status(d, r.total_steps);
     r.state = st.state;
-    read_metrics(d + "/metrics.csv", r);
+    // running: the trainer is appending; stopped: it was killed, possibly mid-row
+    read_metrics(d + "/metrics.csv", st.state == "running" || st.state == "stopped", r, problems);
     r.steps_done = std::max(st.step, r.eval_steps.empty() ? 0 : r.eval_steps.back());
     r.steps_per_s = read_timing_sps(d + "/timing.yaml");
     const double from = (1.0 - final_fraction) * static_cast<double>(r.total_steps);
@@ -243,10 +329,18 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
     // evaluations start from the same states every time (re-seeded), so identical returns mean
     // an unchanged deterministic policy, e.g. an actor saturated at the action bounds
     r.constant_final = r.final_evals >= 3 && same;
-    // a finished run without an evaluation in its window cannot be scored: show it as partial
-    if (r.complete() && r.final_evals == 0) r.state = "unscored";
+    // a finished run without evaluations (an empty metrics.csv) or without one in its window
+    // cannot be scored: shown with the not-finished runs, saying why
+    if (r.state != "done" && r.state != "partial") r.problem.clear();  // not finished: no rows yet is normal
+    if (r.complete() && r.eval_steps.empty()) {
+      r.state = "incomplete";
+    } else if (r.complete() && r.final_evals == 0) {
+      r.state = "unscored";
+      r.problem = "no evaluation at step >= " + num(from, 0) + ", the final " + num(100.0 * final_fraction, 0) + "%";
+    }
     runs.push_back(std::move(r));
   }
+  CAERL_CHECK(problems.empty(), join(problems, "\n"));
   // a sweep root lists every run it was asked for in configs/: those without a run directory
   // yet are shown as not started, never silently missing
   std::vector<std::string> planned;
@@ -272,6 +366,13 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
 std::vector<std::string> write_report(const ReportOptions& o) {
   const std::vector<RunRecord> runs = collect_runs(o.runs_dir, o.final_fraction);
   CAERL_CHECK(!runs.empty(), o.runs_dir, ": no run directories (directories with config.yaml and metrics.csv) below it");
+  for (const auto& r : runs) {
+    if (r.state == "incomplete") {
+      std::fprintf(stderr, "caerl report: %s; the run says it finished (%lld/%lld steps): shown as incomplete, "
+                   "not scored\n", r.problem.c_str(), static_cast<long long>(r.steps_done),
+                   static_cast<long long>(r.total_steps));
+    }
+  }
   const fs::path out = o.out_dir.empty() ? fs::path(o.runs_dir) / "report" : fs::path(o.out_dir);
   fs::create_directories(out);
   std::vector<std::string> written;

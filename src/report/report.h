@@ -33,7 +33,11 @@ struct RunRecord {
   std::int64_t seed = 0;
   std::int64_t total_steps = 0;
   std::int64_t steps_done = 0;
-  std::string state;                  // as `caerl sweep status` (done, running, partial, ...)
+  // as `caerl sweep status` (done, running, partial, ...), and two of its own for runs that say
+  // they finished: incomplete (metrics.csv has no evaluations: empty or a header only) and
+  // unscored (no evaluation in the final window)
+  std::string state;
+  std::string problem;                // why a finished run cannot be scored ("" otherwise)
   std::vector<std::int64_t> eval_steps;
   std::vector<double> eval_returns;
   double final_score = 0.0;           // mean eval return over the final window (done runs)
@@ -45,7 +49,10 @@ struct RunRecord {
 
 // every run directory (a directory holding config.yaml and metrics.csv) under `runs_dir`,
 // sorted by path, then the runs a sweep root lists in configs/ that have no run directory yet
-// (state "not started"); `final_fraction` picks the scoring window
+// (state "not started"); `final_fraction` (in (0, 1]) picks the scoring window. Every row of
+// metrics.csv must be one evaluation: the header's number of cells, an integer step after the
+// previous row's and within train.total_steps, finite numbers in the eval/* columns; the bad
+// rows of all runs are thrown together, one "DIR/metrics.csv:LINE: ..." per line.
 std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction);
 
 // the paper's Table 2 cell ("-157.70 \pm 11.77" as mean, std) for an algorithm on an env under

@@ -1,0 +1,243 @@
+// The report's reading of metrics.csv: every cell parsed whole and finite, steps increasing and
+// within train.total_steps, errors naming the file, line and column; empty files shown as
+// incomplete runs; the final fraction checked.
+#include "report/report.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "config/yaml_reader.h"
+#include "core/error.h"
+#include "support/temp_dir.h"
+
+using namespace caerl;
+using caerl::test::TempDir;
+
+namespace {
+
+constexpr const char* kHeader = "step,eval/return_mean,eval/return_std\n";
+
+// a td3 run on Pendulum-v1 (300 steps) under <root>/<name>, with this metrics.csv and
+// status.yaml state; returns the run directory
+std::string make_run(const std::string& root, const std::string& name, const std::string& metrics,
+                     const std::string& state = "finished", int step = 300, int seed = 0) {
+  const std::string d = root + "/" + name;
+  std::filesystem::create_directories(d);
+  const auto cfg =
+      config::parse_run_config_string("", "t",
+                                      {"algo.name=td3", "env.id=Pendulum-v1", "env.obs=position",
+                                       "train.total_steps=300", "seed=" + std::to_string(seed)});
+  std::ofstream(d + "/config.yaml") << config::to_yaml(cfg);
+  std::ofstream(d + "/metrics.csv") << metrics;
+  std::ofstream(d + "/status.yaml") << "state: " << state << "\nstep: " << step << "\n";
+  return d;
+}
+
+std::string good_rows() {
+  return std::string(kHeader) + "0,-1200,1\n100,-1100,1\n200,-1000,1\n300,-900,1\n";
+}
+
+// the message of collect_runs's error ("" when it does not throw)
+std::string collect_error(const std::string& root) {
+  try {
+    report::collect_runs(root, 0.2);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+TEST_CASE("report: a well-formed metrics.csv scores", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  make_run(root, "r1", good_rows());
+  const auto runs = report::collect_runs(root, 0.2);
+  REQUIRE(runs.size() == 1);
+  CHECK(runs[0].state == "done");
+  CHECK(runs[0].problem.empty());
+  CHECK(runs[0].eval_steps.size() == 4);
+  CHECK(runs[0].final_evals == 1);  // step >= 240
+  CHECK(runs[0].final_score == Approx(-900.0));
+}
+
+TEST_CASE("report: a bad cell names the file, line and column", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  struct Case {
+    const char* row;  // replaces the step-300 row (line 5)
+    const char* message;
+  };
+  const Case cases[] = {
+      {"300,nan,1", "column eval/return_mean: 'nan' is not a finite number"},
+      {"300,inf,1", "column eval/return_mean: 'inf' is not a finite number"},
+      {"300,-1e999,1", "column eval/return_mean: '-1e999' is not a finite number"},
+      {"300,abc,1", "column eval/return_mean: 'abc' is not a number"},
+      {"300,5e3junk,1", "column eval/return_mean: '5e3junk' is not a number"},
+      {"300junk,5e3junk,1", "column step: '300junk' is not an integer"},
+      {"3e2,-900,1", "column step: '3e2' is not an integer"},
+      {"300,,1", "column eval/return_mean: empty"},
+      {"300,-900,nan", "column eval/return_std: 'nan' is not a finite number"},
+      {"300,-900,", "column eval/return_std: empty"},
+      {"400,-1000", "expected 3 comma-separated cells as in the header, got 2: 400,-1000"},
+      {"300,-900,1,7", "expected 3 comma-separated cells as in the header, got 4"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.row);
+    std::filesystem::remove_all(root);
+    const std::string run = make_run(
+        root, "r1", std::string(kHeader) + "0,-1200,1\n100,-1100,1\n200,-1000,1\n" + c.row + "\n");
+    const std::string e = collect_error(root);
+    CHECK_THAT(e, Catch::StartsWith(run + "/metrics.csv:5: " + c.message));
+  }
+}
+
+TEST_CASE("report: duplicated, out-of-order and beyond-total_steps rows are errors",
+          "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  SECTION("a duplicated step") {
+    const std::string run = make_run(root, "r1", good_rows() + "300,99999,1\n");
+    CHECK(collect_error(root) ==
+          run +
+              "/metrics.csv:6: step 300 repeats the step of line 5 (300): a duplicated or "
+              "out-of-order row");
+  }
+  SECTION("a step going back") {
+    const std::string run =
+        make_run(root, "r1", std::string(kHeader) + "0,-1,1\n200,-1,1\n100,-1,1\n");
+    CHECK(collect_error(root) ==
+          run +
+              "/metrics.csv:4: step 100 comes before the step of line 3 (200): a "
+              "duplicated or out-of-order row");
+  }
+  SECTION("a step beyond train.total_steps") {
+    const std::string run = make_run(root, "r1", good_rows() + "400,-800,1\n");
+    CHECK(collect_error(root) ==
+          run + "/metrics.csv:6: step 400 is beyond the run's train.total_steps (300 in " + run +
+              "/config.yaml)");
+  }
+  SECTION("a negative step") {
+    const std::string run = make_run(root, "r1", std::string(kHeader) + "-5,-1,1\n");
+    CHECK(collect_error(root) == run + "/metrics.csv:2: column step: expected a step >= 0, got -5");
+  }
+}
+
+TEST_CASE("report: the bad rows of every run are reported together", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  const std::string a = make_run(root, "a", std::string(kHeader) + "0,x,1\n100,-1,1\n100,-1,1\n");
+  make_run(root, "b", good_rows());
+  const std::string c = make_run(root, "c", std::string(kHeader) + "0,nan,1\n");
+  CHECK(collect_error(root) ==
+        a + "/metrics.csv:2: column eval/return_mean: 'x' is not a number\n" + a +
+            "/metrics.csv:4: step 100 repeats the step of line 3 (100): a duplicated or "
+            "out-of-order row\n" +
+            c + "/metrics.csv:2: column eval/return_mean: 'nan' is not a finite number");
+  // many bad rows in one file: the first five, then a count
+  std::filesystem::remove_all(root);
+  std::string rows = kHeader;
+  for (int i = 0; i < 8; ++i) rows += std::to_string(i) + ",bad,1\n";
+  const std::string d = make_run(root, "d", rows);
+  const std::string e = collect_error(root);
+  CHECK_THAT(
+      e, Catch::Contains(d + "/metrics.csv:6: column eval/return_mean: 'bad' is not a number\n" +
+                         d + "/metrics.csv: 3 more bad rows"));
+  CHECK_THAT(e, !Catch::Contains("metrics.csv:7:"));
+}
+
+TEST_CASE(
+    "report: a finished run with an empty or header-only metrics.csv is shown as incomplete, "
+    "naming the file",
+    "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  const std::string empty = make_run(root, "Pendulum-v1__td3__s0", "");
+  const std::string header_only =
+      make_run(root, "Pendulum-v1__td3__s1", kHeader, "finished", 300, 1);
+  // a run that is not finished may have no rows yet: nothing to say
+  make_run(root, "Pendulum-v1__td3__s2", kHeader, "interrupted", 0, 2);
+  const auto runs = report::collect_runs(root, 0.2);
+  REQUIRE(runs.size() == 3);
+  CHECK(runs[0].state == "incomplete");
+  CHECK(runs[0].problem == empty + "/metrics.csv: empty file (no header, no evaluations)");
+  CHECK(runs[1].state == "incomplete");
+  CHECK(runs[1].problem == header_only + "/metrics.csv: no evaluations (a header only)");
+  CHECK(runs[2].state == "interrupted");
+  CHECK(runs[2].problem.empty());
+
+  report::ReportOptions o;
+  o.runs_dir = root;
+  o.out_dir = dir.path() + "/report";
+  o.plots = false;
+  report::write_report(o);
+  const std::string md = read_file(o.out_dir + "/results.md");
+  CHECK_THAT(
+      md,
+      Catch::Contains(
+          "not finished: s0 incomplete at 300/300 (" + empty +
+          "/metrics.csv: empty file (no header, no evaluations)), s1 incomplete at 300/300 (" +
+          header_only + "/metrics.csv: no evaluations (a header only)), s2 interrupted at 0/300"));
+  CHECK_THAT(md, Catch::Contains("| Pendulum-v1__td3__s0 | incomplete | 300/300 | - |"));
+  CHECK_THAT(read_file(o.out_dir + "/results.txt"),
+             Catch::Contains("s0 incomplete at 300/300 (" + empty));
+}
+
+TEST_CASE("report: a finished run without an evaluation in its final window says so",
+          "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  make_run(root, "r1", std::string(kHeader) + "0,-1200,1\n");
+  const auto runs = report::collect_runs(root, 0.2);
+  REQUIRE(runs.size() == 1);
+  CHECK(runs[0].state == "unscored");
+  CHECK(runs[0].problem == "no evaluation at step >= 240, the final 20%");
+}
+
+TEST_CASE("report: the row a live or killed trainer is writing is skipped, not an error",
+          "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  // status says running and no process holds the lock: stopped (killed), possibly mid-row
+  make_run(root, "r1", std::string(kHeader) + "0,-1200,1\n100,-11", "running", 150);
+  auto runs = report::collect_runs(root, 0.2);
+  REQUIRE(runs.size() == 1);
+  CHECK(runs[0].state == "stopped");
+  CHECK(runs[0].eval_steps == std::vector<std::int64_t>{0});
+  // a finished run has no row being written: the same line is an error
+  std::filesystem::remove_all(root);
+  const std::string run = make_run(root, "r1", std::string(kHeader) + "0,-1200,1\n100,-11");
+  CHECK(collect_error(root) ==
+        run + "/metrics.csv:3: expected 3 comma-separated cells as in the header, got 2: 100,-11");
+  // a last line without its newline is fine when it is whole
+  std::filesystem::remove_all(root);
+  make_run(root, "r1", std::string(kHeader) + "0,-1200,1\n300,-900,1");
+  runs = report::collect_runs(root, 0.2);
+  REQUIRE(runs.size() == 1);
+  CHECK(runs[0].final_score == Approx(-900.0));
+}
+
+TEST_CASE("report: the final fraction must be a number in (0, 1]", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  make_run(root, "r1", good_rows());
+  for (double f : {std::nan(""), HUGE_VAL, 0.0, -0.5, 1.5}) {
+    INFO(f);
+    CHECK_THROWS_WITH(report::collect_runs(root, f),
+                      Catch::StartsWith("final fraction: expected a number in (0, 1], got "));
+  }
+  CHECK_THROWS_WITH(report::collect_runs(root, std::nan("")),
+                    "final fraction: expected a number in (0, 1], got nan");
+  CHECK(report::collect_runs(root, 1.0).size() == 1);
+}
