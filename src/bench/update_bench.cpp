@@ -6,9 +6,11 @@
 #include <ATen/ops/empty.h>
 #include <ATen/ops/mm.h>
 #include <ATen/record_function.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,6 +27,7 @@
 #include "config/yaml_reader.h"
 #include "core/error.h"
 #include "core/rng.h"
+#include "core/strings.h"
 #include "envs/agent_env.h"
 #include "envs/registry.h"
 
@@ -61,15 +64,6 @@ void fill(buffer::ReplayBuffer& buf, envs::AgentEnv& env, long steps, Rng& rng) 
       buf.start_episode(o.data());
     }
   }
-}
-
-std::string run_command(const std::string& cmd) {
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> p(popen(cmd.c_str(), "r"), pclose);
-  CAERL_CHECK(p, "bench: cannot run: ", cmd);
-  std::string out;
-  std::array<char, 512> buf{};
-  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p.get())) out += buf.data();
-  return out;
 }
 
 // ---- the matrix-product counter (see update_bench.h) -----------------------------------------
@@ -269,6 +263,46 @@ double measure_matmul_gflops(std::int64_t m, std::int64_t k, std::int64_t n, std
   return 2.0 * static_cast<double>(batch * m) * static_cast<double>(k * n) / best / 1e9;
 }
 
+double python_rate_line(const std::string& name, const std::string& output) {
+  const std::string prefix = "python " + name + ": ";
+  for (const auto& raw : split(output, '\n')) {
+    const std::string line = trim(raw);
+    if (line.rfind(prefix, 0) != 0) continue;
+    const std::string rest = line.substr(prefix.size());
+    const auto space = rest.find(' ');
+    if (space == std::string::npos) continue;
+    const std::string unit = rest.substr(space);
+    if (unit != " updates/s" && unit.rfind(" updates/s (", 0) != 0) continue;
+    double v = 0.0;
+    const char* begin = rest.data();
+    const auto [end, ec] = std::from_chars(begin, begin + space, v);
+    if (ec == std::errc() && end == begin + space && std::isfinite(v) && v > 0.0) return v;
+  }
+  return 0.0;
+}
+
+double run_python_reference(const std::string& cmd, const std::string& name, std::string& output) {
+  output.clear();
+  std::FILE* p = popen(cmd.c_str(), "r");
+  CAERL_CHECK(p, "bench: cannot run the Python reference: ", cmd);
+  std::array<char, 512> buf{};
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p)) output += buf.data();
+  const int status = pclose(p);
+  std::string failure;
+  if (status == -1) {
+    failure = "cannot read its exit status";
+  } else if (WIFSIGNALED(status)) {
+    failure = "killed by signal " + std::to_string(WTERMSIG(status));
+  } else if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
+    failure = "exit status " + std::to_string(WEXITSTATUS(status));
+  }
+  CAERL_CHECK(failure.empty(), "bench: the Python reference failed (", failure, "): ", cmd, "\n", output);
+  const double rate = python_rate_line(name, output);
+  CAERL_CHECK(rate > 0.0, "bench: the Python reference printed no line 'python ", name,
+              ": <rate> updates/s' (a finite rate > 0): ", cmd, "\n", output);
+  return rate;
+}
+
 UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
   std::vector<std::string> sets = {"algo.name=" + o.algo, "env.id=" + o.env, "env.obs=" + o.obs};
   sets.insert(sets.end(), o.sets.begin(), o.sets.end());
@@ -387,10 +421,9 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
                             (rmf ? " --seq-len " + std::to_string(L) : std::string()) +
                             " --updates " + std::to_string(o.updates) + " --rounds " +
                             std::to_string(o.rounds) + " 2>&1";
-    r.python_line = run_command(cmd);
-    const auto pos = r.python_line.find(": ");
-    if (pos != std::string::npos) r.python_updates_per_s = std::atof(r.python_line.c_str() + pos + 2);
-    CAERL_CHECK(r.python_updates_per_s > 0, "bench: Python reference failed:\n", r.python_line);
+    // each script names its own update in its rate line (td3_update.py serves td3 and fw_td3)
+    const std::string name = lstm ? "lstm_td3" : rmf ? "rmf" : cae ? "cae_td3" : "td3";
+    r.python_updates_per_s = run_python_reference(cmd, name, r.python_line);
   }
   return r;
 }

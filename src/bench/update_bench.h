@@ -96,4 +96,16 @@ struct UpdateBenchResult {
 
 UpdateBenchResult bench_update(const UpdateBenchOptions& o);
 
+// ---- the Python reference --------------------------------------------------------------------
+
+// the rate of the first line of `output` of exactly the form "python <name>: <rate> updates/s",
+// optionally followed by " (...)" (scripts/bench/bench_common.py), with a finite rate > 0; 0
+// when there is none
+double python_rate_line(const std::string& name, const std::string& output);
+
+// runs `cmd` (a Python reference, its stderr merged into stdout), puts its output in `output`
+// and returns python_rate_line(name, output); throws caerl::Error with the command and its output
+// when it exits non-zero (a missing interpreter: 127) or prints no such line
+double run_python_reference(const std::string& cmd, const std::string& name, std::string& output);
+
 }  // namespace caerl::bench

@@ -12,11 +12,13 @@
 #include <utility>
 #include <vector>
 
+#include "algos/ids.h"
 #include "algos/torch_runtime.h"
 #include "bench/buffer_bench.h"
 #include "bench/env_bench.h"
 #include "bench/update_bench.h"
 #include "cli/commands.h"
+#include "cli/option_checks.h"
 #include "envs/registry.h"
 
 namespace caerl::cli {
@@ -216,9 +218,9 @@ void add_bench_command(CLI::App& app) {
   auto a = std::make_shared<EnvBenchArgs>();
   auto* env = bench->add_subcommand(
       "env", "Env steps/s against the raw mj_step calls of the same trajectory");
-  env->add_option("--env", a->env_id, "Environment id (default: all)");
-  env->add_option("--steps", a->steps, "Env steps per round")->capture_default_str()->check(CLI::PositiveNumber);
-  env->add_option("--rounds", a->rounds, "Timed rounds per side")->capture_default_str()->check(CLI::PositiveNumber);
+  env->add_option("--env", a->env_id, "Environment id (default: all)")->check(one_of(envs::env_ids()));
+  env->add_option("--steps", a->steps, "Env steps per round")->capture_default_str()->check(positive_integer());
+  env->add_option("--rounds", a->rounds, "Timed rounds per side")->capture_default_str()->check(positive_integer());
   env->add_option("--seed", a->seed, "Seed of the random actions")->capture_default_str();
   env->callback([a] { run_env_bench(*a); });
 
@@ -243,13 +245,15 @@ void add_bench_command(CLI::App& app) {
   u->python = "/usr/bin/python3";
   u->script_dir = CAERL_SOURCE_DIR "/scripts/bench";
   auto* upd = bench->add_subcommand("update", "Updates/s of an algorithm next to its Python reference");
-  upd->add_option("--algo", u->algo, "Algorithm id")->capture_default_str();
-  upd->add_option("--env", u->env, "Environment id (sets the observation and action sizes)")->capture_default_str();
+  upd->add_option("--algo", u->algo, "Algorithm id")->capture_default_str()->check(one_of(algos::algo_ids()));
+  upd->add_option("--env", u->env, "Environment id (sets the observation and action sizes)")
+      ->capture_default_str()
+      ->check(one_of(envs::env_ids()));
   upd->add_option("--obs", u->obs, "Observation model")->capture_default_str();
-  upd->add_option("--batch", u->batch, "Batch size (default: the algorithm's)");
+  upd->add_option("--batch", u->batch, "Batch size (default: the algorithm's)")->check(positive_integer());
   upd->add_option("--set", u->sets, "Config override for the algorithm, e.g. --set algo.cae.channels=16");
-  upd->add_option("--updates", u->updates, "Updates per round")->capture_default_str()->check(CLI::PositiveNumber);
-  upd->add_option("--rounds", u->rounds, "Rounds (median reported)")->capture_default_str()->check(CLI::PositiveNumber);
+  upd->add_option("--updates", u->updates, "Updates per round")->capture_default_str()->check(positive_integer());
+  upd->add_option("--rounds", u->rounds, "Rounds (median reported)")->capture_default_str()->check(positive_integer());
   upd->add_option("--python", u->python, "Python interpreter with torch for the reference ('' = skip)")->capture_default_str();
   auto fingerprint = std::make_shared<bool>(false);
   upd->add_flag("--fingerprint", *fingerprint, "Machine-readable rate and warm-up losses (internal)")

@@ -1,6 +1,6 @@
 // The matrix-product FLOP counter of `caerl bench update`: hand-counted products forward and
 // backward (no double counting through composites or nested products), the hand-written CAE
-// attention kernel, and the callback removed afterwards.
+// attention kernel, and the callback removed afterwards; the Python reference's rate line.
 #include "bench/update_bench.h"
 
 #include <ATen/ops/addmm.h>
@@ -148,4 +148,37 @@ TEST_CASE("matmul FLOP counter: the callback is removed afterwards", "[unit]") {
 TEST_CASE("matmul rate measurement returns a positive rate", "[unit]") {
   CHECK(bench::measure_matmul_gflops(32, 32, 32, 1, 1) > 0.0);
   CHECK(bench::measure_matmul_gflops(16, 8, 4, 3, 1) > 0.0);
+}
+
+TEST_CASE("python reference: only the exact rate line is read", "[unit][bench]") {
+  CHECK(bench::python_rate_line("td3", "python td3: 123.5 updates/s (median of 5 rounds of 200 updates)\n") ==
+        123.5);
+  CHECK(bench::python_rate_line("td3", "python td3: 98 updates/s\n") == 98.0);
+  // the CAE-TD3 script prints its parameter count first
+  CHECK(bench::python_rate_line("cae_td3", "python cae_td3 params: actor+critics 1234, paper rule 567\n"
+                                           "python cae_td3: 12.25 updates/s (median of 1 rounds of 1 updates)\n") ==
+        12.25);
+  for (const char* bad : {"sh: 1: /nonexistent: not found\n", "python td3: 300junk updates/s\n",
+                          "python td3: nan updates/s\n", "python td3: inf updates/s\n", "python td3: 0 updates/s\n",
+                          "python td3: -5 updates/s\n", "python td3: 5 updates/sec\n", "python td3: 5\n",
+                          "python rmf: 5 updates/s\n", "Traceback: python td3: 5 updates/s\n", ""}) {
+    INFO(bad);
+    CHECK(bench::python_rate_line("td3", bad) == 0.0);
+  }
+}
+
+TEST_CASE("python reference: a failing command or a missing rate line is an error with the output", "[unit][bench]") {
+  std::string out;
+  CHECK(bench::run_python_reference("printf 'python td3: 42.5 updates/s (median)\\n'", "td3", out) == 42.5);
+  CHECK(out == "python td3: 42.5 updates/s (median)\n");
+  // the audit's case: the shell's "not found" has ": 1" in it
+  CHECK_THROWS_WITH(bench::run_python_reference("/nonexistent/python td3_update.py 2>&1", "td3", out),
+                    Catch::StartsWith("bench: the Python reference failed (exit status 127): "
+                                      "/nonexistent/python td3_update.py 2>&1\n") &&
+                        Catch::Contains("not found"));
+  CHECK_THROWS_WITH(bench::run_python_reference("echo 'python td3: 42 updates/s'; exit 3", "td3", out),
+                    Catch::StartsWith("bench: the Python reference failed (exit status 3): "));
+  CHECK_THROWS_WITH(bench::run_python_reference("echo 'python td3: 42junk updates/s'", "td3", out),
+                    "bench: the Python reference printed no line 'python td3: <rate> updates/s' (a finite rate > 0): "
+                    "echo 'python td3: 42junk updates/s'\npython td3: 42junk updates/s\n");
 }
