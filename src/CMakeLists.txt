@@ -57,11 +57,16 @@ target_link_libraries(caerl_core
 # product; every executable linking the core exports it, so LibTorch's calls resolve to it
 target_link_options(caerl_core INTERFACE "LINKER:--export-dynamic-symbol=sgemm_")
 
-add_executable(caerl cli/main.cpp cli/rollout.cpp cli/bench.cpp cli/train_cmd.cpp cli/params_cmd.cpp
+# the subcommands (cli/*.cpp but main), compiled once: linked by `caerl` and by the tests that
+# check the real option wiring
+add_library(caerl_cli STATIC cli/rollout.cpp cli/bench.cpp cli/train_cmd.cpp cli/params_cmd.cpp
   cli/config_cmd.cpp cli/sweep_cmd.cpp cli/report_cmd.cpp)
-target_link_libraries(caerl PRIVATE caerl_core CLI11::CLI11 caerl_warnings caerl_sanitizers)
-target_compile_definitions(caerl PRIVATE CAERL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+target_link_libraries(caerl_cli PUBLIC caerl_core CLI11::CLI11 PRIVATE caerl_warnings caerl_sanitizers)
+target_compile_definitions(caerl_cli PRIVATE CAERL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CAERL_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}")
+
+add_executable(caerl cli/main.cpp)
+target_link_libraries(caerl PRIVATE caerl_cli caerl_warnings caerl_sanitizers)
 
 install(TARGETS caerl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY envs/assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/caerl/assets FILES_MATCHING PATTERN "*.xml")

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/option_checks.h"
 #include "core/error.h"
 #include "core/rng.h"
 #include "core/strings.h"
@@ -158,7 +159,7 @@ void add_rollout_command(CLI::App& app) {
   cmd->add_option("--steps", a->steps, "Steps to take (default: the rows of --actions, or the time limit)");
   cmd->add_option("--episodes", a->episodes,
                   "Keep stepping across episode ends until this many episodes ended (default: stop at the first)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_integer());
   cmd->add_option("--assets", a->assets, "Directory of the MJCF assets (default: $CAERL_ASSETS or built-in)");
   cmd->add_option("--out", a->out, "Output CSV file")->required();
   cmd->callback([a, act, pol] {

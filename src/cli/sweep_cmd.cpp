@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "cli/option_checks.h"
 #include "core/error.h"
 #include "core/strings.h"
 #include "sweep/runner.h"
@@ -124,7 +125,7 @@ void add_common(CLI::App* cmd, SweepArgs& a) {
                                    "(repeatable)");
   cmd->add_option("--budget", a.budget, "Scale every run's steps (total, start, eval/checkpoint/log "
                                         "intervals) by this factor, e.g. 0.01 for a smoke run")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->add_option("--only", a.only, "Only the runs whose name matches this shell glob, e.g. "
                                     "'Pendulum-v1__*__s[012]' (repeatable)");
 }
@@ -139,13 +140,13 @@ void add_sweep_commands(CLI::App& app) {
   cmd->add_option("file", a->file, "Sweep file (YAML: a run config plus a sweep: section)");
   cmd->add_option("--jobs,-j", a->jobs, "Runs at a time (local: default the number of cores; slurm: "
                                         "the array's %N limit, default none)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_integer());
   cmd->add_flag("--dry-run", a->dry_run, "Expand and check every run's config, list the runs, run nothing");
   cmd->add_option("--backend", a->backend, "local (child processes) or slurm (sbatch job array)")
       ->check(CLI::IsMember({"local", "slurm"}));
   cmd->add_flag("--no-submit", a->no_submit, "slurm: write the job script, do not submit it");
   cmd->add_option("--cpus-per-task", a->cpus, "slurm: cpus per array task (overrides sweep.slurm.cpus)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_integer());
   cmd->add_option("--mem", a->mem, "slurm: memory per task, e.g. 8G (overrides sweep.slurm.mem)");
   cmd->add_option("--time", a->time, "slurm: time limit per task, e.g. 48:00:00 (overrides sweep.slurm.time)");
   cmd->add_option("--partition", a->partition, "slurm: partition (overrides sweep.slurm.partition)");
@@ -154,7 +155,7 @@ void add_sweep_commands(CLI::App& app) {
                                                "(repeatable; added to sweep.slurm.extra)");
   cmd->add_option("--refresh", a->refresh, "Seconds between status tables when output is not a "
                                            "terminal (state changes are always printed)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   add_common(cmd, *a);
 
   auto sa = std::make_shared<SweepArgs>();

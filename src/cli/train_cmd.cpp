@@ -13,6 +13,7 @@
 #include "algos/torch_runtime.h"
 #include "core/gemm.h"
 #include "cli/commands.h"
+#include "cli/option_checks.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
 #include "train/trainer.h"
@@ -128,7 +129,7 @@ void add_train_commands(CLI::App& app) {
   auto* ev = app.add_subcommand("eval", "Evaluate the policy of a run's checkpoint (deterministic)");
   ev->add_option("run_dir", e->run_dir, "Run directory")->required();
   ev->add_option("--episodes", e->episodes, "Episodes (default: the run's eval.episodes)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_integer());
   ev->add_option("--checkpoint", e->checkpoint, "Checkpoint file (default: checkpoints/latest.ckpt)");
   ev->add_option("--trajectory", e->trajectory,
                  "Write every step (episode,t,obs_*,action_*,reward) to this CSV file");

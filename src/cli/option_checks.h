@@ -1,0 +1,104 @@
+// Checks for command-line options that say what they expect. CLI11's own PositiveNumber and
+// NonNegativeNumber print their bounds with std::to_string, so the open upper bound reads as a
+// 309-digit number, and CLI::Range lets NaN through (every comparison with NaN is false):
+//   --episodes: expected a positive integer, got 0
+//   --final-fraction: expected a number in [0.01, 1], got nan
+//   --algo: unknown value 'td4'; did you mean 'td3'? known: td3, fw_td3, ...
+// Header-only (CLI11 is header-only too); the tests use it directly.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "core/strings.h"
+
+namespace caerl::cli {
+
+namespace checks_detail {
+
+// "0.01", "1", "1e+20": the shortest %g spelling that reads back
+inline std::string bound_text(double v) {
+  char buf[32];
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+// an integer check: `ok(v)` on the parsed value, `expected` in the message
+template <class Ok>
+CLI::Validator integer_check(Ok ok, const std::string& expected, const std::string& name) {
+  return CLI::Validator(
+      [ok, expected](std::string& s) -> std::string {
+        std::int64_t v = 0;
+        if (!CLI::detail::lexical_cast(s, v) || !ok(v)) {
+          return "expected " + expected + ", got " + s;
+        }
+        return "";
+      },
+      name, name);
+}
+
+}  // namespace checks_detail
+
+// an integer >= 1
+inline CLI::Validator positive_integer() {
+  return checks_detail::integer_check([](std::int64_t v) { return v >= 1; }, "a positive integer",
+                                      "POSITIVE");
+}
+
+// an integer >= 0
+inline CLI::Validator non_negative_integer() {
+  return checks_detail::integer_check([](std::int64_t v) { return v >= 0; }, "an integer >= 0",
+                                      "NONNEGATIVE");
+}
+
+// a finite number > 0 (NaN and inf rejected)
+inline CLI::Validator positive_number() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) || v <= 0.0) {
+          return "expected a finite number > 0, got " + s;
+        }
+        return "";
+      },
+      "POSITIVE", "POSITIVE");
+}
+
+// a finite number in [lo, hi] (NaN rejected)
+inline CLI::Validator number_in(double lo, double hi) {
+  const std::string range =
+      "[" + checks_detail::bound_text(lo) + ", " + checks_detail::bound_text(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& s) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) || v < lo || v > hi) {
+          return "expected a number in " + range + ", got " + s;
+        }
+        return "";
+      },
+      "in " + range, "RANGE");
+}
+
+// one of `ids` (an algorithm or env id), with the nearest one suggested
+inline CLI::Validator one_of(std::vector<std::string> ids) {
+  return CLI::Validator(
+      [ids](std::string& s) -> std::string {
+        for (const auto& id : ids) {
+          if (s == id) return "";
+        }
+        return "unknown value '" + s + "'; " + did_you_mean(s, ids);
+      },
+      "", "ONE_OF");
+}
+
+}  // namespace caerl::cli
