@@ -251,7 +251,8 @@ void add_bench_command(CLI::App& app) {
       ->check(one_of(envs::env_ids()));
   upd->add_option("--obs", u->obs, "Observation model")->capture_default_str();
   upd->add_option("--batch", u->batch, "Batch size (default: the algorithm's)")->check(positive_integer());
-  upd->add_option("--set", u->sets, "Config override for the algorithm, e.g. --set algo.cae.channels=16");
+  upd->add_option("--set", u->sets, "Config override for the algorithm, e.g. --set algo.cae.channels=16")
+      ->allow_extra_args(false);
   upd->add_option("--updates", u->updates, "Updates per round")->capture_default_str()->check(positive_integer());
   upd->add_option("--rounds", u->rounds, "Rounds (median reported)")->capture_default_str()->check(positive_integer());
   upd->add_option("--python", u->python, "Python interpreter with torch for the reference ('' = skip)")->capture_default_str();

@@ -113,7 +113,8 @@ void add_params_command(CLI::App& app) {
   cmd->add_option("--algo", a->algo, "One algorithm (default: all)")->check(one_of(algos::algo_ids()));
   cmd->add_option("--set", a->sets,
                   "Config override, e.g. --set algo.cae.channels=16 (the algorithm, env and observation: "
-                  "--algo, --env, --obs)");
+                  "--algo, --env, --obs)")
+      ->allow_extra_args(false);
   cmd->callback([a, env, obs] {
     a->env_given = env->count() > 0;
     a->obs_given = obs->count() > 0;

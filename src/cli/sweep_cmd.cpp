@@ -122,12 +122,14 @@ void sweep_status(const SweepArgs& a) {
 void add_common(CLI::App* cmd, SweepArgs& a) {
   cmd->add_option("--out", a.out, "The sweep's root: one run directory per run (default: runs/<experiment>)");
   cmd->add_option("--set", a.sets, "Override a config key in every run, e.g. --set train.total_steps=20000 "
-                                   "(repeatable)");
+                                   "(repeatable)")
+      ->allow_extra_args(false);  // one value per --set: a later FILE.yaml stays positional
   cmd->add_option("--budget", a.budget, "Scale every run's steps (total, start, eval/checkpoint/log "
                                         "intervals) by this factor, e.g. 0.01 for a smoke run")
       ->check(positive_number());
   cmd->add_option("--only", a.only, "Only the runs whose name matches this shell glob, e.g. "
-                                    "'Pendulum-v1__*__s[012]' (repeatable)");
+                                    "'Pendulum-v1__*__s[012]' (repeatable)")
+      ->allow_extra_args(false);
 }
 
 }  // namespace

@@ -119,7 +119,8 @@ void add_train_commands(CLI::App& app) {
   auto a = std::make_shared<TrainArgs>();
   auto* cmd = app.add_subcommand("train", "Train one run from a YAML config (or resume one)");
   cmd->add_option("config", a->config, "Experiment config (YAML)");
-  cmd->add_option("--set", a->sets, "Override a config key: --set train.total_steps=20000 (repeatable)");
+  cmd->add_option("--set", a->sets, "Override a config key: --set train.total_steps=20000 (repeatable)")
+      ->allow_extra_args(false);  // one value per --set: a later CONFIG.yaml stays positional
   cmd->add_option("--out", a->out, "Run directory (default: runs/<experiment>/<env>__<algo>__s<seed>)");
   cmd->add_option("--resume", a->resume, "Continue the run in RUN_DIR from its last checkpoint");
   cmd->add_flag("--quiet", a->quiet, "Progress to log.txt only");
