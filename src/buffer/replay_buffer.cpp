@@ -1,7 +1,11 @@
 #include "buffer/replay_buffer.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstring>
+#include <new>
+#include <string>
 #include <istream>
 #include <ostream>
 
@@ -22,12 +26,25 @@ ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, std::int64_t capacity)
       slots_(capacity + capacity / 64 + 2) {
   CAERL_CHECK(obs_dim > 0 && act_dim > 0, "replay buffer: dimensions must be positive");
   CAERL_CHECK(capacity > 0, "replay buffer: capacity must be positive");
+  // what it will take, before taking it: a capacity typo should be an error naming the key, not
+  // std::bad_alloc (or the machine swapping)
+  const double need = static_cast<double>(slots_) *
+                      (sizeof(float) * static_cast<double>(obs_dim_ + act_dim_ + 1) + 1.0 + sizeof(std::int32_t));
+  const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  CAERL_CHECK(ram <= 0 || need <= ram, "buffer.capacity ", capacity, ": the replay buffer would need ",
+              need / (1 << 30), " GiB (", obs_dim_, " + ", act_dim_, " floats per step), more than this "
+              "machine's ", ram / (1 << 30), " GiB of memory");
   const auto n = static_cast<std::size_t>(slots_);
-  obs_.assign(n * static_cast<std::size_t>(obs_dim_), 0.0f);
-  act_.assign(n * static_cast<std::size_t>(act_dim_), 0.0f);
-  reward_.assign(n, 0.0f);
-  flags_.assign(n, 0);
-  t_in_ep_.assign(n, 0);
+  try {
+    obs_.assign(n * static_cast<std::size_t>(obs_dim_), 0.0f);
+    act_.assign(n * static_cast<std::size_t>(act_dim_), 0.0f);
+    reward_.assign(n, 0.0f);
+    flags_.assign(n, 0);
+    t_in_ep_.assign(n, 0);
+  } catch (const std::bad_alloc&) {
+    throw Error("buffer.capacity " + std::to_string(capacity) + ": cannot allocate the replay buffer (" +
+                std::to_string(need / (1 << 30)) + " GiB)");
+  }
 }
 
 std::size_t ReplayBuffer::bytes() const {

@@ -213,3 +213,9 @@ TEST_CASE("the acting window matches the sampled window", "[unit][buffer]") {
   fresh.reset(&o);
   CHECK(std::vector<float>(fresh.mask(), fresh.mask() + 3) == std::vector<float>{0, 0, 1});
 }
+
+TEST_CASE("a capacity beyond the machine's memory is an error naming buffer.capacity", "[unit][buffer]") {
+  CHECK_THROWS_WITH(ReplayBuffer(27, 8, 1'000'000'000'000),
+                    Catch::Contains("buffer.capacity 1000000000000: the replay buffer would need") &&
+                        Catch::Contains("GiB of memory"));
+}
