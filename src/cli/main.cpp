@@ -21,6 +21,11 @@ int main(int argc, char** argv) {
   CLI::App app{"caerl: reinforcement learning under partial observability (CAE-TD3 and baselines)"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every subcommand");
+  app.footer(
+      "Environment:\n"
+      "  CAERL_GEMM=onednn|blas  the library behind every float matrix product (default onednn,\n"
+      "                          oneDNN's dnnl_sgemm; blas: the BLAS libtorch links; docs/performance.md)\n"
+      "  CAERL_ASSETS=DIR        the directory holding the MJCF models (default: the installed or source copy)");
   caerl::cli::add_envs_command(app);
   caerl::cli::add_rollout_command(app);
   caerl::cli::add_bench_command(app);
