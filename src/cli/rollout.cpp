@@ -148,7 +148,8 @@ void add_rollout_command(CLI::App& app) {
   cmd->add_option("--obs", a->obs, "Observation model: full|position|velocity[+flicker:P][+noise:S][+missing:P]")
       ->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed of reset noise, observation noise and random policy")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative_integer());
   cmd->add_flag("--no-reset-noise", a->no_reset_noise, "Start from the exact initial state");
   auto* act = cmd->add_option("--actions", a->actions_file,
                               "CSV file: row k holds the action at step k, in [-1, 1]");
@@ -156,7 +157,8 @@ void add_rollout_command(CLI::App& app) {
                   ->check(CLI::IsMember({"random", "zero"}));
   act->excludes(pol);
   pol->excludes(act);
-  cmd->add_option("--steps", a->steps, "Steps to take (default: the rows of --actions, or the time limit)");
+  cmd->add_option("--steps", a->steps, "Steps to take (default: the rows of --actions, or the time limit)")
+      ->check(positive_integer());
   cmd->add_option("--episodes", a->episodes,
                   "Keep stepping across episode ends until this many episodes ended (default: stop at the first)")
       ->check(positive_integer());

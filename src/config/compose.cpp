@@ -248,7 +248,11 @@ class Composer {
     try {
       docs = YAML::LoadAll(text);
     } catch (const YAML::Exception& e) {
-      d_.add(source_of(e.mark, name), "", "YAML syntax error: " + e.msg);
+      // YAML forbids tabs in indentation; yaml-cpp's message ("illegal map value") does not say so
+      const bool tab_indent = text.find("\n\t") != std::string::npos || text.rfind('\t', 0) == 0 ||
+                              text.find(" \t") != std::string::npos;
+      d_.add(source_of(e.mark, name), "",
+             "YAML syntax error: " + e.msg + (tab_indent ? " (the file indents with tabs: YAML allows spaces only)" : ""));
       return Tree::map(Source{name});
     }
     // YAML::Load would drop every document after the first without a word

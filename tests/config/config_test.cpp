@@ -296,6 +296,13 @@ TEST_CASE("an unclosed quote is an error, not a string that swallows the rest of
   CHECK(errors_of_text("experiment: \"a\\\"b\"\n").find("unclosed") == std::string::npos);
 }
 
+TEST_CASE("a syntax error from tab indentation says so", "[unit][config]") {
+  const std::string e = errors_of_text("env:\n\tid: Hopper-v4\n");
+  CHECK(e.rfind("t.yaml:", 0) == 0);
+  CHECK(e.find("YAML syntax error") != std::string::npos);
+  CHECK(e.find("indents with tabs") != std::string::npos);
+}
+
 TEST_CASE("checks across fields name the field the user wrote", "[unit][config]") {
   CHECK(errors_of_text("algo:\n  name: cae_td3\n  cae: {heads: 3}\n") ==
         "t.yaml:3:16: algo.cae.heads: must divide algo.cae.channels (32), got 3");
