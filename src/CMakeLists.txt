@@ -55,7 +55,8 @@ target_link_libraries(caerl_core
   PUBLIC ${CMAKE_DL_LIBS})
 # core/gemm.cpp defines the BLAS symbol sgemm_ that LibTorch calls for every float matrix
 # product; every executable linking the core exports it, so LibTorch's calls resolve to it
-target_link_options(caerl_core INTERFACE "LINKER:--export-dynamic-symbol=sgemm_")
+# (--undefined keeps core/gemm.o in the link even when nothing else references it)
+target_link_options(caerl_core INTERFACE "LINKER:--undefined=sgemm_" "LINKER:--export-dynamic-symbol=sgemm_")
 
 # the subcommands (cli/*.cpp but main), compiled once: linked by `caerl` and by the tests that
 # check the real option wiring

@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   caerl::cli::add_report_command(app);
 
   try {
-    caerl::gemm::backend();  // an unknown CAERL_GEMM is an error before anything runs
+    caerl::gemm::check_environment();  // an unknown CAERL_GEMM is an error before anything runs
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <mutex>
 
@@ -46,18 +47,26 @@ void resolve() {
   });
 }
 
-caerl::gemm::Backend choose() {
+// the backend CAERL_GEMM asks for, or the default; never throws (it runs inside LibTorch's
+// calls): what is wrong with the request goes to `problem` (check_environment() reports it)
+caerl::gemm::Backend choose(std::string* problem) {
   resolve();
   State& s = state();
   const char* env = std::getenv("CAERL_GEMM");
   const std::string want = env != nullptr ? env : "";
-  if (want == "blas") return caerl::gemm::Backend::kBlas;
-  if (want.empty() || want == "onednn") {
+  const auto fallback = s.dnnl != nullptr ? caerl::gemm::Backend::kOneDnn : caerl::gemm::Backend::kBlas;
+  std::string why;
+  if (want == "blas" && s.blas != nullptr) return caerl::gemm::Backend::kBlas;
+  if (want == "blas") {
+    why = "CAERL_GEMM=blas: no BLAS sgemm_ behind this executable";
+  } else if (want.empty() || want == "onednn") {
     if (s.dnnl != nullptr) return caerl::gemm::Backend::kOneDnn;
-    if (want == "onednn") throw caerl::Error("CAERL_GEMM=onednn: dnnl_sgemm (libdnnl.so.2) not found");
-    return caerl::gemm::Backend::kBlas;
+    if (want == "onednn") why = "CAERL_GEMM=onednn: dnnl_sgemm (libdnnl.so.2) not found";
+  } else {
+    why = "CAERL_GEMM='" + want + "': unknown GEMM backend; known: onednn, blas";
   }
-  throw caerl::Error("CAERL_GEMM='" + want + "': unknown GEMM backend; known: onednn, blas");
+  if (problem != nullptr) *problem = why;
+  return fallback;
 }
 
 std::string library_of(const void* fn) {
@@ -88,8 +97,15 @@ extern "C" __attribute__((visibility("default"))) void sgemm_(const char* transa
     // invalid arguments for oneDNN (it is stricter on leading dimensions): the BLAS decides
   }
   if (s.blas == nullptr) {
-    // no BLAS behind us: only reachable with degenerate sizes; do what BLAS does for them
+    // no BLAS behind us (backend() never picks it then): degenerate sizes are what oneDNN
+    // leaves to the BLAS; do what BLAS does for them. Anything else cannot be computed here,
+    // and a wrong product must not pass silently
     if (*m <= 0 || *n <= 0) return;
+    if (*k > 0 && *alpha != 0.0f) {
+      std::fprintf(stderr, "caerl: sgemm_ (%c%c, %d x %d x %d) refused by oneDNN and no BLAS to fall back on\n",
+                   *transa, *transb, *m, *n, *k);
+      std::abort();
+    }
     for (int j = 0; j < *n; ++j) {
       for (int i = 0; i < *m; ++i) {
         float& x = c[static_cast<std::int64_t>(j) * *ldc + i];
@@ -107,7 +123,7 @@ Backend backend() {
   State& s = state();
   int b = s.backend.load(std::memory_order_acquire);
   if (b < 0) {
-    b = static_cast<int>(choose());
+    b = static_cast<int>(choose(nullptr));
     int expected = -1;
     s.backend.compare_exchange_strong(expected, b);
     b = s.backend.load(std::memory_order_acquire);
@@ -115,10 +131,18 @@ Backend backend() {
   return static_cast<Backend>(b);
 }
 
+void check_environment() {
+  std::string problem;
+  choose(&problem);
+  CAERL_CHECK(problem.empty(), problem);
+}
+
 void set_backend(Backend b) {
   resolve();
   CAERL_CHECK(b != Backend::kOneDnn || state().dnnl != nullptr,
               "GEMM backend onednn: dnnl_sgemm (libdnnl.so.2) not found");
+  CAERL_CHECK(b != Backend::kBlas || state().blas != nullptr,
+              "GEMM backend blas: no BLAS sgemm_ behind this executable");
   state().backend.store(static_cast<int>(b), std::memory_order_release);
 }
 

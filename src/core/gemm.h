@@ -21,8 +21,12 @@ namespace caerl::gemm {
 enum class Backend { kOneDnn, kBlas };
 
 // the backend products run on now (chosen on first use: CAERL_GEMM=onednn|blas, default onednn
-// when dnnl_sgemm can be found; an unknown CAERL_GEMM value throws caerl::Error)
+// when dnnl_sgemm can be found). Never throws (it runs inside LibTorch's calls): a CAERL_GEMM that
+// cannot be honoured falls back to the default; check_environment() reports it
 Backend backend();
+// throws caerl::Error when CAERL_GEMM names an unknown or unavailable backend (executables call
+// it at start-up)
+void check_environment();
 // switch at run time (benchmarks measure both in one process); throws if oneDNN is asked for and
 // not available
 void set_backend(Backend b);

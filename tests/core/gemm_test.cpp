@@ -10,6 +10,7 @@
 #include <ATen/ops/mm.h>
 
 #include <catch2/catch.hpp>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <string>
@@ -50,7 +51,12 @@ TEST_CASE("LibTorch's float products go through caerl's sgemm_", "[unit][gemm]")
   const auto before = gemm::calls();
   (void)at::mm(a, b);
   CHECK(gemm::calls() > before);
-  CHECK(std::string(gemm::name(gemm::backend())) == (gemm::onednn_available() ? "onednn" : "blas"));
+  // the default is oneDNN when it is there; CAERL_GEMM=blas (a user's choice) is honoured
+  const char* env = std::getenv("CAERL_GEMM");
+  const std::string want = env != nullptr && std::string(env) == "blas" ? "blas"
+                           : gemm::onednn_available()                   ? "onednn"
+                                                                        : "blas";
+  CHECK(std::string(gemm::name(gemm::backend())) == want);
 }
 
 TEST_CASE("oneDNN and the BLAS agree on every layout LibTorch passes", "[unit][gemm]") {

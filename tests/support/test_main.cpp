@@ -5,10 +5,20 @@
 
 #include <catch2/catch.hpp>
 
+#include <cstdio>
+#include <exception>
+
+#include "core/gemm.h"
 #include "envs/mujoco_env.h"
 
 int main(int argc, char* argv[]) {
   caerl::envs::install_mujoco_handlers();
+  try {
+    caerl::gemm::check_environment();  // as caerl does: an unusable CAERL_GEMM is an error
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "caerl_tests: %s\n", e.what());
+    return 2;
+  }
   spdlog::set_level(spdlog::level::warn);
   return Catch::Session().run(argc, argv);
 }
