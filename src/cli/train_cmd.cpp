@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -84,6 +85,14 @@ void run_train(const TrainArgs& a) {
       }
       CAERL_CHECK(same, opts.run_dir, ": holds a run of a different config (", old_cfg,
                   ") and no checkpoint; refusing to overwrite it: choose another --out");
+      // ... and never a finished run whose checkpoints were removed: its results stay
+      std::ifstream status(opts.run_dir + "/status.yaml");
+      std::string line;
+      while (std::getline(status, line)) {
+        CAERL_CHECK(line != "state: finished", opts.run_dir,
+                    ": holds a finished run (status.yaml) without checkpoints; refusing to train it "
+                    "again over its results: choose another --out");
+      }
     }
   }
   opts.quiet = a.quiet;

@@ -203,8 +203,8 @@ class Run {
     const std::string ckpt_path = latest_checkpoint_path(dir_);
     // resuming needs the checkpoint: without it the run would start over and overwrite its results
     CAERL_CHECK(!opts_.resume || fs::exists(ckpt_path), dir_, ": nothing to resume (no ", ckpt_path,
-                "); the run stopped before its first checkpoint: start it again with `caerl train ",
-                dir_, "/config.yaml --out ", dir_, "`");
+                "); a run stopped before its first checkpoint starts again with `caerl train ", dir_,
+                "/config.yaml --out ", dir_, "` (a finished run is never restarted that way)");
     const bool resuming = opts_.resume;
     std::int64_t metrics_off = 0, episodes_off = 0;
     if (resuming) {
@@ -217,8 +217,18 @@ class Run {
                   "continue the run, or evaluate it with `caerl eval ", dir_, "`");
       restore(c, metrics_off, episodes_off);
       log_->info("resumed from {} at step {}", ckpt_path, t_);
-    } else {
-      std::ofstream(dir_ + "/config.yaml") << config::to_yaml(cfg_, true);
+    }
+    // the resolved config, also on resume: a resume may extend train.total_steps (the one key the
+    // config hash leaves out), and config.yaml must say what the run is trained for (reports read
+    // it); temp file + rename, so a kill never leaves half a config
+    {
+      const std::string tmp = dir_ + "/config.yaml.tmp";
+      {
+        std::ofstream out(tmp);
+        out << config::to_yaml(cfg_, true);
+        CAERL_CHECK(out.good(), tmp, ": write failed (disk full?)");
+      }
+      fs::rename(tmp, dir_ + "/config.yaml");
     }
     metrics_ = std::make_unique<CsvFile>(dir_ + "/metrics.csv", kMetricsHeader, resuming, metrics_off);
     episodes_ = std::make_unique<CsvFile>(dir_ + "/episodes.csv", kEpisodesHeader, resuming, episodes_off);

@@ -20,12 +20,15 @@ YAML
 "$caerl" train "$work/cfg.yaml" --out "$work/killed" --quiet &
 pid=$!
 # wait for the second checkpoint to exist, then kill at a random later moment
+ready=0
 for _ in $(seq 600); do
   if [[ -f "$work/killed/checkpoints/latest.ckpt" ]] && grep -q "step: 1[4-9]" "$work/killed/status.yaml" 2>/dev/null; then
+    ready=1
     break
   fi
   sleep 0.1
 done
+[[ $ready -eq 1 ]] || { kill -9 "$pid" 2>/dev/null || true; echo "FAIL: no checkpoint after 60 s (machine too slow?)"; exit 1; }
 sleep "0.$((RANDOM % 9 + 1))"
 kill -9 "$pid" 2>/dev/null || true
 wait "$pid" 2>/dev/null || true
@@ -60,4 +63,10 @@ if "$caerl" train "$work/cfg.yaml" --set seed=4 --out "$work/nockpt" --quiet 2> 
 fi
 grep -q "different config" "$work/err.txt" || { echo "FAIL: message: $(cat "$work/err.txt")"; exit 1; }
 cmp "$work/full/metrics.csv" "$work/nockpt/metrics.csv" || { echo "FAIL: metrics.csv touched"; exit 1; }
-echo "no checkpoint: resume refused, another config refused, results untouched"
+# ... and so does re-training the same config over a finished run whose checkpoints are gone
+if "$caerl" train "$work/cfg.yaml" --out "$work/nockpt" --quiet 2> "$work/err.txt"; then
+  echo "FAIL: a finished run was trained again over its results"; exit 1
+fi
+grep -q "holds a finished run" "$work/err.txt" || { echo "FAIL: message: $(cat "$work/err.txt")"; exit 1; }
+cmp "$work/full/metrics.csv" "$work/nockpt/metrics.csv" || { echo "FAIL: metrics.csv touched"; exit 1; }
+echo "no checkpoint: resume refused, another config refused, a finished run kept, results untouched"
