@@ -69,6 +69,9 @@ void run_sweep(const SweepArgs& a) {
   const std::string root = a.out.empty() ? sweep::default_root(s) : a.out;
   CAERL_CHECK(a.backend == "local" || a.backend == "slurm", "sweep: --backend is local or slurm, got '",
               a.backend, "'");
+  // before anything is written: configs/ must never hold settings the run directories were not
+  // trained with (queued Slurm tasks read them)
+  sweep::check_no_conflicts(s, root);
   if (a.dry_run) {
     print_plan(s, root);
     return;
