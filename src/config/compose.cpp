@@ -175,7 +175,10 @@ bool check_quotes(const YAML::Node& n, const std::string& text, const std::strin
   return false;
 }
 
-bool read_text(const std::string& path, std::string& out, std::string& why) {
+// the text of a config file, at most 16 MiB. Includes must be regular files (a device or a FIFO
+// would block or never end); the file named on the command line may also be a pipe, e.g. a
+// process substitution `<(...)` (the size cap ends /dev/zero-like streams)
+bool read_text(const std::string& path, bool regular_only, std::string& out, std::string& why) {
   std::error_code ec;
   if (!fs::exists(path, ec)) {
     why = "no such file";
@@ -185,14 +188,8 @@ bool read_text(const std::string& path, std::string& out, std::string& why) {
     why = "is a directory";
     return false;
   }
-  // not a device or a FIFO (which would block or never end), and of a config file's size
-  if (!fs::is_regular_file(path, ec)) {
+  if (regular_only && !fs::is_regular_file(path, ec)) {
     why = "not a regular file";
-    return false;
-  }
-  constexpr std::uintmax_t kMaxBytes = 16u << 20;
-  if (fs::file_size(path, ec) > kMaxBytes) {
-    why = "larger than 16 MiB: not a config file";
     return false;
   }
   std::ifstream in(path, std::ios::binary);
@@ -200,9 +197,17 @@ bool read_text(const std::string& path, std::string& out, std::string& why) {
     why = std::strerror(errno);
     return false;
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  out = ss.str();
+  constexpr std::size_t kMaxBytes = 16u << 20;
+  std::string text;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxBytes) {
+      why = "larger than 16 MiB: not a config file";
+      return false;
+    }
+  }
+  out = std::move(text);
   return true;
 }
 
@@ -229,7 +234,7 @@ class Composer {
   Tree file(const std::string& path, const Source* from) {
     d_.open(path);
     std::string text, why;
-    if (!read_text(path, text, why)) {
+    if (!read_text(path, from != nullptr, text, why)) {
       if (from) {
         d_.add(*from, "include", "cannot read '" + path + "': " + why);
       } else {
@@ -249,8 +254,13 @@ class Composer {
       docs = YAML::LoadAll(text);
     } catch (const YAML::Exception& e) {
       // YAML forbids tabs in indentation; yaml-cpp's message ("illegal map value") does not say so
-      const bool tab_indent = text.find("\n\t") != std::string::npos || text.rfind('\t', 0) == 0 ||
-                              text.find(" \t") != std::string::npos;
+      bool tab_indent = false;  // a tab among a line's leading blanks
+      for (std::size_t i = 0; i < text.size() && !tab_indent; ++i) {
+        if (i > 0 && text[i - 1] != '\n') continue;
+        for (std::size_t j = i; j < text.size() && (text[j] == ' ' || text[j] == '\t'); ++j) {
+          if (text[j] == '\t') tab_indent = true;
+        }
+      }
       d_.add(source_of(e.mark, name), "",
              "YAML syntax error: " + e.msg + (tab_indent ? " (the file indents with tabs: YAML allows spaces only)" : ""));
       return Tree::map(Source{name});

@@ -310,8 +310,9 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
     RunRecord r = from_config(d, d + "/config.yaml");
     const sweep::RunStatus st = sweep::read_status(d, r.total_steps);
     r.state = st.state;
-    // running: the trainer is appending; stopped: it was killed, possibly mid-row
-    read_metrics(d + "/metrics.csv", st.state == "running" || st.state == "stopped", r, problems);
+    // a run not known to be finished may be mid-row: running (appending), stopped (killed),
+    // failed (e.g. a full disk), pending (killed before its first status.yaml), interrupted
+    read_metrics(d + "/metrics.csv", st.state != "done" && st.state != "partial", r, problems);
     r.steps_done = std::max(st.step, r.eval_steps.empty() ? 0 : r.eval_steps.back());
     r.steps_per_s = read_timing_sps(d + "/timing.yaml");
     const double from = (1.0 - final_fraction) * static_cast<double>(r.total_steps);
