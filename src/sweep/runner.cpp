@@ -325,6 +325,16 @@ int run_local(const Sweep& s, const LocalOptions& o) {
       } else if (st[i].state == "interrupted" || (seen_interrupts > 0 && st[i].state != "failed")) {
         label[i] = "interrupted";
         ++interrupted;
+        if (st[i].state != "interrupted") {
+          // stopped, but not by its own checkpoint-and-exit (a signal, a crash): it resumes from
+          // its previous checkpoint; say how it ended, with its log
+          const std::string how = WIFSIGNALED(wstatus) ? "signal " + std::to_string(WTERMSIG(wstatus))
+                                                       : "exit " + std::to_string(WEXITSTATUS(wstatus));
+          label[i] = "interrupted (" + how + ", no checkpoint)";
+          say("caerl sweep: run " + s.runs[i].name + " ended by " + how +
+              " before writing its interrupt checkpoint; it resumes from its previous one. Last lines of " +
+              log_path(o.root, s.runs[i]) + ":\n" + tail(log_path(o.root, s.runs[i]), 12));
+        }
       } else {
         ++failed;
         const std::string why = WIFSIGNALED(wstatus) ? "signal " + std::to_string(WTERMSIG(wstatus))
