@@ -208,6 +208,8 @@ class Run {
     const bool resuming = opts_.resume;
     std::int64_t metrics_off = 0, episodes_off = 0;
     if (resuming) {
+      // a truncated or corrupt checkpoint is refused like another config's: the run directory
+      // keeps its state (a finished run stays finished)
       const Checkpoint c = read_checkpoint(ckpt_path);
       CAERL_CHECK(c.config_hash == hash_, "checkpoint ", ckpt_path,
                   " was written by a different config (hash ", c.config_hash, ", this config ", hash_,
@@ -248,8 +250,13 @@ class Run {
                env_var("OPENBLAS_L2_SIZE"), algos::torch_threads());
 
     if (!resuming) {
-      begin_episode();
-      evaluate_and_record();  // the untrained policy at step 0
+      try {
+        begin_episode();
+        evaluate_and_record();  // the untrained policy at step 0
+      } catch (const std::exception& e) {
+        mark_failed(e.what());
+        throw;
+      }
     }
     write_status("running");
     const auto t_start = Clock::now();
@@ -273,15 +280,7 @@ class Run {
         if (t_ % cfg_.train.checkpoint_every == 0 || t_ == cfg_.train.total_steps) save_checkpoint(ckpt_path);
       }
     } catch (const std::exception& e) {
-      // whatever stopped the loop (a non-finite loss or action, a failed write, ...): the run is
-      // failed, not merely stopped (a resume would meet the same error), and the log says why;
-      // checkpoints/latest.ckpt stays the last good state
-      log_->error("failed at step {}: {}", t_, e.what());
-      try {
-        write_status("failed");
-      } catch (const std::exception& e2) {
-        log_->error("could not write status.yaml: {}", e2.what());
-      }
+      mark_failed(e.what());
       throw;
     }
     res.steps = t_;
@@ -429,6 +428,19 @@ class Run {
                t_, cfg_.train.total_steps, 100.0 * static_cast<double>(t_) / static_cast<double>(cfg_.train.total_steps),
                sps, format_duration(eta), last_eval_, last_eval_step_, last_ep_return_);
     write_status("running");
+  }
+
+  // whatever stopped the run in its step-0 evaluation or its loop (a non-finite loss or action,
+  // a failed write, ...): it is failed, not merely stopped (a resume would meet the same error),
+  // and the log says why; checkpoints/latest.ckpt stays the last good state. Refusals (another
+  // config, a lowered budget, an unreadable checkpoint) are not failures and do not come here
+  void mark_failed(const char* what) {
+    log_->error("failed at step {}: {}", t_, what);
+    try {
+      write_status("failed");
+    } catch (const std::exception& e) {
+      log_->error("could not write status.yaml: {}", e.what());
+    }
   }
 
   void write_status(const std::string& state) {
