@@ -6,7 +6,6 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +16,7 @@
 #include "cli/option_checks.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
+#include "sweep/runner.h"
 #include "train/trainer.h"
 
 namespace caerl::cli {
@@ -73,26 +73,17 @@ void run_train(const TrainArgs& a) {
                 ": exists and is not a directory; --out names the run directory");
     // re-running into an existing run directory continues it (sweeps rely on this)
     opts.resume = fs::exists(train::latest_checkpoint_path(opts.run_dir));
-    const std::string old_cfg = opts.run_dir + "/config.yaml";
-    if (!opts.resume && fs::exists(old_cfg)) {
+    if (!opts.resume) {
       // a run directory without a checkpoint (stopped before its first one) starts over, but only
-      // for the same run: never overwrite the results of another config
-      bool same = false;
-      try {
-        same = config::config_hash(config::load_run_config(old_cfg, {})) == config::config_hash(cfg);
-      } catch (const Error&) {
-        same = false;
-      }
-      CAERL_CHECK(same, opts.run_dir, ": holds a run of a different config (", old_cfg,
-                  ") and no checkpoint; refusing to overwrite it: choose another --out");
-      // ... and never a finished run whose checkpoints were removed: its results stay
-      std::ifstream status(opts.run_dir + "/status.yaml");
-      std::string line;
-      while (std::getline(status, line)) {
-        CAERL_CHECK(line != "state: finished", opts.run_dir,
-                    ": holds a finished run (status.yaml) without checkpoints; refusing to train it "
-                    "again over its results: choose another --out");
-      }
+      // for the same run: never over the results of another config (an unreadable config.yaml
+      // counts as another) ...
+      const std::string conflict = sweep::config_conflict(opts.run_dir, cfg, "command");
+      CAERL_CHECK(conflict.empty(), opts.run_dir, ": holds a run of a different config and no checkpoint; "
+                  "refusing to overwrite it: choose another --out (", conflict, ")");
+      // ... and never over a finished run whose checkpoints were removed
+      CAERL_CHECK(!sweep::read_status(opts.run_dir, cfg.train.total_steps).finished(), opts.run_dir,
+                  ": holds a finished run (status.yaml) without checkpoints; refusing to train it "
+                  "again over its results: choose another --out");
     }
   }
   opts.quiet = a.quiet;

@@ -312,7 +312,7 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
     r.state = st.state;
     // a run not known to be finished may be mid-row: running (appending), stopped (killed),
     // failed (e.g. a full disk), pending (killed before its first status.yaml), interrupted
-    read_metrics(d + "/metrics.csv", st.state != "done" && st.state != "partial", r, problems);
+    read_metrics(d + "/metrics.csv", !st.finished(), r, problems);
     r.steps_done = std::max(st.step, r.eval_steps.empty() ? 0 : r.eval_steps.back());
     r.steps_per_s = read_timing_sps(d + "/timing.yaml");
     const double from = (1.0 - final_fraction) * static_cast<double>(r.total_steps);
@@ -332,7 +332,7 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
     r.constant_final = r.final_evals >= 3 && same;
     // a finished run without evaluations (an empty metrics.csv) or without one in its window
     // cannot be scored: shown with the not-finished runs, saying why
-    if (r.state != "done" && r.state != "partial") r.problem.clear();  // not finished: no rows yet is normal
+    if (!st.finished()) r.problem.clear();  // not finished: no rows yet is normal
     if (r.complete() && r.eval_steps.empty()) {
       r.state = "incomplete";
     } else if (r.complete() && r.final_evals == 0) {

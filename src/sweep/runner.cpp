@@ -72,7 +72,8 @@ RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_
   return s;
 }
 
-std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg) {
+std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg,
+                            const std::string& who) {
   const std::string path = run_dir + "/config.yaml";
   if (!fs::exists(path)) return "";
   config::RunConfig old;
@@ -88,11 +89,11 @@ std::string config_conflict(const std::string& run_dir, const config::RunConfig&
   std::string la, lb;
   while (std::getline(a, la) && std::getline(b, lb)) {
     if (la != lb && la.find("total_steps:") == std::string::npos) {
-      return path + ": trained with a different config than the sweep's (run: '" + trim(la) +
-             "', sweep: '" + trim(lb) + "')";
+      return path + ": trained with a different config than the " + who + "'s (run: '" + trim(la) +
+             "', " + who + ": '" + trim(lb) + "')";
     }
   }
-  return path + ": trained with a different config than the sweep's";
+  return path + ": trained with a different config than the " + who + "'s";
 }
 
 void check_no_conflicts(const Sweep& s, const std::string& root) {
@@ -110,6 +111,12 @@ void check_no_conflicts(const Sweep& s, const std::string& root) {
 }
 
 namespace {
+
+// how a child ended, from waitpid's status: "signal 15", "exit 1"
+std::string exit_text(int wstatus) {
+  return WIFSIGNALED(wstatus) ? "signal " + std::to_string(WTERMSIG(wstatus))
+                              : "exit " + std::to_string(WEXITSTATUS(wstatus));
+}
 
 std::string with_commas(std::int64_t v) {
   std::string s = std::to_string(v);
@@ -209,7 +216,6 @@ pid_t spawn(const std::string& caerl, const std::vector<std::string>& args, cons
 }  // namespace
 
 int run_local(const Sweep& s, const LocalOptions& o) {
-  check_no_conflicts(s, o.root);
   const std::size_t n = s.runs.size();
   std::error_code ec;
   fs::create_directories(fs::path(o.root) / "logs", ec);
@@ -328,8 +334,7 @@ int run_local(const Sweep& s, const LocalOptions& o) {
         if (st[i].state != "interrupted") {
           // stopped, but not by its own checkpoint-and-exit (a signal, a crash): it resumes from
           // its previous checkpoint; say how it ended, with its log
-          const std::string how = WIFSIGNALED(wstatus) ? "signal " + std::to_string(WTERMSIG(wstatus))
-                                                       : "exit " + std::to_string(WEXITSTATUS(wstatus));
+          const std::string how = exit_text(wstatus);
           label[i] = "interrupted (" + how + ", no checkpoint)";
           say("caerl sweep: run " + s.runs[i].name + " ended by " + how +
               " before writing its interrupt checkpoint; it resumes from its previous one. Last lines of " +
@@ -337,8 +342,7 @@ int run_local(const Sweep& s, const LocalOptions& o) {
         }
       } else {
         ++failed;
-        const std::string why = WIFSIGNALED(wstatus) ? "signal " + std::to_string(WTERMSIG(wstatus))
-                                                     : "exit " + std::to_string(WEXITSTATUS(wstatus));
+        const std::string why = exit_text(wstatus);
         label[i] = "FAILED (" + why + ")";
         say("caerl sweep: run " + s.runs[i].name + " failed (" + why + "); the other runs go on. Last lines of " +
             log_path(o.root, s.runs[i]) + ":\n" + tail(log_path(o.root, s.runs[i]), 12) +
@@ -404,7 +408,6 @@ std::string index_ranges(const std::vector<std::size_t>& idx) {
 
 int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   const fs::path root = fs::absolute(o.root);
-  check_no_conflicts(s, root.string());
   const fs::path dir = root / "slurm";
   std::error_code ec;
   fs::create_directories(dir, ec);

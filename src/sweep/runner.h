@@ -24,12 +24,17 @@ struct RunStatus {
   double steps_per_s = 0.0;
   double last_eval_return = 0.0;
   std::int64_t last_eval_step = -1;  // -1: no evaluation yet
+  // the trainer wrote "finished" (done or partial)
+  bool finished() const { return state == "done" || state == "partial"; }
 };
 RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps);
 // "" when run_dir holds no run yet or a run of cfg (train.total_steps aside); else why not,
-// naming run_dir/config.yaml and the first differing setting
-std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg);
-// throws one caerl::Error listing every run directory of the sweep that holds another config
+// naming run_dir/config.yaml and the first differing setting; `who` names where cfg comes from
+// ("sweep": "... than the sweep's (run: 'tau: 0.005', sweep: 'tau: 0.01')")
+std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg,
+                            const std::string& who = "sweep");
+// throws one caerl::Error listing every run directory of the sweep that holds another config;
+// run_local and run_slurm expect their caller (caerl sweep) to have called it
 void check_no_conflicts(const Sweep& s, const std::string& root);
 
 // "run  state  step  steps/s  last eval  ETA" with one row per run; `extra` overrides the state
