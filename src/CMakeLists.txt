@@ -2,6 +2,7 @@
 add_library(caerl_core STATIC
   core/strings.cpp
   core/gemm.cpp
+  core/stop_signal.cpp
   envs/env.cpp
   envs/mujoco_env.cpp
   envs/hopper.cpp

@@ -7,6 +7,7 @@ add_executable(caerl_tests
   core/rng_test.cpp
   core/strings_test.cpp
   core/gemm_test.cpp
+  core/stop_signal_test.cpp
   envs/env_spec_test.cpp
   envs/hopper_test.cpp
   envs/walker2d_test.cpp
@@ -60,6 +61,12 @@ add_test(NAME resume_after_kill
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train/resume_after_kill.sh $<TARGET_FILE:caerl>
           ${CMAKE_CURRENT_BINARY_DIR}/resume_after_kill)
 set_tests_properties(resume_after_kill PROPERTIES LABELS "smoke;slow" TIMEOUT 600)
+
+# SIGTERM mid-update, again and again: every stop clean, the result identical to an uninterrupted run
+add_test(NAME interrupt_storm
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train/interrupt_storm.sh $<TARGET_FILE:caerl>
+          ${CMAKE_CURRENT_BINARY_DIR}/interrupt_storm)
+set_tests_properties(interrupt_storm PROPERTIES LABELS "smoke;slow" TIMEOUT 900)
 
 # sweeps: the local backend end to end (failure isolation, resume, SIGINT), and the Slurm backend
 # on a real one-node cluster on localhost (installs slurm-wlm and munge; needs root, else skipped)

@@ -3,7 +3,6 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -16,6 +15,7 @@
 #include "cli/option_checks.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
+#include "core/stop_signal.h"
 #include "sweep/runner.h"
 #include "train/trainer.h"
 
@@ -24,13 +24,6 @@ namespace caerl::cli {
 namespace {
 
 std::atomic<bool> g_stop{false};
-
-extern "C" void on_signal(int) {
-  g_stop.store(true);
-  // a second Ctrl-C kills the process at once
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
-}
 
 void check_blas() {
   const std::string lib = algos::blas_library();
@@ -88,10 +81,11 @@ void run_train(const TrainArgs& a) {
   }
   opts.quiet = a.quiet;
   opts.stop = &g_stop;
+  // Ctrl-C / SIGTERM stop the run with a checkpoint (a second one kills); taken by a thread of
+  // their own, before torch starts any thread, so no handler ever interrupts the computation
+  const StopSignal stop_signal(&g_stop);
   algos::set_torch_threads(static_cast<int>(cfg.train.threads));
   check_blas();
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
   const train::TrainResult r = train::train(cfg, opts);
   if (r.interrupted) throw Error("train: interrupted at step " + std::to_string(r.steps) +
                                  " (checkpoint written; resume with `caerl train --resume " +

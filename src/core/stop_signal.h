@@ -1,0 +1,32 @@
+// SIGINT and SIGTERM as a stop flag, without ever running a signal handler on a computing thread.
+//
+// A handler that ran while oneDNN's sgemm computed corrupted the heap on this machine (4 crashes
+// in 13 SIGTERMs of an RMF run, none in 14 with CAERL_GEMM=blas; docs/training.md; the mechanism
+// was not pinned down). So the signals are blocked in the constructing thread (and in every
+// thread it creates afterwards) and taken by one thread of ours that waits for them with
+// sigtimedwait: no handler runs anywhere. The first signal sets the flag; the second one
+// ends the process by that signal at once (a second Ctrl-C kills).
+#pragma once
+
+#include <atomic>
+#include <memory>
+
+namespace caerl {
+
+class StopSignal {
+ public:
+  // construct before any computing thread starts: threads created earlier keep their own mask
+  explicit StopSignal(std::atomic<bool>* flag);
+  ~StopSignal();  // stops the waiting thread and restores the caller's signal mask
+  StopSignal(const StopSignal&) = delete;
+  StopSignal& operator=(const StopSignal&) = delete;
+
+  // the signal that set the flag (SIGINT or SIGTERM), 0 before any
+  int received() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace caerl

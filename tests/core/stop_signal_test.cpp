@@ -1,0 +1,66 @@
+#include "core/stop_signal.h"
+
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <thread>
+
+namespace {
+
+bool blocked_here(int sig) {
+  sigset_t now;
+  pthread_sigmask(SIG_BLOCK, nullptr, &now);
+  return sigismember(&now, sig) == 1;
+}
+
+bool wait_for(const std::atomic<bool>& flag) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (!flag.load() && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return flag.load();
+}
+
+}  // namespace
+
+// A broken StopSignal lets SIGTERM reach its default action: the test binary dies, and fails.
+TEST_CASE("StopSignal turns SIGTERM and SIGINT into a flag, off the computing thread", "[unit][core]") {
+  for (int sig : {SIGTERM, SIGINT}) {
+    CAPTURE(sig);
+    const bool was_blocked = blocked_here(sig);
+    struct sigaction before {};
+    sigaction(sig, nullptr, &before);
+    std::atomic<bool> stop{false};
+    {
+      caerl::StopSignal s(&stop);
+      // blocked in this thread and in the threads it starts from now on: no handler can run there
+      CHECK(blocked_here(SIGINT));
+      CHECK(blocked_here(SIGTERM));
+      bool child_blocked = false;
+      std::thread([&] { child_blocked = blocked_here(sig); }).join();
+      CHECK(child_blocked);
+      CHECK(s.received() == 0);
+      REQUIRE(::kill(::getpid(), sig) == 0);  // process-directed, as from a shell or a sweep
+      REQUIRE(wait_for(stop));
+      CHECK(s.received() == sig);
+    }
+    // the caller's mask and disposition come back
+    CHECK(blocked_here(sig) == was_blocked);
+    struct sigaction after {};
+    sigaction(sig, nullptr, &after);
+    CHECK(after.sa_handler == before.sa_handler);
+  }
+}
+
+TEST_CASE("StopSignal leaves the flag alone without a signal", "[unit][core]") {
+  std::atomic<bool> stop{false};
+  {
+    caerl::StopSignal s(&stop);
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  CHECK_FALSE(stop.load());
+}
