@@ -22,3 +22,9 @@ if(CAERL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# cross-check tools, built on request only (docs/learning.md):
+#   cmake --build --preset release --target env_pipe
+add_executable(env_pipe EXCLUDE_FROM_ALL scripts/crosscheck/env_pipe.cpp)
+target_link_libraries(env_pipe PRIVATE caerl_core caerl_warnings)
+target_include_directories(env_pipe PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
