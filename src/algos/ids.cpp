@@ -7,4 +7,6 @@ const std::vector<std::string>& algo_ids() {
   return ids;
 }
 
+bool uses_cae_encoder(const std::string& algo) { return algo == "cae_td3" || algo == "cae_td3_fo"; }
+
 }  // namespace caerl::algos

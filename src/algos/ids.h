@@ -9,4 +9,7 @@ namespace caerl::algos {
 
 const std::vector<std::string>& algo_ids();
 
+// the algorithms built on the CAE history encoder (algo.cae.* applies to them)
+bool uses_cae_encoder(const std::string& algo);
+
 }  // namespace caerl::algos

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "algos/algorithm.h"
+#include "algos/ids.h"
 #include "buffer/replay_buffer.h"
 #include "core/gemm.h"
 #include "config/schema.h"
@@ -393,7 +394,7 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
   const bool lstm = o.algo == "lstm_td3";  // its own script: histories of N steps, reference sizes
   const bool rmf = o.algo == "rmf";  // pomdp-baselines' recurrent TD3 on subsequences of L steps
   // CAE-TD3 (and -FO: no action encoder): windows of N + 1 steps of obs_dim, the main design
-  const bool cae = o.algo == "cae_td3" || o.algo == "cae_td3_fo";
+  const bool cae = algos::uses_cae_encoder(o.algo);
   bool run_python = !o.python.empty() && (o.algo == "td3" || o.algo == "fw_td3" || lstm || rmf || cae);
   const std::string script =
       (std::filesystem::path(o.script_dir) /

@@ -13,6 +13,7 @@
 #include <optional>
 #include <utility>
 
+#include "algos/ids.h"
 #include "config/yaml_tree.h"
 #include "core/strings.h"
 
@@ -198,8 +199,7 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
     return t.where;
   };
   const auto& cae = c.algo.cae;
-  const bool uses_cae = c.algo.name == "cae_td3" || c.algo.name == "cae_td3_fo";
-  if (uses_cae && cae.heads > 0 && cae.channels % cae.heads != 0) {
+  if (algos::uses_cae_encoder(c.algo.name) && cae.heads > 0 && cae.channels % cae.heads != 0) {
     d.add(at({"algo", "cae", "heads"}, {"algo", "cae", "channels"}), "algo.cae.heads",
           "must divide algo.cae.channels (" + std::to_string(cae.channels) + "), got " +
               std::to_string(cae.heads));
