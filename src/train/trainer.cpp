@@ -248,6 +248,15 @@ class Run {
     log_->info("GEMM {}; BLAS {}, OPENBLAS_CORETYPE={}, OPENBLAS_L2_SIZE={}, {} torch thread(s)",
                gemm::describe(), algos::blas_library(), env_var("OPENBLAS_CORETYPE"),
                env_var("OPENBLAS_L2_SIZE"), algos::torch_threads());
+    // legal, and handy for a quick look, but degenerate: say so where the user will look
+    if (cfg_.eval.every > cfg_.train.total_steps) {
+      log_->warn("warning: eval.every ({}) > train.total_steps ({}): the run is evaluated at step 0 only, and "
+                 "`caerl report` cannot score it", cfg_.eval.every, cfg_.train.total_steps);
+    }
+    if (start_steps_ >= cfg_.train.total_steps) {
+      log_->warn("warning: train.start_steps ({}) >= train.total_steps ({}): every action is random and the "
+                 "networks are never updated", start_steps_, cfg_.train.total_steps);
+    }
 
     if (!resuming) {
       try {
