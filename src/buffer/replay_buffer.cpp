@@ -19,6 +19,15 @@ EpisodeStart parse_episode_start(const std::string& name) {
   throw Error("unknown buffer.episode_start '" + name + "'; known: zero_pad, random_prefix");
 }
 
+namespace {
+// what the flat storage takes: per slot an observation, an action, a reward, the flags byte and
+// the step-in-episode counter (the same sum, before allocating and after)
+double storage_bytes(std::int64_t slots, int obs_dim, int act_dim) {
+  return static_cast<double>(slots) *
+         (sizeof(float) * static_cast<double>(obs_dim + act_dim + 1) + sizeof(std::uint8_t) + sizeof(std::int32_t));
+}
+}  // namespace
+
 ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, std::int64_t capacity)
     : obs_dim_(obs_dim),
       act_dim_(act_dim),
@@ -28,8 +37,7 @@ ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, std::int64_t capacity)
   CAERL_CHECK(capacity > 0, "replay buffer: capacity must be positive");
   // what it will take, before taking it: a capacity typo should be an error naming the key, not
   // std::bad_alloc (or the machine swapping)
-  const double need = static_cast<double>(slots_) *
-                      (sizeof(float) * static_cast<double>(obs_dim_ + act_dim_ + 1) + 1.0 + sizeof(std::int32_t));
+  const double need = storage_bytes(slots_, obs_dim_, act_dim_);
   const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
   CAERL_CHECK(ram <= 0 || need <= ram, "buffer.capacity ", capacity, ": the replay buffer would need ",
               need / (1 << 30), " GiB (", obs_dim_, " + ", act_dim_, " floats per step), more than this "
@@ -48,8 +56,7 @@ ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, std::int64_t capacity)
 }
 
 std::size_t ReplayBuffer::bytes() const {
-  return obs_.size() * sizeof(float) + act_.size() * sizeof(float) +
-         reward_.size() * sizeof(float) + flags_.size() + t_in_ep_.size() * sizeof(std::int32_t);
+  return static_cast<std::size_t>(storage_bytes(slots_, obs_dim_, act_dim_));
 }
 
 std::int64_t ReplayBuffer::size() const { return stored_; }
