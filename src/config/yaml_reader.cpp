@@ -157,6 +157,10 @@ bool parse_scalar(const Tree& t, double& out, std::string& note) {
     note = " (outside the double range)";
     return false;
   }
+  if (errno == ERANGE && v == 0.0) {
+    note = " (too small for a double: it would read as 0)";
+    return false;
+  }
   out = v;
   return true;
 }

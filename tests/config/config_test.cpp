@@ -326,6 +326,9 @@ TEST_CASE("range and choice checks", "[unit][config]") {
         "t.yaml:2:13: algo.actor_lr: expected a positive finite number, got .inf");
   CHECK(errors_of_text("algo:\n  exploration_noise: .inf\n") ==
         "t.yaml:2:22: algo.exploration_noise: expected a finite number >= 0, got .inf");
+  // a literal that underflows is not silently a zero
+  CHECK(errors_of_text("algo:\n  tau: 1e-999\n") ==
+        "t.yaml:2:8: algo.tau: expected a number, got 1e-999 (too small for a double: it would read as 0)");
   CHECK(errors_of_text("algo:\n  history: -2\n") ==
         "t.yaml:2:12: algo.history: expected an integer >= -1, got -2");
   CHECK(errors_of_text("train:\n  batch_size: 0\n") ==
