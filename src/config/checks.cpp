@@ -70,14 +70,17 @@ std::string ChoiceCheck::operator()(const std::string& v) const {
 
 std::string ChoiceCheck::describe() const { return "one of: " + join(choices_); }
 
-std::string EachPositiveCheck::operator()(const std::vector<std::int64_t>& v) const {
+std::ptrdiff_t EachPositiveCheck::first_bad(const std::vector<std::int64_t>& v) const {
   for (std::size_t i = 0; i < v.size(); ++i) {
-    if (v[i] <= 0) {
-      return "expected positive integers, got " + std::to_string(v[i]) + " at [" +
-             std::to_string(i) + "]";
-    }
+    if (v[i] <= 0) return static_cast<std::ptrdiff_t>(i);
   }
-  return {};
+  return -1;
+}
+
+std::string EachPositiveCheck::operator()(const std::vector<std::int64_t>& v) const {
+  const auto i = first_bad(v);
+  if (i < 0) return {};
+  return "expected a positive integer, got " + std::to_string(v[static_cast<std::size_t>(i)]);
 }
 
 std::string IdentifierCheck::operator()(const std::string& v) const {

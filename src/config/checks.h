@@ -61,6 +61,8 @@ class ChoiceCheck {
 class EachPositiveCheck {
  public:
   std::string operator()(const std::vector<std::int64_t>& v) const;
+  // the index of the first element that fails, -1 if none (the reader points there)
+  std::ptrdiff_t first_bad(const std::vector<std::int64_t>& v) const;
   std::string describe() const { return "each > 0"; }
 };
 

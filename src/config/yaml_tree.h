@@ -113,7 +113,8 @@ class Reader {
     if (!read(e->value, path, value)) return;
     const std::string problem = run_check(check, value);
     if (!problem.empty()) {
-      d_.add(e->value.where, path, problem);
+      const auto [where, at] = blame(check, value, e->value, path);
+      d_.add(where, at, problem);
       return;
     }
     ref = std::move(value);
@@ -146,6 +147,19 @@ class Reader {
   }
 
  private:
+  // where a failed check points: the value's node, or for a per-element check of a list, the
+  // first failing element (its own line:column and path[i])
+  template <class C, class T>
+  static std::pair<Source, std::string> blame(const C&, const T&, const Tree& t, const std::string& path) {
+    return {t.where, path};
+  }
+  static std::pair<Source, std::string> blame(const EachPositiveCheck& c, const std::vector<std::int64_t>& v,
+                                              const Tree& t, const std::string& path) {
+    const auto i = c.first_bad(v);
+    if (i < 0 || t.kind != Tree::Kind::kList || static_cast<std::size_t>(i) >= t.items.size()) return {t.where, path};
+    return {t.items[static_cast<std::size_t>(i)].where, path + "[" + std::to_string(i) + "]"};
+  }
+
   template <class T>
   bool read(const Tree& t, const std::string& path, T& out) {
     std::string note;

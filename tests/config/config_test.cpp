@@ -336,7 +336,7 @@ TEST_CASE("range and choice checks", "[unit][config]") {
   CHECK(errors_of_text("train:\n  start_steps: -1\n") ==
         "t.yaml:2:16: train.start_steps: expected an integer >= 0, got -1");
   CHECK(errors_of_text("algo:\n  hidden: [64, 0]\n") ==
-        "t.yaml:2:11: algo.hidden: expected positive integers, got 0 at [1]");
+        "t.yaml:2:16: algo.hidden[1]: expected a positive integer, got 0");
   CHECK(errors_of_text("experiment: a/b\n") ==
         "t.yaml:1:13: experiment: expected a non-empty name of letters, digits, '_', '.', '-', "
         "got 'a/b'");
