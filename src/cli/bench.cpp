@@ -249,7 +249,7 @@ void add_bench_command(CLI::App& app) {
   upd->add_option("--env", u->env, "Environment id (sets the observation and action sizes)")
       ->capture_default_str()
       ->check(one_of(envs::env_ids()));
-  upd->add_option("--obs", u->obs, "Observation model")->capture_default_str();
+  upd->add_option("--obs", u->obs, "Observation model")->capture_default_str()->check(observation_model());
   upd->add_option("--batch", u->batch, "Batch size (default: the algorithm's)")->check(positive_integer());
   upd->add_option("--set", u->sets, "Config override for the algorithm, e.g. --set algo.cae.channels=16")
       ->allow_extra_args(false);

@@ -17,6 +17,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "config/checks.h"
 #include "core/strings.h"
 
 namespace caerl::cli {
@@ -99,6 +100,12 @@ inline CLI::Validator one_of(std::vector<std::string> ids) {
         return "unknown value '" + s + "'; " + did_you_mean(s, ids);
       },
       "", "ONE_OF");
+}
+
+// an observation model (full|position|velocity[+flicker:P][+noise:S][+missing:P]), checked as
+// env.obs is in a config file, so the error names the option rather than a --set
+inline CLI::Validator observation_model() {
+  return CLI::Validator([](std::string& s) { return config::observation_model()(s); }, "", "OBS_MODEL");
 }
 
 }  // namespace caerl::cli

@@ -109,7 +109,7 @@ void add_params_command(CLI::App& app) {
   auto a = std::make_shared<ParamsArgs>();
   auto* cmd = app.add_subcommand("params", "Parameter counts per algorithm (CAE-TD3 paper Table 3 rule and total)");
   auto* env = cmd->add_option("--env", a->env, "Environment id")->capture_default_str()->check(one_of(envs::env_ids()));
-  auto* obs = cmd->add_option("--obs", a->obs, "Observation model")->capture_default_str();
+  auto* obs = cmd->add_option("--obs", a->obs, "Observation model")->capture_default_str()->check(observation_model());
   cmd->add_option("--algo", a->algo, "One algorithm (default: all)")->check(one_of(algos::algo_ids()));
   cmd->add_option("--set", a->sets,
                   "Config override, e.g. --set algo.cae.channels=16 (the algorithm, env and observation: "

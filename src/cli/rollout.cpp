@@ -146,7 +146,8 @@ void add_rollout_command(CLI::App& app) {
       "rollout", "Step one environment and write t,reward,terminated,truncated,obs_* per step (CSV)");
   cmd->add_option("--env", a->env_id, "Environment id (see `caerl envs`)")->required();
   cmd->add_option("--obs", a->obs, "Observation model: full|position|velocity[+flicker:P][+noise:S][+missing:P]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(observation_model());
   cmd->add_option("--seed", a->seed, "Seed of reset noise, observation noise and random policy")
       ->capture_default_str()
       ->check(non_negative_integer());

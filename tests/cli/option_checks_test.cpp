@@ -114,3 +114,21 @@ TEST_CASE(
   }
   CHECK(report_error({"--smooth", "0"}) == "--smooth: expected a positive integer, got 0");
 }
+
+TEST_CASE("option checks: observation models, and the commands that take --obs", "[unit][cli]") {
+  CHECK(check_value(cli::observation_model(), "position+noise:0.1") == "");
+  CHECK(check_value(cli::observation_model(), "xx").rfind("--x: unknown base 'xx'", 0) == 0);
+  // named after the option, not after a --set the user never typed
+  const std::vector<std::vector<std::string>> commands = {
+      {"params", "--obs", "full+bad"},
+      {"rollout", "--env", "Hopper-v4", "--obs", "full+bad"},
+      {"bench", "update", "--obs", "full+bad"}};
+  for (const auto& args : commands) {
+    CAPTURE(args[0]);
+    CLI::App app;
+    cli::add_params_command(app);
+    cli::add_rollout_command(app);
+    cli::add_bench_command(app);
+    CHECK(parse_error(app, args).rfind("--obs: ", 0) == 0);
+  }
+}
