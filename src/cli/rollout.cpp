@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -39,6 +40,7 @@ void print_envs() {
 
 // rows of comma-separated actions in [-1, 1]; errors name file:line
 std::vector<std::vector<double>> read_actions(const std::string& path, int act_dim) {
+  CAERL_CHECK(!std::filesystem::is_directory(path), path, ": is a directory, not an actions file");
   std::ifstream in(path);
   CAERL_CHECK(in, path, ": cannot open actions file");
   std::vector<std::vector<double>> rows;

@@ -41,7 +41,7 @@ std::string Tree::describe() const {
   switch (kind) {
     case Kind::kNull: return "null";
     case Kind::kMap: return "a map";
-    case Kind::kList: return "a list";
+    case Kind::kList: return items.empty() ? "an empty list" : "a list";
     case Kind::kScalar: break;
   }
   std::string shown = text.size() > 60 ? text.substr(0, 57) + "..." : text;

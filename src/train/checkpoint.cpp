@@ -75,6 +75,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& ckpt) {
 }
 
 Checkpoint read_checkpoint(const std::string& path) {
+  CAERL_CHECK(!std::filesystem::is_directory(path), path, ": is a directory, not a checkpoint file");
   std::ifstream in(path, std::ios::binary);
   CAERL_CHECK(in, path, ": cannot open checkpoint");
   std::ostringstream ss;

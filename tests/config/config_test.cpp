@@ -226,6 +226,8 @@ TEST_CASE("wrong types name the key, the expected type and the value", "[unit][c
         "range)");
   CHECK(errors_of_text("algo:\n  tau: [0.1]\n") ==
         "t.yaml:2:8: algo.tau: expected a number, got a list");
+  CHECK(errors_of_text("algo:\n  tau: []\n") ==
+        "t.yaml:2:8: algo.tau: expected a number, got an empty list");
   CHECK(errors_of_text("algo:\n  tau: 0x10\n") ==
         "t.yaml:2:8: algo.tau: expected a number, got 0x10");
   CHECK(errors_of_text("env:\n  id: {a: 1}\n") ==

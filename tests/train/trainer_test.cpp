@@ -129,6 +129,7 @@ TEST_CASE("checkpoints from another config or truncated files are refused", "[un
   CHECK_THROWS_WITH(train::read_checkpoint(ckpt), Catch::Contains("truncated or corrupt"));
   { std::ofstream(ckpt, std::ios::binary) << ""; }
   CHECK_THROWS_WITH(train::read_checkpoint(ckpt), Catch::Contains("not a caerl checkpoint"));
+  CHECK_THROWS_WITH(train::read_checkpoint("test_runs/refuse"), Catch::Contains("is a directory"));
 }
 
 TEST_CASE("non-finite losses stop the run with a clear error and a checkpoint", "[unit][train]") {
