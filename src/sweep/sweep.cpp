@@ -311,6 +311,8 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
   if (!options.only.empty()) {
     std::vector<Run> kept;
     std::vector<bool> used(options.only.size(), false);
+    // for the error below (the runs are moved into `kept` as they match)
+    const std::string example = sweep.runs.empty() ? std::string("?") : sweep.runs.front().name;
     for (Run& r : sweep.runs) {
       bool keep = false;
       for (std::size_t i = 0; i < options.only.size(); ++i) {
@@ -320,7 +322,7 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
     }
     for (std::size_t i = 0; i < options.only.size(); ++i) {
       CAERL_CHECK(used[i], path, ": --only '", options.only[i], "' matches none of the ", sweep.runs.size(),
-                  " runs (names look like ", sweep.runs.empty() ? std::string("?") : sweep.runs.front().name, ")");
+                  " runs (names look like ", example, ")");
     }
     sweep.runs = std::move(kept);
   }

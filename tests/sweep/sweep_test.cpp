@@ -73,6 +73,10 @@ sweep:
                                  "Hopper-v4__fw_td3__s1"});
   only.only = {"Ant-v4__*"};
   CHECK_THROWS_WITH(sweep::load_sweep(p, only), Catch::Contains("--only 'Ant-v4__*' matches none of the 8 runs"));
+  // the example name survives the first pattern's matches being taken out
+  only.only = {"Pendulum-v1__*", "Ant-v4__*"};
+  CHECK_THROWS_WITH(sweep::load_sweep(p, only),
+                    Catch::Contains("matches none of the 8 runs (names look like Pendulum-v1__cae_td3__s0)"));
 }
 
 TEST_CASE("axes that env and algorithm do not tell apart get labels; bundles set several keys", "[unit]") {
