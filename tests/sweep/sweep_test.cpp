@@ -302,3 +302,20 @@ TEST_CASE("every shipped experiment file expands and checks", "[unit]") {
     CHECK(r.config.train.total_steps == (pendulum ? 100000 : 1000000));
   }
 }
+
+TEST_CASE("a config conflict names the first differing setting by its key", "[unit]") {
+  TempDir dir("sweep_test");
+  const auto run = config::parse_run_config_string("algo: {name: td3, tau: 0.005}\n", "run.yaml");
+  dir.write("r/config.yaml", config::to_yaml(run));
+  auto other = run;
+  CHECK(sweep::config_conflict(dir.path() + "/r", other, "sweep").empty());
+  other.train.total_steps *= 2;  // a larger budget extends the run: not a conflict
+  CHECK(sweep::config_conflict(dir.path() + "/r", other, "sweep").empty());
+  other.algo.tau = 0.01;
+  CHECK_THAT(sweep::config_conflict(dir.path() + "/r", other, "sweep"),
+             Catch::EndsWith("trained with a different config than the sweep's (algo.tau: run 0.005, sweep 0.01)"));
+  other = run;
+  other.algo.cae.heads = 8;  // two levels down
+  CHECK_THAT(sweep::config_conflict(dir.path() + "/r", other, "sweep"),
+             Catch::Contains("(algo.cae.heads: run 4, sweep 8)"));
+}
