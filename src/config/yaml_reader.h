@@ -63,4 +63,9 @@ std::string to_yaml(const RunConfig& c, bool with_docs = true);
 // (load_run_config returns it resolved).
 std::uint64_t config_hash(const RunConfig& c);
 
+// the first setting (other than train.total_steps, which config_hash ignores too) where `a` and
+// `b` differ, as "algo.cae.heads: <a_label> 4, <b_label> 8"; "" when they agree
+std::string first_difference(const RunConfig& a, const RunConfig& b, const std::string& a_label,
+                             const std::string& b_label);
+
 }  // namespace caerl::config

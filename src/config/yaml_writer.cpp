@@ -2,7 +2,10 @@
 #include "config/yaml_reader.h"
 
 #include <cstdio>
+#include <algorithm>
 #include <optional>
+#include <sstream>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -144,6 +147,35 @@ std::uint64_t config_hash(const RunConfig& c) {
     h *= 1099511628211ull;  // FNV-1a 64 prime
   }
   return h;
+}
+
+std::string first_difference(const RunConfig& a, const RunConfig& b, const std::string& a_label,
+                             const std::string& b_label) {
+  // the two texts list the same keys in the same order, two spaces per level, a section as
+  // "key:" alone on its line, every value on one line
+  std::istringstream ta(write(a, false, "")), tb(write(b, false, ""));
+  std::string la, lb;
+  std::vector<std::string> keys;  // the sections enclosing the current line
+  while (std::getline(ta, la) && std::getline(tb, lb)) {
+    const std::size_t indent = la.find_first_not_of(' ');
+    const std::size_t colon = la.find(": ") != std::string::npos ? la.find(": ") : la.find(':');
+    if (indent == std::string::npos || colon == std::string::npos) continue;
+    keys.resize(std::min(keys.size(), indent / 2));
+    const std::string key = la.substr(indent, colon - indent);
+    if (colon + 1 >= la.size()) {  // a section: its keys follow, indented
+      keys.push_back(key);
+      continue;
+    }
+    std::string dotted;
+    for (const auto& k : keys) dotted += k + ".";
+    dotted += key;
+    if (la != lb && dotted != "train.total_steps") {
+      const std::size_t cb = lb.find(": ") != std::string::npos ? lb.find(": ") : lb.find(':');
+      return dotted + ": " + a_label + " " + trim(la.substr(colon + 1)) + ", " + b_label + " " +
+             trim(lb.substr(cb + 1));
+    }
+  }
+  return "";
 }
 
 }  // namespace caerl::config

@@ -83,30 +83,10 @@ std::string config_conflict(const std::string& run_dir, const config::RunConfig&
     return path + ": cannot be read as a run config (" + std::string(e.what()) + ")";
   }
   if (config::config_hash(old) == config::config_hash(cfg)) return "";
-  // the first differing setting of the two resolved configs, by its dotted key (the two
-  // to_yaml texts list the same keys in the same order, two spaces per level; train.total_steps
-  // may differ: a sweep with a larger budget extends its runs)
-  std::istringstream a(config::to_yaml(old, false)), b(config::to_yaml(cfg, false));
-  std::string la, lb;
-  std::vector<std::string> keys;  // the enclosing sections of the current line
-  while (std::getline(a, la) && std::getline(b, lb)) {
-    const std::size_t indent = la.find_first_not_of(' ');
-    const std::size_t colon = la.find(':');
-    if (indent == std::string::npos || colon == std::string::npos) continue;
-    keys.resize(std::min(keys.size(), indent / 2));
-    const std::string key = la.substr(indent, colon - indent);
-    if (trim(la.substr(colon + 1)).empty()) {  // a section: its keys follow, indented
-      keys.push_back(key);
-      continue;
-    }
-    std::string dotted;
-    for (const auto& k : keys) dotted += k + ".";
-    dotted += key;
-    if (la != lb && dotted != "train.total_steps") {
-      return path + ": trained with a different config than the " + who + "'s (" + dotted + ": run " +
-             trim(la.substr(colon + 1)) + ", " + who + " " + trim(lb.substr(lb.find(':') + 1)) + ")";
-    }
-  }
+  // the first differing setting (train.total_steps may differ: a sweep with a larger budget
+  // extends its runs)
+  const std::string diff = config::first_difference(old, cfg, "run", who);
+  if (!diff.empty()) return path + ": trained with a different config than the " + who + "'s (" + diff + ")";
   return path + ": trained with a different config than the " + who + "'s";
 }
 

@@ -40,6 +40,21 @@ namespace {
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+// what differs between the config a checkpoint was written with and `cfg`, for the refusal
+// message; checkpoints before session 5 do not carry their config, only its hash
+std::string checkpoint_difference(const Checkpoint& c, const config::RunConfig& cfg) {
+  const auto it = c.sections.find("config");
+  if (it == c.sections.end()) return "the checkpoint holds its config's hash only: " + std::to_string(c.config_hash);
+  try {
+    const std::string d = config::first_difference(config::parse_run_config_string(it->second, "<checkpoint>"),
+                                                   cfg, "checkpoint", "now");
+    if (!d.empty()) return d;
+  } catch (const Error&) {
+    // an older build's config, no longer readable: fall through
+  }
+  return "hash " + std::to_string(c.config_hash) + ", now " + std::to_string(config::config_hash(cfg));
+}
+
 std::unique_ptr<envs::AgentEnv> make_agent_env(const config::RunConfig& cfg, std::uint64_t seed) {
   envs::EnvOptions eo;
   eo.asset_dir = cfg.env.assets;
@@ -211,9 +226,9 @@ class Run {
       // a truncated or corrupt checkpoint is refused like another config's: the run directory
       // keeps its state (a finished run stays finished)
       const Checkpoint c = read_checkpoint(ckpt_path);
-      CAERL_CHECK(c.config_hash == hash_, "checkpoint ", ckpt_path,
-                  " was written by a different config (hash ", c.config_hash, ", this config ", hash_,
-                  "); refusing to resume. Start a new run directory or restore the original config.");
+      CAERL_CHECK(c.config_hash == hash_, "checkpoint ", ckpt_path, " was written by a different config (",
+                  checkpoint_difference(c, cfg_), "); refusing to resume. Start a new run directory or "
+                  "restore the original config.");
       CAERL_CHECK(c.step <= cfg_.train.total_steps, "checkpoint ", ckpt_path, " is at step ", c.step,
                   ", beyond train.total_steps (", cfg_.train.total_steps, "): raise train.total_steps to ",
                   "continue the run, or evaluate it with `caerl eval ", dir_, "`");
@@ -507,6 +522,7 @@ class Run {
     algo_->save(algo);
     c.sections["buffer"] = buf.str();
     c.sections["algo"] = algo.str();
+    c.sections["config"] = config::to_yaml(cfg_, false);  // to say what differs on a refusal
     write_checkpoint(path, c);
     time_ckpt_ += since(t0);
   }
@@ -605,7 +621,7 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
   const std::string ckpt_path = checkpoint.empty() ? latest_checkpoint_path(run_dir) : checkpoint;
   const Checkpoint c = read_checkpoint(ckpt_path);
   CAERL_CHECK(c.config_hash == config::config_hash(cfg), "checkpoint ", ckpt_path,
-              " was written by a different config than ", cfg_path);
+              " was written by a different config than ", cfg_path, " (", checkpoint_difference(c, cfg), ")");
   CAERL_CHECK(c.sections.count("algo"), "checkpoint ", ckpt_path, ": no algorithm state");
   auto env = make_agent_env(cfg, static_cast<std::uint64_t>(cfg.seed));
   auto algo = algos::make_algorithm(cfg, {env->obs_dim(), env->act_dim()});

@@ -121,7 +121,7 @@ TEST_CASE("checkpoints from another config or truncated files are refused", "[un
   o.run_dir = "test_runs/refuse";
   o.quiet = true;
   o.resume = true;
-  CHECK_THROWS_WITH(train::train(other, o), Catch::Contains("different config") &&
+  CHECK_THROWS_WITH(train::train(other, o), Catch::Contains("different config (algo.tau: checkpoint 0.005, now 0.01)") &&
                                                  Catch::Contains("refusing to resume"));
 
   const std::string bytes = slurp(ckpt);
