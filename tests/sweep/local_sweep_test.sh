@@ -78,7 +78,7 @@ if "$caerl" sweep "$sweep_file" --out "$work/tiny" --set algo.tau=0.01 > "$work/
   cat "$work/conflict.log"; fail "a sweep with another config ran into the old root"
 fi
 grep -q "hold runs of another config" "$work/conflict.log" || { cat "$work/conflict.log"; fail "no conflict message"; }
-grep -q "tau: 0.005', sweep: 'tau: 0.01'" "$work/conflict.log" || { cat "$work/conflict.log"; fail "the differing key is not named"; }
+grep -q "(algo.tau: run 0.005, sweep 0.01)" "$work/conflict.log" || { cat "$work/conflict.log"; fail "the differing key is not named"; }
 "$caerl" sweep status "$sweep_file" --out "$work/tiny" --set algo.tau=0.01 > "$work/conflict_status.log"
 grep -q "other config" "$work/conflict_status.log" || { cat "$work/conflict_status.log"; fail "status does not flag the other config"; }
 # 5. the Slurm job script without Slurm (--no-submit): flags override the file's sweep.slurm
