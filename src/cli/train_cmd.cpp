@@ -45,6 +45,10 @@ struct TrainArgs {
 };
 
 void run_train(const TrainArgs& a) {
+  // Ctrl-C / SIGTERM / SIGHUP stop the run with a checkpoint (a second one kills); taken by a
+  // thread of their own, first thing (before torch starts any thread, and so that a signal during
+  // the set-up already means "stop"), so no handler interrupts the computation
+  const StopSignal stop_signal(&g_stop);
   CAERL_CHECK(!a.config.empty() || !a.resume.empty(),
               "train: give CONFIG.yaml, or --resume RUN_DIR");
   config::RunConfig cfg;
@@ -81,9 +85,6 @@ void run_train(const TrainArgs& a) {
   }
   opts.quiet = a.quiet;
   opts.stop = &g_stop;
-  // Ctrl-C / SIGTERM stop the run with a checkpoint (a second one kills); taken by a thread of
-  // their own, before torch starts any thread, so no handler ever interrupts the computation
-  const StopSignal stop_signal(&g_stop);
   algos::set_torch_threads(static_cast<int>(cfg.train.threads));
   check_blas();
   const train::TrainResult r = train::train(cfg, opts);

@@ -1,11 +1,14 @@
-// SIGINT and SIGTERM as a stop flag, without ever running a signal handler on a computing thread.
+// SIGINT, SIGTERM and SIGHUP as a stop flag, without running a signal handler on a computing
+// thread.
 //
 // A handler that ran while oneDNN's sgemm computed corrupted the heap on this machine (4 crashes
 // in 13 SIGTERMs of an RMF run, none in 14 with CAERL_GEMM=blas; docs/training.md; the mechanism
 // was not pinned down). So the signals are blocked in the constructing thread (and in every
 // thread it creates afterwards) and taken by one thread of ours that waits for them with
-// sigtimedwait: no handler runs anywhere. The first signal sets the flag; the second one
-// ends the process by that signal at once (a second Ctrl-C kills).
+// sigtimedwait. The first signal sets the flag; the second one ends the process by that signal
+// at once (a second Ctrl-C kills). A handler doing the same is installed too, for threads that
+// existed before the constructor and do not block the signals (the kernel may deliver a signal
+// there); a signal the parent ignores (nohup's SIGHUP) stays ignored.
 #pragma once
 
 #include <atomic>

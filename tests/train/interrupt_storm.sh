@@ -22,6 +22,7 @@ YAML
 "$caerl" train "$work/cfg.yaml" --out "$work/full" --quiet
 
 RANDOM=7  # the same moments every time
+done_stops=0
 args=("$work/cfg.yaml" --out "$work/stormed")
 for i in $(seq "$stops"); do
   "$caerl" train "${args[@]}" --quiet > "$work/stop$i.log" 2>&1 &
@@ -29,11 +30,21 @@ for i in $(seq "$stops"); do
   args=(--resume "$work/stormed")
   # wait until this process is in its loop and updating (past the random start steps; the
   # previous stop left "interrupted"), then a little longer
+  ready=0
   for _ in $(seq 600); do
-    grep -q "state: running" "$work/stormed/status.yaml" 2>/dev/null &&
-      grep -qE "step: [2-9][0-9]{2}" "$work/stormed/status.yaml" && break
+    if grep -q "state: running" "$work/stormed/status.yaml" 2>/dev/null &&
+      grep -qE "step: [2-9][0-9]{2}" "$work/stormed/status.yaml"; then
+      ready=1
+      break
+    fi
     sleep 0.1
   done
+  if [[ $ready -ne 1 ]]; then
+    kill -9 "$pid" 2>/dev/null || true
+    echo "FAIL: stop $i: the run was not updating after 60 s (machine too slow?). Its log:"
+    cat "$work/stop$i.log"
+    exit 1
+  fi
   sleep "$((RANDOM % 3)).$((RANDOM % 10))"
   kill -TERM "$pid" 2>/dev/null || true
   rc=0
@@ -48,10 +59,12 @@ for i in $(seq "$stops"); do
     exit 1
   fi
   echo "stop $i: $(tail -n 1 "$work/stop$i.log" | cut -c1-60)"
+  done_stops=$i
 done
 
 "$caerl" train --resume "$work/stormed" --quiet
 grep -q "state: finished" "$work/stormed/status.yaml" || { echo "FAIL: the stormed run did not finish"; exit 1; }
 cmp "$work/full/metrics.csv" "$work/stormed/metrics.csv" || { echo "FAIL: metrics.csv differs"; exit 1; }
 cmp "$work/full/episodes.csv" "$work/stormed/episodes.csv" || { echo "FAIL: episodes.csv differs"; exit 1; }
-echo "$stops SIGTERMs: every stop clean, metrics.csv and episodes.csv identical to the uninterrupted run"
+[[ $done_stops -ge 4 ]] || { echo "FAIL: only $done_stops stops before the run finished (machine too fast for this test?)"; exit 1; }
+echo "$done_stops SIGTERMs: every stop clean, metrics.csv and episodes.csv identical to the uninterrupted run"
