@@ -268,9 +268,11 @@ class Run {
       log_->warn("warning: eval.every ({}) > train.total_steps ({}): the run is evaluated at step 0 only, and "
                  "`caerl report` cannot score it", cfg_.eval.every, cfg_.train.total_steps);
     }
-    if (start_steps_ >= cfg_.train.total_steps) {
-      log_->warn("warning: train.start_steps ({}) >= train.total_steps ({}): every action is random and the "
-                 "networks are never updated", start_steps_, cfg_.train.total_steps);
+    // the first update comes after step max(start_steps, batch_size) (step_once)
+    if (std::max(start_steps_, cfg_.train.batch_size) > cfg_.train.total_steps) {
+      log_->warn("warning: no update within train.total_steps ({}): updates start after train.start_steps "
+                 "({}) and train.batch_size ({}) steps; every action is random", cfg_.train.total_steps,
+                 start_steps_, cfg_.train.batch_size);
     }
 
     if (!resuming) {

@@ -176,7 +176,7 @@ TEST_CASE("a run that can never be scored or trained says so in its log", "[unit
   train::train(cfg, quiet("test_runs/degenerate"));
   const std::string log = slurp("test_runs/degenerate/log.txt");
   CHECK_THAT(log, Catch::Contains("warning: eval.every (400) > train.total_steps (150)"));
-  CHECK_THAT(log, Catch::Contains("warning: train.start_steps (200) >= train.total_steps (150)"));
+  CHECK_THAT(log, Catch::Contains("warning: no update within train.total_steps (150)"));
   auto fine = toy_config("ToyBandit-v0", 400);
   train::train(fine, quiet("test_runs/not_degenerate"));
   CHECK_THAT(slurp("test_runs/not_degenerate/log.txt"), !Catch::Contains("warning:"));
