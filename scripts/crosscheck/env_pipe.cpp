@@ -29,6 +29,14 @@ int main(int argc, char** argv) {
   try {
     auto env = caerl::envs::make_env(argv[1]);
     const auto& s = env->spec();
+    // the raw env, in its own action units: the agent's [-1, 1] are those units only when the
+    // bounds are [-1, 1] (Hopper, Walker2d, Ant; not Pendulum's 2 or InvertedPendulum's 3)
+    for (int i = 0; i < s.act_dim; ++i) {
+      if (s.act_low[static_cast<std::size_t>(i)] != -1.0 || s.act_high[static_cast<std::size_t>(i)] != 1.0) {
+        std::fprintf(stderr, "env_pipe: %s has action bounds other than [-1, 1]; not supported\n", argv[1]);
+        return 1;
+      }
+    }
     const std::int32_t head[3] = {s.obs_dim, s.act_dim, s.max_episode_steps};
     put(head, sizeof head);
     std::fflush(stdout);
