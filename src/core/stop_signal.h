@@ -1,9 +1,10 @@
 // SIGINT, SIGTERM and SIGHUP as a stop flag, without running a signal handler on a computing
 // thread.
 //
-// A handler that ran while oneDNN's sgemm computed corrupted the heap on this machine (4 crashes
-// in 13 SIGTERMs of an RMF run, none in 14 with CAERL_GEMM=blas; docs/training.md; the mechanism
-// was not pinned down). So the signals are blocked in the constructing thread (and in every
+// A handler that ran while oneDNN's sgemm computed corrupted memory on this machine (4 crashes
+// in 13 SIGTERMs of an RMF run, none in 14 with CAERL_GEMM=blas): its frame, written below the
+// interrupted stack pointer, overwrote data oneDNN keeps there (none in 13 with the handler on a
+// sigaltstack; docs/training.md). So the signals are blocked in the constructing thread (and in every
 // thread it creates afterwards) and taken by one thread of ours that waits for them with
 // sigtimedwait. The first signal sets the flag; the second one ends the process by that signal
 // at once (a second Ctrl-C kills). A handler doing the same is installed too, for threads that
