@@ -127,6 +127,9 @@ class Writer {
   std::string out_;
 };
 
+// the one key config_hash (and so checkpoint compatibility) leaves out: a resumed run may extend it
+constexpr const char* kNotHashed = "train.total_steps";
+
 std::string write(const RunConfig& c, bool with_docs, const std::string& skip) {
   RunConfig copy = c;  // visit() is not const
   Writer w(with_docs, skip);
@@ -140,7 +143,7 @@ std::string to_yaml(const RunConfig& c, bool with_docs) { return write(c, with_d
 
 std::uint64_t config_hash(const RunConfig& c) {
   // excluded: train.total_steps (a resumed run may extend it)
-  const std::string text = write(c, false, "train.total_steps");
+  const std::string text = write(c, false, kNotHashed);
   std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
   for (char ch : text) {
     h ^= static_cast<unsigned char>(ch);
@@ -151,14 +154,19 @@ std::uint64_t config_hash(const RunConfig& c) {
 
 std::string first_difference(const RunConfig& a, const RunConfig& b, const std::string& a_label,
                              const std::string& b_label) {
-  // the two texts list the same keys in the same order, two spaces per level, a section as
-  // "key:" alone on its line, every value on one line
-  std::istringstream ta(write(a, false, "")), tb(write(b, false, ""));
+  // the texts config_hash hashes (train.total_steps left out): the same keys in the same order,
+  // two spaces per level, a section as "key:" alone on its line, every value on one line
+  std::istringstream ta(write(a, false, kNotHashed)), tb(write(b, false, kNotHashed));
+  // the end of a line's key: its first ": ", or the ':' closing a section line
+  auto key_end = [](const std::string& line) {
+    const std::size_t sep = line.find(": ");
+    return sep != std::string::npos ? sep : line.find(':');
+  };
   std::string la, lb;
   std::vector<std::string> keys;  // the sections enclosing the current line
   while (std::getline(ta, la) && std::getline(tb, lb)) {
     const std::size_t indent = la.find_first_not_of(' ');
-    const std::size_t colon = la.find(": ") != std::string::npos ? la.find(": ") : la.find(':');
+    const std::size_t colon = key_end(la);
     if (indent == std::string::npos || colon == std::string::npos) continue;
     keys.resize(std::min(keys.size(), indent / 2));
     const std::string key = la.substr(indent, colon - indent);
@@ -169,10 +177,9 @@ std::string first_difference(const RunConfig& a, const RunConfig& b, const std::
     std::string dotted;
     for (const auto& k : keys) dotted += k + ".";
     dotted += key;
-    if (la != lb && dotted != "train.total_steps") {
-      const std::size_t cb = lb.find(": ") != std::string::npos ? lb.find(": ") : lb.find(':');
+    if (la != lb) {
       return dotted + ": " + a_label + " " + trim(la.substr(colon + 1)) + ", " + b_label + " " +
-             trim(lb.substr(cb + 1));
+             trim(lb.substr(key_end(lb) + 1));
     }
   }
   return "";

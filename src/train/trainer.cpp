@@ -44,13 +44,14 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 // message; checkpoints before session 5 do not carry their config, only its hash
 std::string checkpoint_difference(const Checkpoint& c, const config::RunConfig& cfg) {
   const auto it = c.sections.find("config");
-  if (it == c.sections.end()) return "the checkpoint holds its config's hash only: " + std::to_string(c.config_hash);
-  try {
-    const std::string d = config::first_difference(config::parse_run_config_string(it->second, "<checkpoint>"),
-                                                   cfg, "checkpoint", "now");
-    if (!d.empty()) return d;
-  } catch (const Error&) {
-    // an older build's config, no longer readable: fall through
+  if (it != c.sections.end()) {
+    try {
+      const std::string d = config::first_difference(config::parse_run_config_string(it->second, "<checkpoint>"),
+                                                     cfg, "checkpoint", "now");
+      if (!d.empty()) return d;
+    } catch (const Error&) {
+      // an older build's config, no longer readable: the hashes below
+    }
   }
   return "hash " + std::to_string(c.config_hash) + ", now " + std::to_string(config::config_hash(cfg));
 }
