@@ -14,6 +14,7 @@
 
 #include "config/yaml_reader.h"
 #include "config/yaml_tree.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/strings.h"
 
@@ -344,15 +345,8 @@ void write_configs(const Sweep& s, const std::string& root) {
   fs::create_directories(fs::path(root) / "configs", ec);
   CAERL_CHECK(!ec, root, ": cannot create the sweep directory: ", ec.message());
   for (const Run& r : s.runs) {
-    const std::string p = config_path(root, r);
-    const std::string tmp = p + ".tmp";
-    {
-      std::ofstream f(tmp);
-      f << "# resolved by `caerl sweep " << s.file << "`: run " << r.name << "\n"
-        << config::to_yaml(r.config, false);
-      CAERL_CHECK(f.good(), tmp, ": write failed");
-    }
-    fs::rename(tmp, p);
+    write_file_atomically(config_path(root, r), "# resolved by `caerl sweep " + s.file + "`: run " + r.name +
+                                                    "\n" + config::to_yaml(r.config, false));
   }
   std::ofstream m(fs::path(root) / "sweep.yaml");
   m << "# what `caerl sweep` expanded (rewritten by every invocation)\nfile: " << s.file

@@ -22,6 +22,7 @@
 #include "buffer/history.h"
 #include "buffer/replay_buffer.h"
 #include "config/yaml_reader.h"
+#include "core/atomic_file.h"
 #include "core/binary_io.h"
 #include "core/error.h"
 #include "core/rng.h"
@@ -239,15 +240,7 @@ class Run {
     // the resolved config, also on resume: a resume may extend train.total_steps (the one key the
     // config hash leaves out), and config.yaml must say what the run is trained for (reports read
     // it); temp file + rename, so a kill never leaves half a config
-    {
-      const std::string tmp = dir_ + "/config.yaml.tmp";
-      {
-        std::ofstream out(tmp);
-        out << config::to_yaml(cfg_, true);
-        CAERL_CHECK(out.good(), tmp, ": write failed (disk full?)");
-      }
-      fs::rename(tmp, dir_ + "/config.yaml");
-    }
+    write_file_atomically(dir_ + "/config.yaml", config::to_yaml(cfg_, true));
     metrics_ = std::make_unique<CsvFile>(dir_ + "/metrics.csv", kMetricsHeader, resuming, metrics_off);
     episodes_ = std::make_unique<CsvFile>(dir_ + "/episodes.csv", kEpisodesHeader, resuming, episodes_off);
 
