@@ -9,4 +9,8 @@ const std::vector<std::string>& algo_ids() {
 
 bool uses_cae_encoder(const std::string& algo) { return algo == "cae_td3" || algo == "cae_td3_fo"; }
 
+bool has_independent_critics(const std::string& algo) {
+  return algo == "td3" || algo == "fw_td3" || uses_cae_encoder(algo);
+}
+
 }  // namespace caerl::algos

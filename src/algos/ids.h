@@ -12,4 +12,9 @@ const std::vector<std::string>& algo_ids();
 // the algorithms built on the CAE history encoder (algo.cae.* applies to them)
 bool uses_cae_encoder(const std::string& algo);
 
+// the algorithms whose two critics share nothing (nets::TwinCriticBase::independent()), so that
+// train.critic_threads: 2 can run them concurrently; LSTM-TD3 stacks its two critics in one
+// module and RMF's share their RNN
+bool has_independent_critics(const std::string& algo);
+
 }  // namespace caerl::algos

@@ -531,6 +531,12 @@ torch::Tensor CaeTwinCritic::q1(const torch::Tensor& obs, const torch::Tensor& a
   return q1_->forward(obs, act, mask, /*obs_grad=*/false);
 }
 
+torch::Tensor CaeTwinCritic::q(int i, const torch::Tensor& obs, const torch::Tensor& act,
+                               const torch::Tensor& mask) {
+  CAERL_CHECK(i == 0 || i == 1, "twin critic: no Q", i + 1);
+  return (i == 0 ? q1_ : q2_)->forward(obs, act, mask);
+}
+
 std::int64_t CaeTwinCritic::single_critic_params() const { return count_params(*q1_); }
 
 }  // namespace caerl::nets

@@ -137,6 +137,8 @@ class CaeTwinCritic : public TwinCriticBase {
                                                   const torch::Tensor& mask) override;
   torch::Tensor q1(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) override;
   std::int64_t single_critic_params() const override;
+  bool independent() const override { return true; }
+  torch::Tensor q(int i, const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) override;
 
  private:
   CaeCritic q1_{nullptr}, q2_{nullptr};

@@ -46,6 +46,12 @@ torch::Tensor FlatTwinCritic::q1(const torch::Tensor& obs, const torch::Tensor& 
   return q1_->forward(input(obs, act));
 }
 
+torch::Tensor FlatTwinCritic::q(int i, const torch::Tensor& obs, const torch::Tensor& act,
+                                const torch::Tensor& /*mask*/) {
+  TORCH_CHECK(i == 0 || i == 1, "twin critic: no Q", i + 1);
+  return (i == 0 ? q1_ : q2_)->forward(input(obs, act));
+}
+
 std::int64_t FlatTwinCritic::single_critic_params() const { return count_params(*q1_); }
 
 }  // namespace caerl::nets

@@ -35,6 +35,8 @@ class FlatTwinCritic : public TwinCriticBase {
   torch::Tensor q1(const torch::Tensor& obs, const torch::Tensor& act,
                    const torch::Tensor& mask) override;
   std::int64_t single_critic_params() const override;
+  bool independent() const override { return true; }
+  torch::Tensor q(int i, const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) override;
 
  private:
   torch::Tensor input(const torch::Tensor& obs, const torch::Tensor& act) const;

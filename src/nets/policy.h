@@ -48,6 +48,14 @@ class TwinCriticBase : public torch::nn::Module {
   }
   // parameters counted by the paper's Table 3 rule (one critic: Q1's path)
   virtual std::int64_t single_critic_params() const = 0;
+  // true when Q1 and Q2 share no parameter, buffer or computation, so that each can be evaluated
+  // (and back-propagated) alone with q(i, ...), and the two concurrently on two threads
+  // (train.critic_threads: 2)
+  virtual bool independent() const { return false; }
+  // critic i alone (0: Q1, 1: Q2) -> [B, 1], the same values as forward()'s; only for
+  // independent() critics (the default throws)
+  virtual torch::Tensor q(int i, const torch::Tensor& obs, const torch::Tensor& act,
+                          const torch::Tensor& mask);
 };
 
 }  // namespace caerl::nets
