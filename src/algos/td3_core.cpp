@@ -4,6 +4,8 @@
 #include "algos/td3_core.h"
 
 #include <ATen/CPUGeneratorImpl.h>
+#include <ATen/Parallel.h>
+#include <ATen/ThreadLocalState.h>
 #include <ATen/ops/cat.h>
 #include <ATen/ops/from_blob.h>
 #include <ATen/ops/min.h>
@@ -16,9 +18,15 @@
 #include <torch/utils.h>
 
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <functional>
 #include <istream>
 #include <limits>
+#include <mutex>
 #include <ostream>
+#include <thread>
+#include <tuple>
 
 #include "config/schema.h"
 #include "core/error.h"
@@ -35,6 +43,7 @@ Td3Options td3_options(const config::RunConfig& cfg) {
   o.policy_noise = cfg.algo.policy_noise;
   o.noise_clip = cfg.algo.noise_clip;
   o.policy_delay = static_cast<int>(cfg.algo.policy_delay);
+  o.critic_threads = static_cast<int>(cfg.train.critic_threads);
   return o;
 }
 
@@ -43,6 +52,78 @@ namespace {
 torch::Tensor view(const std::vector<float>& v, at::IntArrayRef shape) {
   return at::from_blob(const_cast<float*>(v.data()), shape, at::kFloat);
 }
+
+// A second thread for the twin critics: both(a, b) runs a on the calling thread and b on the
+// second one, and returns when both are done (rethrowing a's exception, else b's). b runs under
+// the caller's thread-local state (grad mode, profiler callbacks), with as many intra-op threads
+// as the caller. The thread lives as long as the agent: its own memory pools (the CAE encoder's
+// reused buffers are per thread) stay warm from update to update.
+class SecondThread {
+ public:
+  SecondThread() : thread_([this] { loop(); }) {}
+  SecondThread(const SecondThread&) = delete;
+  SecondThread& operator=(const SecondThread&) = delete;
+  ~SecondThread() {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      quit_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+
+  void both(const std::function<void()>& a, const std::function<void()>& b) {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      job_ = &b;
+      state_ = at::ThreadLocalState();
+      error_ = nullptr;
+    }
+    wake_.notify_all();
+    std::exception_ptr error_a;
+    try {
+      a();
+    } catch (...) {
+      error_a = std::current_exception();
+    }
+    std::unique_lock<std::mutex> lock(m_);
+    done_.wait(lock, [this] { return job_ == nullptr; });
+    if (error_a) std::rethrow_exception(error_a);
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void loop() {
+    at::init_num_threads();  // this thread's OpenMP team size: torch's setting (train.threads)
+    std::unique_lock<std::mutex> lock(m_);
+    for (;;) {
+      wake_.wait(lock, [this] { return quit_ || job_ != nullptr; });
+      if (quit_) return;
+      const std::function<void()>* job = job_;
+      const at::ThreadLocalState state = state_;
+      lock.unlock();
+      std::exception_ptr error;
+      try {
+        at::ThreadLocalStateGuard guard(state);
+        (*job)();
+      } catch (...) {
+        error = std::current_exception();
+      }
+      lock.lock();
+      error_ = error;
+      job_ = nullptr;
+      done_.notify_all();
+    }
+  }
+
+  std::mutex m_;
+  std::condition_variable wake_, done_;
+  const std::function<void()>* job_ = nullptr;
+  at::ThreadLocalState state_;
+  std::exception_ptr error_;
+  bool quit_ = false;
+  std::thread thread_;  // last: started once the members it reads exist
+};
 
 class Td3Agent final : public Algorithm {
  public:
@@ -63,6 +144,11 @@ class Td3Agent final : public Algorithm {
     critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(),
                                                        torch::optim::AdamOptions(o.critic_lr));
     gen_ = at::make_generator<at::CPUGeneratorImpl>(seed ^ 0x5DEECE66DULL);
+    if (o.critic_threads > 1) {
+      CAERL_CHECK(critic_->independent(), name_,
+                  ": train.critic_threads 2 needs two critics that share nothing; this one's share parts");
+      second_ = std::make_unique<SecondThread>();
+    }
   }
 
   std::string name() const override { return name_; }
@@ -93,28 +179,69 @@ class Td3Agent final : public Algorithm {
     const auto reward = view(b.reward, {B, 1});
     const auto done = view(b.done, {B, 1});
 
-    // critic target, eq. (3): next window's past actions are a_{t-N+1..t}
-    torch::Tensor y;
+    // the target smoothing noise, then ā_t (the stored window; CAE-TD3 variant 2 has the actor
+    // generate its history part)
+    torch::Tensor noise, replay_act;
     {
       torch::NoGradGuard no_grad;
-      const auto next_past = act.slice(1, 1, W);  // [B, W-1, A]
-      const auto noise = (at::randn({B, A}, gen_, at::kFloat) * o_.policy_noise)
-                             .clamp(-o_.noise_clip, o_.noise_clip);
-      // [a_{t-N+1..t}, pi'(s̄_{t+1}) + eps]: [B, W, A]
-      const auto next_act = actor_target_->policy_window(next_obs, next_past, next_mask, noise);
-      const auto [q1t, q2t] = critic_target_->forward(next_obs, next_act, next_mask);
-      y = reward + o_.gamma * (1.0 - done) * at::min(q1t, q2t);  // [B, 1]
+      noise = (at::randn({B, A}, gen_, at::kFloat) * o_.policy_noise).clamp(-o_.noise_clip, o_.noise_clip);
+      replay_act = actor_->replay_window(obs, act, mask);  // [B, W, A]
     }
-
-    torch::Tensor replay_act;
-    {
+    // critic target, eq. (3): next window's past actions are a_{t-N+1..t}, then
+    // [a_{t-N+1..t}, pi'(s̄_{t+1}) + eps]: [B, W, A]
+    const auto next_past = act.slice(1, 1, W);  // [B, W-1, A]
+    auto next_act = [&] {
       torch::NoGradGuard no_grad;
-      replay_act = actor_->replay_window(obs, act, mask);  // ā_t, [B, W, A]
-    }
-    const auto [q1, q2] = critic_->forward(obs, replay_act, mask);
-    const auto critic_loss = at::mse_loss(q1, y) + at::mse_loss(q2, y);
+      return actor_target_->policy_window(next_obs, next_past, next_mask, noise);
+    };
+    auto target = [&](const torch::Tensor& q1t, const torch::Tensor& q2t) {
+      torch::NoGradGuard no_grad;
+      return reward + o_.gamma * (1.0 - done) * at::min(q1t, q2t);  // [B, 1]
+    };
     critic_opt_->zero_grad();
-    critic_loss.backward();
+    torch::Tensor q1, q2, critic_loss;
+    if (!second_) {
+      const auto na = next_act();
+      torch::Tensor y;
+      {
+        torch::NoGradGuard no_grad;
+        const auto [q1t, q2t] = critic_target_->forward(next_obs, na, next_mask);
+        y = target(q1t, q2t);
+      }
+      std::tie(q1, q2) = critic_->forward(obs, replay_act, mask);
+      critic_loss = at::mse_loss(q1, y) + at::mse_loss(q2, y);
+      critic_loss.backward();
+    } else {
+      // the same arithmetic on two threads, in three balanced rounds: (pi' and Q1' | Q2),
+      // (Q1 | Q2'), then each critic's loss and backward. The loss is a sum of one term per
+      // critic and the critics share nothing, so each term's backward alone gives its critic's
+      // gradients, the same values as the sum's backward.
+      torch::Tensor na, q1t, q2t, l1, l2;
+      second_->both(
+          [&] {
+            na = next_act();
+            torch::NoGradGuard no_grad;
+            q1t = critic_target_->q(0, next_obs, na, next_mask);
+          },
+          [&] { q2 = critic_->q(1, obs, replay_act, mask); });
+      second_->both([&] { q1 = critic_->q(0, obs, replay_act, mask); },
+                    [&] {
+                      torch::NoGradGuard no_grad;
+                      q2t = critic_target_->q(1, next_obs, na, next_mask);
+                    });
+      const auto y = target(q1t, q2t);
+      second_->both(
+          [&] {
+            l1 = at::mse_loss(q1, y);
+            l1.backward();
+          },
+          [&] {
+            l2 = at::mse_loss(q2, y);
+            l2.backward();
+          });
+      torch::NoGradGuard no_grad;
+      critic_loss = l1 + l2;
+    }
     critic_opt_->step();
     ++updates_;
 
@@ -123,25 +250,35 @@ class Td3Agent final : public Algorithm {
     s.q_mean = q1.mean().item<double>();
     s.actor_loss = std::numeric_limits<double>::quiet_NaN();
     if (updates_ % o_.policy_delay == 0) {
-      // actor loss, eq. (4): the past actions stay, the current one comes from the policy
-      const auto past = act.slice(1, 0, W - 1);
-      const auto act_pi = actor_->policy_window(obs, past, mask, torch::Tensor());  // [B, W, A]
-      torch::Tensor q;
-      if (o_.actor_loss_min_q) {
-        const auto [p1, p2] = critic_->forward(obs, act_pi, mask);
-        q = at::min(p1, p2);
+      torch::Tensor actor_loss;
+      auto actor_step = [&] {
+        // actor loss, eq. (4): the past actions stay, the current one comes from the policy
+        const auto past = act.slice(1, 0, W - 1);
+        const auto act_pi = actor_->policy_window(obs, past, mask, torch::Tensor());  // [B, W, A]
+        torch::Tensor q;
+        if (o_.actor_loss_min_q) {
+          const auto [p1, p2] = critic_->forward(obs, act_pi, mask);
+          q = at::min(p1, p2);
+        } else {
+          q = critic_->q1(obs, act_pi, mask);
+        }
+        actor_loss = -q.mean();
+        actor_opt_->zero_grad();
+        // gradients for the actor's parameters only: the critic's would be discarded (its next
+        // zero_grad), and parts of the critic that do not see pi(s̄_t) (an observation encoder)
+        // are then skipped by the backward altogether
+        actor_loss.backward({}, c10::nullopt, false, actor_->parameters());
+        actor_opt_->step();
+        nets::polyak(*actor_target_, *actor_, o_.tau);
+      };
+      // the critic's targets follow the critic updated above; the actor step only reads the critic
+      auto critic_polyak = [&] { nets::polyak(*critic_target_, *critic_, o_.tau); };
+      if (second_) {
+        second_->both(actor_step, critic_polyak);
       } else {
-        q = critic_->q1(obs, act_pi, mask);
+        actor_step();
+        critic_polyak();
       }
-      const auto actor_loss = -q.mean();
-      actor_opt_->zero_grad();
-      // gradients for the actor's parameters only: the critic's would be discarded (its next
-      // zero_grad), and parts of the critic that do not see pi(s̄_t) (an observation encoder)
-      // are then skipped by the backward altogether
-      actor_loss.backward({}, c10::nullopt, false, actor_->parameters());
-      actor_opt_->step();
-      nets::polyak(*actor_target_, *actor_, o_.tau);
-      nets::polyak(*critic_target_, *critic_, o_.tau);
       s.actor_loss = actor_loss.item<double>();
       s.actor_updated = true;
     }
@@ -185,6 +322,7 @@ class Td3Agent final : public Algorithm {
   std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
   at::Generator gen_;
   std::int64_t updates_ = 0;
+  std::unique_ptr<SecondThread> second_;  // train.critic_threads 2
 };
 
 }  // namespace

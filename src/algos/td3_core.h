@@ -31,6 +31,7 @@ struct Td3Options {
   double noise_clip = 0.5;
   int policy_delay = 2;       // critic updates per actor + target update
   bool actor_loss_min_q = false;  // RMF: -min(Q1, Q2) instead of -Q1
+  int critic_threads = 1;         // 2: Q1 and Q2 (forward and backward) on two threads
 };
 
 Td3Options td3_options(const config::RunConfig& cfg);

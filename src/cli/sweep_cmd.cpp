@@ -1,5 +1,6 @@
 // `caerl sweep FILE.yaml` (local processes or a Slurm job array) and `caerl sweep status FILE.yaml`.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdint>
@@ -88,7 +89,11 @@ void run_sweep(const SweepArgs& a) {
   } else {
     sweep::LocalOptions o;
     o.root = root;
-    o.jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    // default: as many runs as the cores hold (a run with train.critic_threads 2 takes two)
+    std::int64_t per_run = 1;
+    for (const auto& r : s.runs) per_run = std::max(per_run, config::cores_per_run(r.config));
+    o.jobs = a.jobs > 0 ? a.jobs
+                        : static_cast<int>(std::max<std::int64_t>(1, std::thread::hardware_concurrency() / per_run));
     o.caerl = sweep::self_executable();
     o.interrupts = &g_interrupts;
     o.plain_refresh_s = a.refresh;
@@ -143,7 +148,8 @@ void add_sweep_commands(CLI::App& app) {
       "sweep", "Run a sweep file (algorithms x envs x seeds x any keys) as local processes or a "
                "Slurm job array; re-running resumes (docs/experiments.md)");
   cmd->add_option("file", a->file, "Sweep file (YAML: a run config plus a sweep: section)");
-  cmd->add_option("--jobs,-j", a->jobs, "Runs at a time (local: default the number of cores; slurm: "
+  cmd->add_option("--jobs,-j", a->jobs, "Runs at a time (local: default the number of cores over the cores per run, "
+                                        "train.threads x train.critic_threads; slurm: "
                                         "the array's %N limit, default none)")
       ->check(non_negative_integer());
   cmd->add_flag("--dry-run", a->dry_run, "Expand and check every run's config, list the runs, run nothing");

@@ -182,6 +182,7 @@ struct TrainConfig {
   std::optional<std::int64_t> start_steps;
   std::int64_t batch_size = 256;
   std::int64_t threads = 1;
+  std::int64_t critic_threads = 1;
   std::int64_t checkpoint_every = 50'000;
   std::int64_t log_every = 1'000;
 
@@ -193,6 +194,10 @@ struct TrainConfig {
             at_least(0));
     v.field("batch_size", batch_size, "minibatch size of each update", positive());
     v.field("threads", threads, "torch intra-op threads (1 is fastest on small CPUs)", positive());
+    v.field("critic_threads", critic_threads,
+            "1, or 2: the twin critics run concurrently on two threads (td3, fw_td3, cae_td3, "
+            "cae_td3_fo; the same results bit for bit; the run then uses 2 x threads cores)",
+            in_range(1.0, 2.0));
     v.field("checkpoint_every", checkpoint_every, "environment steps between checkpoints",
             positive());
     v.field("log_every", log_every, "environment steps between progress lines", positive());
@@ -238,6 +243,9 @@ void resolve(RunConfig& c);
 // field by field (through to_yaml() of config/yaml_reader.h, so NaN equals NaN)
 bool operator==(const RunConfig& a, const RunConfig& b);
 bool operator!=(const RunConfig& a, const RunConfig& b);
+
+// the cores one run keeps busy: train.threads on each of its train.critic_threads threads
+inline std::int64_t cores_per_run(const RunConfig& c) { return c.train.threads * c.train.critic_threads; }
 
 // every field's key path in visit order: "seed", "experiment", "env.id", ..., "eval.episodes"
 std::vector<std::string> field_paths();

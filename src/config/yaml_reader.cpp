@@ -208,6 +208,11 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
           "must divide algo.cae.channels (" + std::to_string(cae.channels) + "), got " +
               std::to_string(cae.heads));
   }
+  if (c.train.critic_threads > 1 && !algos::has_independent_critics(c.algo.name)) {
+    d.add(at({"train", "critic_threads"}, {"algo", "name"}), "train.critic_threads",
+          "2 needs two critics that share nothing (td3, fw_td3, cae_td3, cae_td3_fo); " + c.algo.name +
+              "'s do not, got " + std::to_string(c.train.critic_threads));
+  }
   if (c.train.batch_size > c.buffer.capacity) {
     d.add(at({"train", "batch_size"}, {"buffer", "capacity"}), "train.batch_size",
           "larger than buffer.capacity (" + std::to_string(c.buffer.capacity) + "), got " +

@@ -81,7 +81,7 @@ std::string format(const std::optional<T>& v) {
 
 class Writer {
  public:
-  Writer(bool docs, std::string skip) : docs_(docs), skip_(std::move(skip)) {}
+  Writer(bool docs, std::vector<std::string> skip) : docs_(docs), skip_(std::move(skip)) {}
 
   template <class T>
   void field(const char* name, T& ref, const char* doc) {
@@ -107,7 +107,7 @@ class Writer {
  private:
   void emit(const char* name, const std::string& value, const std::string& doc,
             const std::string& constraint) {
-    if (prefix_ + name == skip_) return;
+    if (std::find(skip_.begin(), skip_.end(), prefix_ + name) != skip_.end()) return;
     comment(constraint.empty() ? doc : doc + "; " + constraint);
     out_ += pad() + name + ": " + value + "\n";
   }
@@ -122,15 +122,18 @@ class Writer {
   }
 
   bool docs_;
-  std::string skip_;  // a key path left out
+  std::vector<std::string> skip_;  // key paths left out
   std::string prefix_;
   std::string out_;
 };
 
 // the one key config_hash (and so checkpoint compatibility) leaves out: a resumed run may extend it
-constexpr const char* kNotHashed = "train.total_steps";
+// settings that do not change a run's results, so a checkpoint resumes under any value of them:
+// the budget (a run may be extended), and whether the twin critics run on one thread or two (the
+// same arithmetic either way; added after runs existed, whose hashes stay valid)
+const std::vector<std::string> kNotHashed = {"train.total_steps", "train.critic_threads"};
 
-std::string write(const RunConfig& c, bool with_docs, const std::string& skip) {
+std::string write(const RunConfig& c, bool with_docs, const std::vector<std::string>& skip) {
   RunConfig copy = c;  // visit() is not const
   Writer w(with_docs, skip);
   copy.visit(w);
@@ -139,7 +142,7 @@ std::string write(const RunConfig& c, bool with_docs, const std::string& skip) {
 
 }  // namespace
 
-std::string to_yaml(const RunConfig& c, bool with_docs) { return write(c, with_docs, ""); }
+std::string to_yaml(const RunConfig& c, bool with_docs) { return write(c, with_docs, {}); }
 
 std::uint64_t config_hash(const RunConfig& c) {
   // excluded: train.total_steps (a resumed run may extend it)
@@ -154,7 +157,7 @@ std::uint64_t config_hash(const RunConfig& c) {
 
 std::string first_difference(const RunConfig& a, const RunConfig& b, const std::string& a_label,
                              const std::string& b_label) {
-  // the texts config_hash hashes (train.total_steps left out): the same keys in the same order,
+  // the texts config_hash hashes (kNotHashed left out): the same keys in the same order,
   // two spaces per level, a section as "key:" alone on its line, every value on one line
   std::istringstream ta(write(a, false, kNotHashed)), tb(write(b, false, kNotHashed));
   // the end of a line's key: its first ": ", or the ':' closing a section line

@@ -425,7 +425,7 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   const SlurmOptions& so = s.slurm;
   std::int64_t cpus = so.cpus;
   if (cpus == 0) {
-    for (const Run& r : s.runs) cpus = std::max(cpus, r.config.train.threads);
+    for (const Run& r : s.runs) cpus = std::max(cpus, config::cores_per_run(r.config));
   }
   const std::string caerl = !so.caerl.empty() ? so.caerl : o.caerl;
   const fs::path script = dir / "sweep.sbatch";

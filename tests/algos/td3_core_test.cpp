@@ -2,15 +2,24 @@
 #include "algos/td3_core.h"
 
 #include <ATen/ops/cat.h>
+#include <ATen/ops/rand.h>
+#include <ATen/ops/randn.h>
 #include <ATen/ops/tanh.h>
 #include <ATen/ops/tensor.h>
 #include <torch/autograd.h>
 #include <torch/nn/modules/linear.h>
+#include <torch/serialize/input-archive.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <utility>
+#include <map>
 #include <sstream>
+#include <string>
+#include <vector>
 
+#include "config/yaml_reader.h"
+#include "core/error.h"
 #include "nets/mlp.h"
 
 using namespace caerl;
@@ -166,4 +175,147 @@ TEST_CASE("save/load restores networks, optimisers and the noise RNG exactly", "
   a->act({obs, past, mask}, &x);
   b->act({obs, past, mask}, &y);
   CHECK(x == y);
+}
+
+namespace {
+// B = 16 windows of Hopper-v4 position-only (obs 5, act 3) with window W; the first `padded`
+// windows have their oldest positions masked (zero_pad episode starts), to take the masked path
+buffer::Batch random_batch(int W, int padded) {
+  buffer::Batch b;
+  b.resize(16, W, 5, 3);
+  torch::manual_seed(11);
+  const auto o = at::randn({16 * W * 5}), o2 = at::randn({16 * W * 5}), a = at::rand({16 * W * 3}) * 2 - 1;
+  const auto r = at::randn({16});
+  std::copy(o.data_ptr<float>(), o.data_ptr<float>() + o.numel(), b.obs.begin());
+  std::copy(o2.data_ptr<float>(), o2.data_ptr<float>() + o2.numel(), b.next_obs.begin());
+  std::copy(a.data_ptr<float>(), a.data_ptr<float>() + a.numel(), b.act.begin());
+  std::copy(r.data_ptr<float>(), r.data_ptr<float>() + 16, b.reward.begin());
+  std::fill(b.mask.begin(), b.mask.end(), 1.0f);
+  std::fill(b.next_mask.begin(), b.next_mask.end(), 1.0f);
+  for (int i = 0; i < padded; ++i) {
+    for (int t = 0; t + 1 < W && t <= i % W; ++t) b.mask[static_cast<std::size_t>(i * W + t)] = 0.0f;
+  }
+  b.done[3] = 1.0f;
+  return b;
+}
+// every tensor and value of a saved agent with its key path, in the archive's order (the bytes
+// also hold TorchScript type names that count up per process, and the optimiser state's keys are
+// tensor addresses, so neither bytes nor keys can be compared)
+using Saved = std::vector<std::pair<std::string, c10::IValue>>;
+void flatten(torch::serialize::InputArchive& ar, const std::string& prefix, Saved& out) {
+  for (const auto& key : ar.keys()) {
+    torch::Tensor t;
+    torch::serialize::InputArchive sub;
+    c10::IValue v;
+    if (ar.try_read(key, t)) {
+      out.emplace_back(prefix + key, t);
+    } else if (ar.try_read(key, sub)) {
+      flatten(sub, prefix + key + "/", out);
+    } else if (ar.try_read(key, v)) {
+      out.emplace_back(prefix + key, v);
+    }
+  }
+}
+// ... with each optimiser state key "<opt>/state/<address>/..." renamed to "<opt>/state/p<i>/..."
+// by the parameter's position i in its group ("<opt>/param_groups/.../params/<i>" holds the
+// address), sorted by key
+std::map<std::string, c10::IValue> saved_state(const algos::Algorithm& a) {
+  std::stringstream ss;
+  a.save(ss);
+  torch::serialize::InputArchive ar;
+  ar.load_from(ss);
+  Saved flat;
+  flatten(ar, "", flat);
+  std::map<std::string, std::string> position;  // "<opt>/<address>" -> "p<i>"
+  for (const auto& [key, v] : flat) {
+    const auto at = key.find("/params/");
+    if (at != std::string::npos && v.isString()) {
+      position[key.substr(0, key.find('/')) + "/" + v.toStringRef()] = "p" + key.substr(at + 8);
+    }
+  }
+  std::map<std::string, c10::IValue> out;
+  for (const auto& [key, v] : flat) {
+    if (key.find("/params/") != std::string::npos) continue;
+    const auto at = key.find("/state/");
+    if (at == std::string::npos) {
+      out[key] = v;
+      continue;
+    }
+    const auto opt = key.substr(0, at), rest = key.substr(at + 7);
+    const auto slash = rest.find('/');
+    const auto it = position.find(opt + "/" + rest.substr(0, slash));
+    REQUIRE(it != position.end());
+    out[opt + "/state/" + it->second + rest.substr(slash)] = v;
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("critic_threads 2 gives the same updates, bit for bit, as one thread",
+          "[unit][algos][td3]") {
+  struct Case {
+    std::string algo;
+    std::vector<std::string> sets;
+  };
+  const std::vector<Case> cases = {{"td3", {}},
+                                   {"fw_td3", {}},
+                                   {"cae_td3", {}},
+                                   {"cae_td3", {"algo.cae.variant=1"}},
+                                   {"cae_td3", {"algo.cae.variant=2"}},
+                                   {"cae_td3", {"algo.cae.variant=3"}},
+                                   {"cae_td3_fo", {}}};
+  for (const auto& c : cases) {
+    std::vector<std::string> sets = {"algo.name=" + c.algo, "env.id=Hopper-v4", "env.obs=position",
+                                     "train.batch_size=16", "algo.cae.channels=8", "algo.cae.heads=2",
+                                     "algo.hidden=[32, 32]"};
+    sets.insert(sets.end(), c.sets.begin(), c.sets.end());
+    INFO(c.algo << (c.sets.empty() ? "" : " " + c.sets[0]));
+    const auto one = config::parse_run_config_string("", "t", sets);
+    sets.push_back("train.critic_threads=2");
+    const auto two = config::parse_run_config_string("", "t", sets);
+    auto a = algos::make_algorithm(one, {5, 3});
+    auto b = algos::make_algorithm(two, {5, 3});
+    const auto batch = random_batch(a->history() + 1, 6);
+    for (int i = 0; i < 5; ++i) {
+      const auto sa = a->update(batch), sb = b->update(batch);
+      CHECK(sa.critic_loss == sb.critic_loss);
+      CHECK(sa.q_mean == sb.q_mean);
+      CHECK(sa.actor_updated == sb.actor_updated);
+      if (sa.actor_updated) CHECK(sa.actor_loss == sb.actor_loss);
+    }
+    // every parameter, target, optimiser moment and RNG state: the checkpoints are the same bytes
+    const auto ma = saved_state(*a), mb = saved_state(*b);
+    REQUIRE(ma.size() == mb.size());
+    CHECK(ma.size() > 20);
+    std::size_t differ = 0;
+    for (const auto& [key, va] : ma) {
+      const auto it = mb.find(key);
+      REQUIRE(it != mb.end());
+      const auto& vb = it->second;
+      const bool same = va.isTensor() ? vb.isTensor() && va.toTensor().sizes() == vb.toTensor().sizes() &&
+                                            va.toTensor().equal(vb.toTensor())
+                                      : va == vb;
+      if (!same) {
+        ++differ;
+        UNSCOPED_INFO("differs: " << key);
+      }
+    }
+    CHECK(differ == 0);
+  }
+}
+
+TEST_CASE("critic_threads 2 is refused for critics that share parts", "[unit][algos][td3][config]") {
+  for (const std::string algo : {"lstm_td3", "rmf"}) {
+    INFO(algo);
+    try {
+      config::parse_run_config_string("train:\n  critic_threads: 2\n", "t.yaml", {"algo.name=" + algo});
+      FAIL("accepted");
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      CHECK_THAT(msg, Catch::Matchers::Contains("t.yaml:2:19: train.critic_threads: 2 needs two critics that share nothing"));
+    }
+  }
+  // and only 1 or 2
+  CHECK_THROWS_WITH(config::parse_run_config_string("", "t", {"train.critic_threads=3"}),
+                    Catch::Matchers::Contains("train.critic_threads: expected an integer in [1, 2], got 3"));
 }
