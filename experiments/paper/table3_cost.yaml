@@ -3,6 +3,8 @@
 # paper's counting rule and the total), the measured steps/s, the projected hours per 1M steps and
 # the paper's V100 hours. The Table 2 runs give the same table; this file runs the four alone.
 # For a quick projection run a fraction: --budget 0.02 (20,000 steps, the same structure).
+# CAE-TD3 (and FW-TD3) can use two cores per run: caerl train with --set train.critic_threads=2
+# (docs/performance.md); lstm_td3 and rmf refuse it, so it is not set here for the whole sweep.
 #   caerl sweep experiments/paper/table3_cost.yaml
 #   caerl report runs/paper_table3_cost
 experiment: paper_table3_cost
