@@ -55,9 +55,10 @@ torch::Tensor view(const std::vector<float>& v, at::IntArrayRef shape) {
 
 // A second thread for the twin critics: both(a, b) runs a on the calling thread and b on the
 // second one, and returns when both are done (rethrowing a's exception, else b's). b runs under
-// the caller's thread-local state (grad mode, profiler callbacks), with as many intra-op threads
-// as the caller. The thread lives as long as the agent: its own memory pools (the CAE encoder's
-// reused buffers are per thread) stay warm from update to update.
+// the caller's thread-local state (grad mode, profiler callbacks), with the caller's intra-op
+// thread count (at::get_num_threads() at the call; so both threads split their work alike). The
+// thread lives as long as the agent: its own memory pools (the CAE encoder's reused buffers are
+// per thread) stay warm from update to update.
 class SecondThread {
  public:
   SecondThread() : thread_([this] { loop(); }) {}
@@ -77,6 +78,7 @@ class SecondThread {
       std::lock_guard<std::mutex> lock(m_);
       job_ = &b;
       state_ = at::ThreadLocalState();
+      num_threads_ = at::get_num_threads();
       error_ = nullptr;
     }
     wake_.notify_all();
@@ -94,16 +96,18 @@ class SecondThread {
 
  private:
   void loop() {
-    at::init_num_threads();  // this thread's OpenMP team size: torch's setting (train.threads)
+    at::init_num_threads();
     std::unique_lock<std::mutex> lock(m_);
     for (;;) {
       wake_.wait(lock, [this] { return quit_ || job_ != nullptr; });
       if (quit_) return;
       const std::function<void()>* job = job_;
       const at::ThreadLocalState state = state_;
+      const int num_threads = num_threads_;
       lock.unlock();
       std::exception_ptr error;
       try {
+        if (at::get_num_threads() != num_threads) at::set_num_threads(num_threads);
         at::ThreadLocalStateGuard guard(state);
         (*job)();
       } catch (...) {
@@ -120,6 +124,7 @@ class SecondThread {
   std::condition_variable wake_, done_;
   const std::function<void()>* job_ = nullptr;
   at::ThreadLocalState state_;
+  int num_threads_ = 1;
   std::exception_ptr error_;
   bool quit_ = false;
   std::thread thread_;  // last: started once the members it reads exist
@@ -147,7 +152,6 @@ class Td3Agent final : public Algorithm {
     if (o.critic_threads > 1) {
       CAERL_CHECK(critic_->independent(), name_,
                   ": train.critic_threads 2 needs two critics that share nothing; this one's share parts");
-      second_ = std::make_unique<SecondThread>();
     }
   }
 
@@ -198,6 +202,7 @@ class Td3Agent final : public Algorithm {
       torch::NoGradGuard no_grad;
       return reward + o_.gamma * (1.0 - done) * at::min(q1t, q2t);  // [B, 1]
     };
+    if (o_.critic_threads > 1 && !second_) second_ = std::make_unique<SecondThread>();  // first update
     critic_opt_->zero_grad();
     torch::Tensor q1, q2, critic_loss;
     if (!second_) {
@@ -322,7 +327,7 @@ class Td3Agent final : public Algorithm {
   std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
   at::Generator gen_;
   std::int64_t updates_ = 0;
-  std::unique_ptr<SecondThread> second_;  // train.critic_threads 2
+  std::unique_ptr<SecondThread> second_;  // train.critic_threads 2, from the first update on
 };
 
 }  // namespace
