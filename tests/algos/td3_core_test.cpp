@@ -1,6 +1,7 @@
 // The one TD3 update against hand-computed targets, the policy delay, and Polyak averaging.
 #include "algos/td3_core.h"
 
+#include <ATen/Parallel.h>
 #include <ATen/ops/cat.h>
 #include <ATen/ops/rand.h>
 #include <ATen/ops/randn.h>
@@ -12,6 +13,8 @@
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <iterator>
 #include <utility>
 #include <map>
 #include <sstream>
@@ -251,11 +254,18 @@ std::map<std::string, c10::IValue> saved_state(const algos::Algorithm& a) {
 }
 }  // namespace
 
+// the threads of this process (Linux)
+std::size_t thread_count() {
+  const std::filesystem::directory_iterator tasks("/proc/self/task");
+  return static_cast<std::size_t>(std::distance(begin(tasks), end(tasks)));
+}
+
 TEST_CASE("critic_threads 2 gives the same updates, bit for bit, as one thread",
           "[unit][algos][td3]") {
   struct Case {
     std::string algo;
     std::vector<std::string> sets;
+    int torch_threads = 1;
   };
   const std::vector<Case> cases = {{"td3", {}},
                                    {"fw_td3", {}},
@@ -263,21 +273,29 @@ TEST_CASE("critic_threads 2 gives the same updates, bit for bit, as one thread",
                                    {"cae_td3", {"algo.cae.variant=1"}},
                                    {"cae_td3", {"algo.cae.variant=2"}},
                                    {"cae_td3", {"algo.cae.variant=3"}},
-                                   {"cae_td3_fo", {}}};
+                                   {"cae_td3_fo", {}},
+                                   {"cae_td3", {}, 2},  // two intra-op threads on each thread
+                                   {"td3", {}, 2}};
+  const int threads_before = at::get_num_threads();
   for (const auto& c : cases) {
+    at::set_num_threads(c.torch_threads);
     std::vector<std::string> sets = {"algo.name=" + c.algo, "env.id=Hopper-v4", "env.obs=position",
                                      "train.batch_size=16", "algo.cae.channels=8", "algo.cae.heads=2",
                                      "algo.hidden=[32, 32]"};
     sets.insert(sets.end(), c.sets.begin(), c.sets.end());
-    INFO(c.algo << (c.sets.empty() ? "" : " " + c.sets[0]));
+    INFO(c.algo << (c.sets.empty() ? "" : " " + c.sets[0]) << ", torch threads " << c.torch_threads);
     const auto one = config::parse_run_config_string("", "t", sets);
     sets.push_back("train.critic_threads=2");
     const auto two = config::parse_run_config_string("", "t", sets);
     auto a = algos::make_algorithm(one, {5, 3});
     auto b = algos::make_algorithm(two, {5, 3});
     const auto batch = random_batch(a->history() + 1, 6);
-    for (int i = 0; i < 5; ++i) {
-      const auto sa = a->update(batch), sb = b->update(batch);
+    for (int i = 0; i < 6; ++i) {
+      const auto sa = a->update(batch);
+      const std::size_t before = thread_count();
+      const auto sb = b->update(batch);
+      // the two-thread path ran: its thread started (with more torch threads, its OpenMP team too)
+      if (i == 0) CHECK(thread_count() > before);
       CHECK(sa.critic_loss == sb.critic_loss);
       CHECK(sa.q_mean == sb.q_mean);
       CHECK(sa.actor_updated == sb.actor_updated);
@@ -302,6 +320,7 @@ TEST_CASE("critic_threads 2 gives the same updates, bit for bit, as one thread",
     }
     CHECK(differ == 0);
   }
+  at::set_num_threads(threads_before);
 }
 
 TEST_CASE("critic_threads 2 is refused for critics that share parts", "[unit][algos][td3][config]") {

@@ -505,12 +505,18 @@ TEST_CASE("resolve fills start_steps from the env id", "[unit][config]") {
   CHECK(c.train.start_steps == 25'000);
 }
 
-TEST_CASE("config_hash ignores train.total_steps only", "[unit][config]") {
+TEST_CASE("config_hash ignores train.total_steps and train.critic_threads only", "[unit][config]") {
   const RunConfig a = resolved_defaults();
   RunConfig b = a;
   b.train.total_steps = 2 * a.train.total_steps;
   CHECK(config_hash(a) == config_hash(b));
   CHECK(a != b);
+  b.train.critic_threads = 2;  // how fast an update runs, not what it computes
+  CHECK(config_hash(a) == config_hash(b));
+  CHECK(first_difference(a, b, "a", "b").empty());
+  b.train.threads = 2;
+  CHECK(config_hash(a) != config_hash(b));
+  b.train.threads = a.train.threads;
   b.algo.tau = 0.006;
   CHECK(config_hash(a) != config_hash(b));
   RunConfig s = a;

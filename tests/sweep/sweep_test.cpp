@@ -319,3 +319,33 @@ TEST_CASE("a config conflict names the first differing setting by its key", "[un
   CHECK_THAT(sweep::config_conflict(dir.path() + "/r", other, "sweep"),
              Catch::Contains("(algo.cae.heads: run 4, sweep 8)"));
 }
+
+TEST_CASE("the Slurm script asks for the cores a run keeps busy: threads x critic_threads", "[unit]") {
+  TempDir dir("sweep_test");
+  const auto p = dir.write("s.yaml", R"(env: {id: Pendulum-v1, obs: position}
+train: {total_steps: 1000}
+sweep:
+  seeds: [0]
+  axes:
+    task:
+      - {algo.name: fw_td3, train.critic_threads: 2}
+      - {algo.name: lstm_td3}
+)");
+  const auto cpus_line = [&](const std::vector<std::string>& sets) {
+    sweep::ExpandOptions e;
+    e.sets = sets;
+    const auto s = sweep::load_sweep(p, e);
+    sweep::SlurmRunOptions o;
+    o.root = (std::filesystem::path(dir.path()) / ("root" + std::to_string(sets.size()))).string();
+    o.caerl = "/bin/true";
+    o.submit = false;
+    REQUIRE(sweep::run_slurm(s, o) == 0);
+    std::ifstream f(std::filesystem::path(o.root) / "slurm" / "sweep.sbatch");
+    std::string line;
+    while (std::getline(f, line))
+      if (line.rfind("#SBATCH --cpus-per-task=", 0) == 0) return line;
+    return std::string("(none)");
+  };
+  CHECK(cpus_line({}) == "#SBATCH --cpus-per-task=2");  // the largest run's: fw_td3 on 2 threads
+  CHECK(cpus_line({"train.threads=2"}) == "#SBATCH --cpus-per-task=4");
+}
