@@ -320,6 +320,7 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
 
   UpdateBenchResult r;
   r.batch = static_cast<int>(cfg.train.batch_size);
+  r.critic_threads = static_cast<int>(cfg.train.critic_threads);
   r.obs_dim = env.obs_dim();
   r.act_dim = env.act_dim();
   r.history = N;

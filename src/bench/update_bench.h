@@ -76,6 +76,7 @@ struct UpdateBenchResult {
   std::string python_line;
   std::string python_note;           // why no Python reference ran, when it was asked for
   int batch = 0, obs_dim = 0, act_dim = 0, history = 0;
+  int critic_threads = 1;  // train.critic_threads of the benchmarked config
   std::vector<double> warmup_losses;  // critic losses of the 20 seeded warm-up updates
 
   // matrix products of the last `counted_updates` warm-up updates (a whole number of

@@ -161,9 +161,9 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
   }
   std::printf("BLAS: %s\n", algos::blas_library().c_str());
   std::printf("GEMM: %s\n", r.gemm.c_str());
-  std::printf("%s on %s (%s): obs %d, act %d, history N = %d, batch %d, %d rounds of %d updates, 1 thread\n",
+  std::printf("%s on %s (%s): obs %d, act %d, history N = %d, batch %d, %d rounds of %d updates, 1 thread%s\n",
               o.algo.c_str(), o.env.c_str(), o.obs.c_str(), r.obs_dim, r.act_dim, r.history, r.batch,
-              o.rounds, o.updates);
+              o.rounds, o.updates, r.critic_threads > 1 ? " (the twin critics on 2: train.critic_threads)" : "");
   std::printf("caerl %s: %.1f updates/s (sample + update; update alone %.1f/s)\n", o.algo.c_str(),
               r.updates_per_s, r.update_only_per_s);
   const double update_us = 1e6 / r.update_only_per_s;

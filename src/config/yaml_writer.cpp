@@ -127,7 +127,6 @@ class Writer {
   std::string out_;
 };
 
-// the one key config_hash (and so checkpoint compatibility) leaves out: a resumed run may extend it
 // settings that do not change a run's results, so a checkpoint resumes under any value of them:
 // the budget (a run may be extended), and whether the twin critics run on one thread or two (the
 // same arithmetic either way; added after runs existed, whose hashes stay valid)
@@ -145,7 +144,7 @@ std::string write(const RunConfig& c, bool with_docs, const std::vector<std::str
 std::string to_yaml(const RunConfig& c, bool with_docs) { return write(c, with_docs, {}); }
 
 std::uint64_t config_hash(const RunConfig& c) {
-  // excluded: train.total_steps (a resumed run may extend it)
+  // excluded: kNotHashed
   const std::string text = write(c, false, kNotHashed);
   std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
   for (char ch : text) {

@@ -83,8 +83,8 @@ std::string config_conflict(const std::string& run_dir, const config::RunConfig&
     return path + ": cannot be read as a run config (" + std::string(e.what()) + ")";
   }
   if (config::config_hash(old) == config::config_hash(cfg)) return "";
-  // the first differing setting (train.total_steps may differ: a sweep with a larger budget
-  // extends its runs)
+  // the first differing setting (the keys config_hash leaves out may differ: a sweep with a larger
+  // budget extends its runs)
   const std::string diff = config::first_difference(old, cfg, "run", who);
   if (!diff.empty()) return path + ": trained with a different config than the " + who + "'s (" + diff + ")";
   return path + ": trained with a different config than the " + who + "'s";

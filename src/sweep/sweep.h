@@ -29,7 +29,7 @@
 namespace caerl::sweep {
 
 struct SlurmOptions {
-  std::int64_t cpus = 0;          // cpus per task; 0: the run's train.threads
+  std::int64_t cpus = 0;          // cpus per task; 0: the runs' largest train.threads x critic_threads
   std::string mem = "4G";         // --mem per task
   std::string time = "72:00:00";  // --time per task
   std::string partition;          // "" = the cluster's default
@@ -39,7 +39,7 @@ struct SlurmOptions {
 
   template <class V>
   void visit(V& v) {
-    v.field("cpus", cpus, "cpus per array task (0: the run's train.threads)", config::at_least(0));
+    v.field("cpus", cpus, "cpus per array task (0: the runs' largest train.threads x train.critic_threads)", config::at_least(0));
     v.field("mem", mem, "memory per array task (sbatch --mem)");
     v.field("time", time, "time limit per array task (sbatch --time)");
     v.field("partition", partition, "partition (empty: the cluster's default)");
