@@ -90,10 +90,9 @@ void run_sweep(const SweepArgs& a) {
     sweep::LocalOptions o;
     o.root = root;
     // default: as many runs as the cores hold (a run with train.critic_threads 2 takes two)
-    std::int64_t per_run = 1;
-    for (const auto& r : s.runs) per_run = std::max(per_run, config::cores_per_run(r.config));
     o.jobs = a.jobs > 0 ? a.jobs
-                        : static_cast<int>(std::max<std::int64_t>(1, std::thread::hardware_concurrency() / per_run));
+                        : static_cast<int>(std::max<std::int64_t>(
+                              1, std::thread::hardware_concurrency() / sweep::max_cores_per_run(s)));
     o.caerl = sweep::self_executable();
     o.interrupts = &g_interrupts;
     o.plain_refresh_s = a.refresh;

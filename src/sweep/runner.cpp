@@ -423,10 +423,7 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   if (todo.empty()) return 0;
 
   const SlurmOptions& so = s.slurm;
-  std::int64_t cpus = so.cpus;
-  if (cpus == 0) {
-    for (const Run& r : s.runs) cpus = std::max(cpus, config::cores_per_run(r.config));
-  }
+  const std::int64_t cpus = so.cpus != 0 ? so.cpus : max_cores_per_run(s);
   const std::string caerl = !so.caerl.empty() ? so.caerl : o.caerl;
   const fs::path script = dir / "sweep.sbatch";
   {
