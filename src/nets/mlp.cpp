@@ -32,11 +32,8 @@ torch::Tensor ActorBase::policy_window(const torch::Tensor& obs, const torch::Te
   return at::cat({past_act, a.unsqueeze(1)}, 1);  // [B, W, A]
 }
 
-torch::Tensor TwinCriticBase::q(int i, const torch::Tensor& obs, const torch::Tensor& act,
-                                const torch::Tensor& mask) {
-  (void)obs;
-  (void)act;
-  (void)mask;
+torch::Tensor TwinCriticBase::q(int i, const torch::Tensor& /*obs*/, const torch::Tensor& /*act*/,
+                                const torch::Tensor& /*mask*/) {
   TORCH_CHECK(false, "this twin critic's members share parts: Q", i + 1, " cannot be evaluated alone");
 }
 
