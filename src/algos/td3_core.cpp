@@ -44,6 +44,7 @@ Td3Options td3_options(const config::RunConfig& cfg) {
   o.noise_clip = cfg.algo.noise_clip;
   o.policy_delay = static_cast<int>(cfg.algo.policy_delay);
   o.critic_threads = static_cast<int>(cfg.train.critic_threads);
+  o.policy_pre_activation_weight = cfg.algo.policy_pre_activation_weight;
   return o;
 }
 
@@ -138,6 +139,7 @@ class Td3Agent final : public Algorithm {
     torch::manual_seed(seed);
     actor_ = make_actor();
     actor_target_ = make_actor();
+    actor_->set_pre_activation_weight(o.policy_pre_activation_weight);  // the target is never trained
     critic_ = make_critic();
     critic_target_ = make_critic();
     nets::polyak(*actor_target_, *actor_, 1.0);

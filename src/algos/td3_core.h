@@ -32,6 +32,7 @@ struct Td3Options {
   int policy_delay = 2;       // critic updates per actor + target update
   bool actor_loss_min_q = false;  // RMF: -min(Q1, Q2) instead of -Q1
   int critic_threads = 1;         // 2: Q1 and Q2 (forward and backward) on two threads
+  double policy_pre_activation_weight = 0.0;  // nets::ActorBase::set_pre_activation_weight
 };
 
 Td3Options td3_options(const config::RunConfig& cfg);

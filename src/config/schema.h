@@ -133,6 +133,9 @@ struct AlgoConfig {
   double noise_clip = 0.5;
   std::int64_t policy_delay = 2;
   double exploration_noise = 0.1;
+  // rlkit's policy_pre_activation_weight: w * mean_b sum_k u_bk^2 of the actor's tanh
+  // pre-activations u joins the actor loss (TD3-core actors; cae_td3 / cae_td3_fo presets set it)
+  double policy_pre_activation_weight = 0.0;
   CaeConfig cae;
   LstmTd3Config lstm;
   RmfConfig rmf;
@@ -153,6 +156,10 @@ struct AlgoConfig {
     v.field("noise_clip", noise_clip, "clip of the target policy smoothing noise", at_least(0.0));
     v.field("policy_delay", policy_delay, "critic updates per actor and target update", at_least(1));
     v.field("exploration_noise", exploration_noise, "std of the Gaussian exploration noise",
+            at_least(0.0));
+    v.field("policy_pre_activation_weight", policy_pre_activation_weight,
+            "weight of mean_b sum_k u^2 over the actor's tanh pre-activations u in the actor loss "
+            "(keeps the tanh out of saturation; not rmf)",
             at_least(0.0));
     v.section("cae", cae, "CAE history encoder (cae_td3, cae_td3_fo)");
     v.section("lstm", lstm, "LSTM-TD3 networks (lstm_td3)");

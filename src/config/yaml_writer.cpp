@@ -132,6 +132,23 @@ class Writer {
 // same arithmetic either way; added after runs existed, whose hashes stay valid)
 const std::vector<std::string> kNotHashed = {"train.total_steps", "train.critic_threads"};
 
+// keys added after runs existed, hashed only when not at the value every earlier run had, so that
+// those runs' checkpoints still resume
+bool at_legacy_value(const RunConfig& c, const std::string& key) {
+  if (key == "algo.policy_pre_activation_weight") return c.algo.policy_pre_activation_weight == 0.0;
+  return false;
+}
+const std::vector<std::string> kHashedUnlessLegacy = {"algo.policy_pre_activation_weight"};
+
+// what config_hash leaves out of `a` (and of `b`, which must leave out the same keys)
+std::vector<std::string> not_hashed(const RunConfig& a, const RunConfig& b) {
+  std::vector<std::string> skip = kNotHashed;
+  for (const auto& key : kHashedUnlessLegacy) {
+    if (at_legacy_value(a, key) && at_legacy_value(b, key)) skip.push_back(key);
+  }
+  return skip;
+}
+
 std::string write(const RunConfig& c, bool with_docs, const std::vector<std::string>& skip) {
   RunConfig copy = c;  // visit() is not const
   Writer w(with_docs, skip);
@@ -144,8 +161,8 @@ std::string write(const RunConfig& c, bool with_docs, const std::vector<std::str
 std::string to_yaml(const RunConfig& c, bool with_docs) { return write(c, with_docs, {}); }
 
 std::uint64_t config_hash(const RunConfig& c) {
-  // excluded: kNotHashed
-  const std::string text = write(c, false, kNotHashed);
+  // excluded: kNotHashed, and kHashedUnlessLegacy at their legacy values
+  const std::string text = write(c, false, not_hashed(c, c));
   std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
   for (char ch : text) {
     h ^= static_cast<unsigned char>(ch);
@@ -156,9 +173,11 @@ std::uint64_t config_hash(const RunConfig& c) {
 
 std::string first_difference(const RunConfig& a, const RunConfig& b, const std::string& a_label,
                              const std::string& b_label) {
-  // the texts config_hash hashes (kNotHashed left out): the same keys in the same order,
+  // the texts config_hash hashes (kNotHashed left out; kHashedUnlessLegacy too when both are at
+  // the legacy value, else both have the key): the same keys in the same order,
   // two spaces per level, a section as "key:" alone on its line, every value on one line
-  std::istringstream ta(write(a, false, kNotHashed)), tb(write(b, false, kNotHashed));
+  const auto skip = not_hashed(a, b);
+  std::istringstream ta(write(a, false, skip)), tb(write(b, false, skip));
   // the end of a line's key: its first ": ", or the ':' closing a section line
   auto key_end = [](const std::string& line) {
     const std::size_t sep = line.find(": ");

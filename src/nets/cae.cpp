@@ -434,7 +434,7 @@ torch::Tensor CaeActor::all_actions(const torch::Tensor& obs, const torch::Tenso
   }
   const auto feat = encoder_->forward(x, mask);                          // [B, F]
   const auto current = obs.select(1, W - 1);                             // o_t [B, D]
-  const auto out = mlp_->forward(norm_->forward(at::cat({feat, current}, 1))).tanh();
+  const auto out = squash(mlp_->forward(norm_->forward(at::cat({feat, current}, 1))));  // [B, W A or A]
   return o_.variant == 2 ? out.view({B, W, o_.act_dim}) : out.unsqueeze(1);  // [B, W or 1, A]
 }
 

@@ -1,7 +1,6 @@
 #include "nets/flat.h"
 
 #include <ATen/ops/cat.h>
-#include <ATen/ops/tanh.h>
 
 namespace caerl::nets {
 
@@ -20,7 +19,7 @@ FlatActor::FlatActor(const FlatOptions& o) : o_(o) {
 torch::Tensor FlatActor::forward(const torch::Tensor& obs, const torch::Tensor& /*past_act*/,
                                  const torch::Tensor& /*mask*/) {
   // obs [B, W, D] -> [B, K * D] -> [B, A]
-  return at::tanh(mlp_->forward(last_k_flat(obs, o_.window)));
+  return squash(mlp_->forward(last_k_flat(obs, o_.window)));
 }
 
 FlatTwinCritic::FlatTwinCritic(const FlatOptions& o) : o_(o) {

@@ -509,7 +509,7 @@ torch::Tensor LstmTd3Actor::forward(const torch::Tensor& obs, const torch::Tenso
                                     const torch::Tensor& mask) {
   // obs [B, W, D], past_act [B, W-1, A], mask [B, W] -> [B, A]
   const auto hist = make_lstm_history(obs, o_.past_actions ? past_act : torch::Tensor(), mask);
-  return at::tanh(net_->forward(hist, obs.select(1, obs.size(1) - 1)).squeeze(0));
+  return squash(net_->forward(hist, obs.select(1, obs.size(1) - 1)).squeeze(0));
 }
 
 // ---- critic

@@ -4,6 +4,7 @@
 
 #include <ATen/ops/cat.h>
 #include <ATen/ops/relu.h>
+#include <ATen/ops/tanh.h>
 #include <torch/autograd.h>
 
 #include <string>
@@ -23,6 +24,33 @@ MlpImpl::MlpImpl(const MlpOptions& o) {
 torch::Tensor MlpImpl::forward(torch::Tensor x) {
   for (std::size_t i = 0; i + 1 < layers_.size(); ++i) x = at::relu(layers_[i]->forward(x));
   return layers_.back()->forward(x);
+}
+
+namespace {
+// y = tanh(u); du = dy (1 - y^2) + 2 w u / B: the gradient of tanh plus that of w mean_b sum_k u^2
+struct PenalisedTanh : torch::autograd::Function<PenalisedTanh> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& u, double w) {
+    const auto y = at::tanh(u);
+    ctx->save_for_backward({u, y});
+    ctx->saved_data["w"] = w;
+    return y;
+  }
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad) {
+    const auto saved = ctx->get_saved_variables();
+    const auto& u = saved[0];
+    const auto& y = saved[1];
+    const double w = ctx->saved_data["w"].toDouble();
+    const auto du = grad[0] * (1.0 - y * y) + u * (2.0 * w / static_cast<double>(u.size(0)));
+    return {du, torch::Tensor()};
+  }
+};
+}  // namespace
+
+torch::Tensor ActorBase::squash(const torch::Tensor& u) const {
+  if (pre_activation_weight_ == 0.0) return at::tanh(u);
+  TORCH_CHECK(u.dim() == 2, "ActorBase::squash: pre-activations [B, K] expected, got ", u.sizes());
+  return PenalisedTanh::apply(u, pre_activation_weight_);
 }
 
 torch::Tensor ActorBase::policy_window(const torch::Tensor& obs, const torch::Tensor& past_act,

@@ -14,6 +14,13 @@ namespace caerl::nets {
 
 class ActorBase : public torch::nn::Module {
  public:
+  // algo.policy_pre_activation_weight w (rlkit's DDPG/TD3 option of that name): the actor loss
+  // gains w * mean_b sum_k u_bk^2 over the tanh pre-activations u [B, K] of the actions, which
+  // pulls a saturated tanh (whose float32 gradient is exactly 0) back where the critic's gradient
+  // reaches it (docs/algorithms/cae_td3.md, "A saturated actor"). 0: plain tanh.
+  void set_pre_activation_weight(double w) { pre_activation_weight_ = w; }
+  double pre_activation_weight() const { return pre_activation_weight_; }
+
   // -> [B, act_dim] in [-1, 1]
   virtual torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act,
                                 const torch::Tensor& mask) = 0;
@@ -31,6 +38,14 @@ class ActorBase : public torch::nn::Module {
     (void)mask;
     return act;
   }
+
+ protected:
+  // tanh(u), u [B, K]; with a weight w > 0 its backward also carries the gradient 2 w u / B of
+  // the penalty w * mean_b sum_k u_bk^2, so every backward through the actor (its loss) adds it
+  torch::Tensor squash(const torch::Tensor& u) const;
+
+ private:
+  double pre_activation_weight_ = 0.0;
 };
 
 class TwinCriticBase : public torch::nn::Module {

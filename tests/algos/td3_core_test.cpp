@@ -33,15 +33,19 @@ namespace {
 // a = tanh(u . flat(obs window) + c)
 class LinearActor : public nets::ActorBase {
  public:
-  LinearActor() { fc = register_module("fc", torch::nn::Linear(2, 1)); set(); }
+  explicit LinearActor(double bias = 0.1) : bias_(bias) {
+    fc = register_module("fc", torch::nn::Linear(2, 1));
+    set();
+  }
   void set() {
     torch::NoGradGuard g;
     fc->weight.copy_(at::tensor({0.5f, -0.25f}).view({1, 2}));
-    fc->bias.fill_(0.1);
+    fc->bias.fill_(bias_);
   }
   torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&, const torch::Tensor&) override {
-    return at::tanh(fc->forward(obs.reshape({obs.size(0), -1})));
+    return squash(fc->forward(obs.reshape({obs.size(0), -1})));
   }
+  double bias_;
   torch::nn::Linear fc{nullptr};
 };
 
@@ -119,6 +123,54 @@ TEST_CASE("the TD3 critic target is r + gamma (1 - d) min(Q1', Q2') with shifted
   CHECK(s2.actor_updated);
   CHECK(std::isfinite(s2.actor_loss));
   CHECK(agent->updates() == 2);
+}
+
+TEST_CASE("the actor's pre-activation penalty adds the gradient of w mean_b sum_k u^2",
+          "[unit][algos][td3]") {
+  for (const double w : {0.0, 0.3}) {
+    CAPTURE(w);
+    torch::manual_seed(3);
+    const auto obs = at::randn({5, 2, 1}) * 2.0, c = at::randn({5, 1});
+    LinearActor a, ref;
+    a.set_pre_activation_weight(w);
+    (-(a.forward(obs, {}, {}) * c).mean()).backward();
+    // autograd of tanh and of the penalty written out
+    const auto u = ref.fc->forward(obs.reshape({5, -1}));
+    (-(at::tanh(u) * c).mean() + w * u.pow(2).sum(1).mean()).backward();
+    CHECK(a.fc->weight.grad().allclose(ref.fc->weight.grad(), 1e-6, 1e-7));
+    CHECK(a.fc->bias.grad().allclose(ref.fc->bias.grad(), 1e-6, 1e-7));
+    if (w == 0.0) CHECK(a.fc->weight.grad().equal(ref.fc->weight.grad()));
+  }
+}
+
+TEST_CASE("a saturated actor gets no gradient, and the pre-activation penalty pulls it back",
+          "[unit][algos][td3]") {
+  // bias 20: tanh is exactly 1 in float32 on every state, so -Q1's gradient through it is 0
+  for (const double w : {0.0, 1e-3}) {
+    CAPTURE(w);
+    algos::Td3Options o;
+    o.policy_delay = 1;
+    o.actor_lr = 1e-2;
+    o.policy_pre_activation_weight = w;
+    std::vector<std::shared_ptr<LinearActor>> made;  // [online, target]
+    auto agent = algos::make_td3_agent(
+        "test", 1, {1, 1},
+        [&] {
+          made.push_back(std::make_shared<LinearActor>(20.0));
+          return made.back();
+        },
+        [] { return std::make_shared<LinearCritic>(); }, o, 1);
+    REQUIRE(made.size() == 2);
+    CHECK(made[0]->pre_activation_weight() == w);
+    CHECK(made[1]->pre_activation_weight() == 0.0);  // the target is never trained
+    for (int i = 0; i < 3; ++i) REQUIRE(agent->update(hand_batch()).actor_updated);
+    const float bias = made[0]->fc->bias.item<float>();
+    if (w == 0.0) {
+      CHECK(bias == 20.0f);  // stuck
+    } else {
+      CHECK_THAT(bias, WithinAbs(20.0 - 3 * o.actor_lr, 1e-4));  // Adam: lr per step down
+    }
+  }
 }
 
 TEST_CASE("target smoothing noise is clipped", "[unit][algos][td3]") {

@@ -208,7 +208,7 @@ TEST_CASE("unknown keys are rejected with the nearest key", "[unit][config]") {
   CHECK(errors_of_text("algo:\n  tua: 0.1\n") ==
         "t.yaml:2:3: algo.tua: unknown key 'tua'; did you mean 'tau'? known: name, hidden, "
         "history, gamma, tau, actor_lr, critic_lr, policy_noise, noise_clip, policy_delay, "
-        "exploration_noise, cae, lstm, rmf");
+        "exploration_noise, policy_pre_activation_weight, cae, lstm, rmf");
   CHECK(errors_of_text("includes: a.yaml\n") ==
         "t.yaml:1:1: includes: unknown key 'includes'; did you mean 'include'? known: seed, "
         "experiment, env, algo, buffer, train, eval, include");
@@ -449,7 +449,7 @@ TEST_CASE("all errors of all files are reported together, sorted by file and lin
                     "--set algo.gamma=2: algo.gamma: expected a number in [0, 1], got 2\n"
                     "--set algo.tua=0.1: algo.tua: unknown key 'tua'; did you mean 'tau'? "
                     "known: name, hidden, history, gamma, tau, actor_lr, critic_lr, "
-                    "policy_noise, noise_clip, policy_delay, exploration_noise, cae, lstm, rmf\n"
+                    "policy_noise, noise_clip, policy_delay, exploration_noise, policy_pre_activation_weight, cae, lstm, rmf\n"
                     "--set nokey: expected key=value, e.g. --set algo.tau=0.01");
 }
 
@@ -522,4 +522,28 @@ TEST_CASE("config_hash ignores train.total_steps and train.critic_threads only",
   RunConfig s = a;
   s.seed = 1;
   CHECK(config_hash(a) != config_hash(s));
+}
+
+TEST_CASE("algo.policy_pre_activation_weight is hashed only when it is not 0", "[unit][config]") {
+  // added after runs existed: at 0 (what every earlier run had) it leaves the hash as it was,
+  // so their checkpoints still resume; any other value is a different run
+  const RunConfig a = resolved_defaults();
+  REQUIRE(a.algo.policy_pre_activation_weight == 0.0);
+  CHECK_THAT(to_yaml(a, false), Catch::Matchers::Contains("policy_pre_activation_weight: 0.0\n"));
+  RunConfig b = a;
+  b.algo.policy_pre_activation_weight = 1e-3;
+  CHECK(config_hash(a) != config_hash(b));
+  CHECK(first_difference(a, b, "a", "b") == "algo.policy_pre_activation_weight: a 0.0, b 0.001");
+  CHECK(first_difference(b, a, "b", "a") == "algo.policy_pre_activation_weight: b 0.001, a 0.0");
+  RunConfig c = b;
+  c.algo.tau = 0.006;  // the keys after it still compare
+  CHECK(first_difference(b, c, "b", "c") == "algo.tau: b 0.005, c 0.006");
+}
+
+TEST_CASE("algo.policy_pre_activation_weight is refused for rmf", "[unit][config]") {
+  CHECK_THROWS_WITH(parse_run_config_string("algo:\n  name: rmf\n  policy_pre_activation_weight: 0.001\n", "r.yaml"),
+                    Catch::Matchers::Contains("r.yaml:3:33: algo.policy_pre_activation_weight: applies to the TD3-core actors"));
+  CHECK_NOTHROW(parse_run_config_string("algo:\n  name: lstm_td3\n  policy_pre_activation_weight: 0.001\n", "l.yaml"));
+  CHECK_THROWS_WITH(parse_run_config_string("", "t", {"algo.policy_pre_activation_weight=-1"}),
+                    Catch::Matchers::Contains("algo.policy_pre_activation_weight"));
 }
