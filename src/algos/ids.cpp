@@ -13,4 +13,6 @@ bool has_independent_critics(const std::string& algo) {
   return algo == "td3" || algo == "fw_td3" || uses_cae_encoder(algo);
 }
 
+bool uses_td3_core(const std::string& algo) { return has_independent_critics(algo) || algo == "lstm_td3"; }
+
 }  // namespace caerl::algos

@@ -17,4 +17,8 @@ bool uses_cae_encoder(const std::string& algo);
 // module and RMF's share their RNN
 bool has_independent_critics(const std::string& algo);
 
+// the algorithms trained by the one TD3 update of algos/td3_core (nets::ActorBase actors, so
+// algo.policy_pre_activation_weight applies); RMF has its own sequence update
+bool uses_td3_core(const std::string& algo);
+
 }  // namespace caerl::algos

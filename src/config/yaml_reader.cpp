@@ -213,9 +213,9 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
           "2 needs two critics that share nothing (td3, fw_td3, cae_td3, cae_td3_fo); " + c.algo.name +
               "'s do not, got " + std::to_string(c.train.critic_threads));
   }
-  if (c.algo.policy_pre_activation_weight > 0.0 && c.algo.name == "rmf") {
+  if (c.algo.policy_pre_activation_weight > 0.0 && !algos::uses_td3_core(c.algo.name)) {
     d.add(at({"algo", "policy_pre_activation_weight"}, {"algo", "name"}), "algo.policy_pre_activation_weight",
-          "applies to the TD3-core actors (td3, fw_td3, lstm_td3, cae_td3, cae_td3_fo), not to rmf, got " +
+          "applies to the TD3-core actors (td3, fw_td3, lstm_td3, cae_td3, cae_td3_fo), not to " + c.algo.name + ", got " +
               format_double(c.algo.policy_pre_activation_weight));
   }
   if (c.train.batch_size > c.buffer.capacity) {
