@@ -27,7 +27,6 @@ Prints one line: `python cae_td3: <X> updates/s (median of R rounds of K updates
 one update includes sampling its batch, as in `caerl bench update`. --print-params prints the
 parameter counts (actor + both critics, and the paper's Table 3 rule: actor + one critic).
 """
-import argparse
 import copy
 
 import numpy as np
@@ -35,7 +34,7 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-from bench_common import report_rate
+from bench_common import bench_parser, report_rate, seeded
 
 # caerl's cae_td3 defaults (src/config/schema.h: algo.cae.*, algo.hidden, TD3 hyperparameters)
 CHANNELS, KERNEL_TIME, KERNEL_FEATURE, HEADS, FEATURE = 32, 3, 3, 4, 64
@@ -151,22 +150,13 @@ def count(m):
 
 
 def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("--obs-dim", type=int, required=True, help="one step's observation size D")
-    p.add_argument("--act-dim", type=int, required=True)
-    p.add_argument("--batch", type=int, default=256)
+    p = bench_parser(batch=256)
     p.add_argument("--history", type=int, default=3, help="N: windows of N + 1 steps")
     p.add_argument("--no-action-history", action="store_true", help="CAE-TD3-FO: no action encoder")
-    p.add_argument("--updates", type=int, default=200)
-    p.add_argument("--rounds", type=int, default=5)
-    p.add_argument("--buffer", type=int, default=20000)
-    p.add_argument("--threads", type=int, default=1)
     p.add_argument("--print-params", action="store_true",
                    help="print the parameter counts (actor+critics, paper rule) and exit")
     a = p.parse_args()
-    torch.set_num_threads(a.threads)
-    torch.manual_seed(0)
-    rng = np.random.default_rng(0)
+    rng = seeded(a)
 
     N = a.history
     actor = Actor(a.obs_dim, a.act_dim, N)

@@ -17,7 +17,6 @@ copied:
 Prints one line: `python lstm_td3: <X> updates/s (median of R rounds of K updates)`; the time of
 one update includes sampling its batch, as in `caerl bench update`.
 """
-import argparse
 import copy
 import itertools
 
@@ -25,7 +24,7 @@ import numpy as np
 import torch
 import torch.nn as nn
 
-from bench_common import report_rate
+from bench_common import bench_parser, report_rate, seeded
 
 
 def relu_layers(sizes_in, sizes):
@@ -139,19 +138,10 @@ class Buffer:
 
 
 def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("--obs-dim", type=int, required=True)
-    p.add_argument("--act-dim", type=int, required=True)
+    p = bench_parser(batch=100)
     p.add_argument("--history", type=int, default=5)
-    p.add_argument("--batch", type=int, default=100)
-    p.add_argument("--updates", type=int, default=200)
-    p.add_argument("--rounds", type=int, default=5)
-    p.add_argument("--buffer", type=int, default=20000)
-    p.add_argument("--threads", type=int, default=1)
     a = p.parse_args()
-    torch.set_num_threads(a.threads)
-    torch.manual_seed(0)
-    rng = np.random.default_rng(0)
+    rng = seeded(a)
 
     # the reference's command-line sizes: pre [128], LSTM [128], after [], current [128, 128],
     # post [128]

@@ -19,7 +19,6 @@ recurrent_actor.py, recurrent_critic.py, torchkit/networks.py; as described in
 
 Prints one line: `python rmf: <updates/s> updates/s (median of R rounds of K updates)`.
 """
-import argparse
 import copy
 
 import numpy as np
@@ -27,7 +26,7 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-from bench_common import report_rate
+from bench_common import bench_parser, report_rate, seeded
 
 
 def embedder(n_in, n_out):
@@ -116,21 +115,12 @@ def soft_update(target, source, tau):
 
 
 def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("--obs-dim", type=int, required=True)
-    p.add_argument("--act-dim", type=int, required=True)
-    p.add_argument("--batch", type=int, default=64)
+    p = bench_parser(batch=64, updates=5, rounds=3)
     p.add_argument("--seq-len", type=int, default=64)
     p.add_argument("--hidden", type=int, default=128)
-    p.add_argument("--updates", type=int, default=5)
-    p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--warmup", type=int, default=2)
-    p.add_argument("--buffer", type=int, default=20000)
-    p.add_argument("--threads", type=int, default=1)
     a = p.parse_args()
-    torch.set_num_threads(a.threads)
-    torch.manual_seed(0)
-    rng = np.random.default_rng(0)
+    rng = seeded(a)
     od, ad, T, B = a.obs_dim, a.act_dim, a.seq_len, a.batch
     gamma, tau, noise_std, noise_clip = 0.99, 0.005, 0.2, 0.5
 

@@ -7,7 +7,6 @@ target noise 0.2/0.5, policy delay 2, Polyak 0.005 through a Python loop over pa
 sampling from a numpy replay buffer of float32 arrays. Written for this benchmark; no code copied.
 Prints one line: `python td3: <updates/s> updates/s (median of R rounds of K updates)`.
 """
-import argparse
 import copy
 
 import numpy as np
@@ -15,7 +14,7 @@ import torch
 import torch.nn as nn
 import torch.nn.functional as F
 
-from bench_common import report_rate
+from bench_common import bench_parser, report_rate, seeded
 
 
 class Actor(nn.Module):
@@ -53,19 +52,10 @@ class Critic(nn.Module):
 
 
 def main():
-    p = argparse.ArgumentParser()
-    p.add_argument("--obs-dim", type=int, required=True)
-    p.add_argument("--act-dim", type=int, required=True)
-    p.add_argument("--batch", type=int, default=256)
+    p = bench_parser(batch=256)
     p.add_argument("--hidden", type=int, default=256)
-    p.add_argument("--updates", type=int, default=200)
-    p.add_argument("--rounds", type=int, default=5)
-    p.add_argument("--buffer", type=int, default=20000)
-    p.add_argument("--threads", type=int, default=1)
     a = p.parse_args()
-    torch.set_num_threads(a.threads)
-    torch.manual_seed(0)
-    rng = np.random.default_rng(0)
+    rng = seeded(a)
 
     n, od, ad = a.buffer, a.obs_dim, a.act_dim
     state = rng.standard_normal((n, od)).astype(np.float32)
