@@ -464,23 +464,21 @@ class Run {
   }
 
   void write_status(const std::string& state) {
-    const std::string tmp = dir_ + "/status.yaml.tmp";
-    {
-      std::ofstream s(tmp);
-      s << "state: " << state << "\nstep: " << t_ << "\ntotal_steps: " << cfg_.train.total_steps
-        << "\nsteps_per_s: " << sps_ << "\nlast_eval_return: " << last_eval_
-        << "\nlast_eval_step: " << last_eval_step_ << "\n";
-    }
-    fs::rename(tmp, dir_ + "/status.yaml");
+    std::ostringstream s;
+    s << "state: " << state << "\nstep: " << t_ << "\ntotal_steps: " << cfg_.train.total_steps
+      << "\nsteps_per_s: " << sps_ << "\nlast_eval_return: " << last_eval_
+      << "\nlast_eval_step: " << last_eval_step_ << "\n";
+    write_file_atomically(dir_ + "/status.yaml", s.str());  // the sweep's status table reads it live
   }
 
   void write_timing(double wall, std::int64_t steps) {
-    std::ofstream s(dir_ + "/timing.yaml");
+    std::ostringstream s;
     s << "# wall-clock breakdown of the last session (not deterministic; metrics.csv is)\n"
       << "steps: " << steps << "\nwall_s: " << wall << "\nsteps_per_s: " << static_cast<double>(steps) / std::max(wall, 1e-9)
       << "\nenv_s: " << time_env_ << "\nact_s: " << time_act_ << "\nsample_s: " << time_sample_
       << "\nupdate_s: " << time_update_ << "\neval_s: " << time_eval_ << "\ncheckpoint_s: " << time_ckpt_
       << "\n";
+    write_file_atomically(dir_ + "/timing.yaml", s.str());
   }
 
   void save_checkpoint(const std::string& path) {
