@@ -59,7 +59,7 @@ void run_train(const TrainArgs& a) {
                 ": not a run directory (no config.yaml)");
     CAERL_CHECK(a.config.empty() || a.config == cfg_path,
                 "train: --resume uses the run's own config.yaml; do not pass CONFIG.yaml too");
-    cfg = config::load_run_config(cfg_path, a.sets);
+    cfg = config::load_saved_run_config(cfg_path, a.sets);
     opts.run_dir = a.resume;
     opts.resume = true;
   } else {

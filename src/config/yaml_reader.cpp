@@ -238,19 +238,20 @@ void apply_preset(detail::Tree& t, detail::Diagnostics& d) {
   t = std::move(base);
 }
 
-RunConfig finish(detail::Tree t, const std::vector<std::string>& sets, detail::Diagnostics& d) {
+RunConfig finish(detail::Tree t, const std::vector<std::string>& sets, detail::Diagnostics& d,
+                 bool presets = true) {
   RunConfig c;
-  detail::finish_run_config(std::move(t), sets, d, c);
+  detail::finish_run_config(std::move(t), sets, d, c, presets);
   d.throw_if_any();
   return c;
 }
 }  // namespace
 
 bool detail::finish_run_config(Tree t, const std::vector<std::string>& sets, Diagnostics& d,
-                               RunConfig& out) {
+                               RunConfig& out, bool presets) {
   const std::size_t before = d.size();
   apply_sets(t, sets, d);
-  apply_preset(t, d);
+  if (presets) apply_preset(t, d);
   out = read_run_config(t, d);
   if (d.size() != before) return false;
   resolve(out);
@@ -268,6 +269,16 @@ RunConfig parse_run_config_string(const std::string& yaml_text, const std::strin
   const std::string name = name_for_errors.empty() ? "<string>" : name_for_errors;
   detail::Diagnostics d;
   return finish(detail::compose_string(yaml_text, name, d), sets, d);
+}
+
+RunConfig load_saved_run_config(const std::string& path, const std::vector<std::string>& sets) {
+  detail::Diagnostics d;
+  return finish(detail::compose_file(path, d), sets, d, false);
+}
+
+RunConfig parse_saved_run_config_string(const std::string& yaml_text, const std::string& name_for_errors) {
+  detail::Diagnostics d;
+  return finish(detail::compose_string(yaml_text, name_for_errors, d), {}, d, false);
 }
 
 }  // namespace caerl::config

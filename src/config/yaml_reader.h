@@ -50,6 +50,13 @@ RunConfig load_run_config(const std::string& path, const std::vector<std::string
 RunConfig parse_run_config_string(const std::string& yaml_text, const std::string& name_for_errors,
                                   const std::vector<std::string>& sets = {});
 
+// a config a run wrote (its config.yaml, a checkpoint's copy): fully resolved, so no algorithm
+// preset is laid under it; a key added to the schema after the run was written takes the schema
+// default, which is the behaviour every earlier run had (not the preset's newer value: cae_td3's
+// algo.policy_pre_activation_weight, 0.001 since session 8, is 0 in a run that predates it)
+RunConfig load_saved_run_config(const std::string& path, const std::vector<std::string>& sets = {});
+RunConfig parse_saved_run_config_string(const std::string& yaml_text, const std::string& name_for_errors);
+
 // yaml_writer.cpp: every field in visit order, sections as nested maps (2-space indent), an
 // absent optional as `null`; with_docs puts each field's doc and its check ("in (0, 1]") in a
 // `# ...` line above it. Reads back (load_run_config) to an equal config: doubles are written

@@ -238,9 +238,9 @@ void merge(Tree& base, Tree over);
 
 // yaml_reader.cpp: the typed read; unset fields keep their defaults
 RunConfig read_run_config(const Tree& root, Diagnostics& d);
-// the steps after composing: `sets`, the algorithm preset, the typed read, then resolve() when
-// that added no diagnostic; false when it did (the problems are in `d`)
+// the steps after composing: `sets`, the algorithm preset (unless !presets), the typed read, then
+// resolve() when that added no diagnostic; false when it did (the problems are in `d`)
 bool finish_run_config(Tree t, const std::vector<std::string>& sets, Diagnostics& d,
-                       RunConfig& out);
+                       RunConfig& out, bool presets = true);
 
 }  // namespace caerl::config::detail

@@ -218,7 +218,7 @@ RunRecord from_config(const std::string& dir, const std::string& config_path) {
   RunRecord r;
   r.dir = dir;
   r.config_path = config_path;
-  const config::RunConfig c = config::load_run_config(config_path);
+  const config::RunConfig c = config::load_saved_run_config(config_path);
   r.env = c.env.id;
   r.obs = c.env.obs;
   r.algo = c.algo.name;
@@ -524,7 +524,7 @@ std::vector<std::string> write_report(const ReportOptions& o) {
         if (it == cells.end()) continue;
         const Cell& c = it->second;
         const RunRecord& first = c.done.empty() ? *c.partial.front() : *c.done.front();
-        const config::RunConfig cfg = config::load_run_config(first.config_path);
+        const config::RunConfig cfg = config::load_saved_run_config(first.config_path);
         const auto& spec = envs::env_spec(cfg.env.id);
         const auto model = envs::ObsModel::parse(cfg.env.obs, spec);
         const auto algo = algos::make_algorithm(cfg, {model.dim(), spec.act_dim});

@@ -78,7 +78,7 @@ std::string config_conflict(const std::string& run_dir, const config::RunConfig&
   if (!fs::exists(path)) return "";
   config::RunConfig old;
   try {
-    old = config::load_run_config(path, {});
+    old = config::load_saved_run_config(path, {});
   } catch (const Error& e) {
     return path + ": cannot be read as a run config (" + std::string(e.what()) + ")";
   }

@@ -47,7 +47,7 @@ std::string checkpoint_difference(const Checkpoint& c, const config::RunConfig& 
   const auto it = c.sections.find("config");
   if (it != c.sections.end()) {
     try {
-      const std::string d = config::first_difference(config::parse_run_config_string(it->second, "<checkpoint>"),
+      const std::string d = config::first_difference(config::parse_saved_run_config_string(it->second, "<checkpoint>"),
                                                      cfg, "checkpoint", "now");
       if (!d.empty()) return d;
     } catch (const Error&) {
@@ -316,8 +316,8 @@ class Run {
       log_->info("time: env {:.1f}s, act {:.1f}s, sampling {:.1f}s, update {:.1f}s, eval {:.1f}s, "
                  "checkpoints {:.1f}s", time_env_, time_act_, time_sample_, time_update_, time_eval_,
                  time_ckpt_);
-      write_status("finished");
       write_timing(wall, t_ - t_begin);
+      write_status("finished");
     }
     return res;
   }
@@ -478,7 +478,11 @@ class Run {
       << "\nenv_s: " << time_env_ << "\nact_s: " << time_act_ << "\nsample_s: " << time_sample_
       << "\nupdate_s: " << time_update_ << "\neval_s: " << time_eval_ << "\ncheckpoint_s: " << time_ckpt_
       << "\n";
-    write_file_atomically(dir_ + "/timing.yaml", s.str());
+    try {
+      write_file_atomically(dir_ + "/timing.yaml", s.str());
+    } catch (const std::exception& e) {  // a record of the session, not a result: the run stands
+      log_->warn("could not write timing.yaml: {}", e.what());
+    }
   }
 
   void save_checkpoint(const std::string& path) {
@@ -611,7 +615,7 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
                         const std::string& trajectory) {
   const std::string cfg_path = run_dir + "/config.yaml";
   CAERL_CHECK(fs::exists(cfg_path), run_dir, ": not a run directory (no config.yaml)");
-  const config::RunConfig cfg = config::load_run_config(cfg_path, {});
+  const config::RunConfig cfg = config::load_saved_run_config(cfg_path, {});
   const std::string ckpt_path = checkpoint.empty() ? latest_checkpoint_path(run_dir) : checkpoint;
   const Checkpoint c = read_checkpoint(ckpt_path);
   CAERL_CHECK(c.config_hash == config::config_hash(cfg), "checkpoint ", ckpt_path,

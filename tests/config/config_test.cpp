@@ -540,6 +540,33 @@ TEST_CASE("algo.policy_pre_activation_weight is hashed only when it is not 0", "
   CHECK(first_difference(b, c, "b", "c") == "algo.tau: b 0.005, c 0.006");
 }
 
+TEST_CASE("a run's saved config reads back without the preset: keys added later take their legacy value",
+          "[unit][config]") {
+  // a cae_td3 config.yaml written before algo.policy_pre_activation_weight existed (session 7:
+  // actor lr 1e-4, no such line), while cae_td3's preset now sets the key to 0.001
+  RunConfig old = parse_run_config_string("", "t", {"algo.name=cae_td3", "algo.actor_lr=0.0001",
+                                                    "algo.policy_pre_activation_weight=0"});
+  std::string text = to_yaml(old, true);
+  const std::string line = "  policy_pre_activation_weight: 0.0\n";
+  REQUIRE(text.find(line) != std::string::npos);
+  text.erase(text.find(line), line.size());
+  caerl::test::TempDir dir("config_test");
+  const std::string path = dir.path() + "/config.yaml";
+  std::ofstream(path) << text;
+
+  const RunConfig saved = load_saved_run_config(path);
+  CHECK(saved.algo.policy_pre_activation_weight == 0.0);
+  CHECK(saved.algo.actor_lr == 0.0001);
+  CHECK(config_hash(saved) == config_hash(old));  // its checkpoints resume
+  CHECK(parse_saved_run_config_string(text, "<checkpoint>") == saved);
+  // read as a new experiment file, the preset fills the missing key in: another run
+  CHECK(load_run_config(path).algo.policy_pre_activation_weight == 0.001);
+  // a file that says it keeps it
+  const RunConfig now = parse_run_config_string("", "t", {"algo.name=cae_td3"});
+  std::ofstream(path) << to_yaml(now, true);
+  CHECK(load_saved_run_config(path) == now);
+}
+
 TEST_CASE("algo.policy_pre_activation_weight is refused for rmf", "[unit][config]") {
   CHECK_THROWS_WITH(parse_run_config_string("algo:\n  name: rmf\n  policy_pre_activation_weight: 0.001\n", "r.yaml"),
                     Catch::Matchers::Contains("r.yaml:3:33: algo.policy_pre_activation_weight: applies to the TD3-core actors"));
