@@ -132,19 +132,23 @@ class Writer {
 // same arithmetic either way; added after runs existed, whose hashes stay valid)
 const std::vector<std::string> kNotHashed = {"train.total_steps", "train.critic_threads"};
 
-// keys added after runs existed, hashed only when not at the value every earlier run had, so that
-// those runs' checkpoints still resume
-bool at_legacy_value(const RunConfig& c, const std::string& key) {
-  if (key == "algo.policy_pre_activation_weight") return c.algo.policy_pre_activation_weight == 0.0;
-  return false;
-}
-const std::vector<std::string> kHashedUnlessLegacy = {"algo.policy_pre_activation_weight"};
+// keys added after runs existed, hashed only when not at the value every earlier run had (the
+// schema default, which a saved config without the key reads back to), so that those runs'
+// checkpoints still resume: each key with its "at the legacy value" test
+struct LegacyKey {
+  const char* path;
+  bool (*at_legacy_value)(const RunConfig&);
+};
+const LegacyKey kHashedUnlessLegacy[] = {
+    {"algo.policy_pre_activation_weight",
+     [](const RunConfig& c) { return c.algo.policy_pre_activation_weight == 0.0; }},
+};
 
 // what config_hash leaves out of `a` (and of `b`, which must leave out the same keys)
 std::vector<std::string> not_hashed(const RunConfig& a, const RunConfig& b) {
   std::vector<std::string> skip = kNotHashed;
-  for (const auto& key : kHashedUnlessLegacy) {
-    if (at_legacy_value(a, key) && at_legacy_value(b, key)) skip.push_back(key);
+  for (const LegacyKey& k : kHashedUnlessLegacy) {
+    if (k.at_legacy_value(a) && k.at_legacy_value(b)) skip.emplace_back(k.path);
   }
   return skip;
 }
