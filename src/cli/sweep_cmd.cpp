@@ -89,10 +89,10 @@ void run_sweep(const SweepArgs& a) {
   } else {
     sweep::LocalOptions o;
     o.root = root;
-    // default: as many runs as the cores hold (a run with train.critic_threads 2 takes two)
-    o.jobs = a.jobs > 0 ? a.jobs
-                        : static_cast<int>(std::max<std::int64_t>(
-                              1, std::thread::hardware_concurrency() / sweep::max_cores_per_run(s)));
+    // --jobs N: N runs at a time; default: as many runs as the cores hold (a run with
+    // train.critic_threads 2 takes two)
+    o.jobs = a.jobs;
+    o.cores = a.jobs > 0 ? 0 : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     o.caerl = sweep::self_executable();
     o.interrupts = &g_interrupts;
     o.plain_refresh_s = a.refresh;
@@ -147,8 +147,8 @@ void add_sweep_commands(CLI::App& app) {
       "sweep", "Run a sweep file (algorithms x envs x seeds x any keys) as local processes or a "
                "Slurm job array; re-running resumes (docs/experiments.md)");
   cmd->add_option("file", a->file, "Sweep file (YAML: a run config plus a sweep: section)");
-  cmd->add_option("--jobs,-j", a->jobs, "Runs at a time (local: default the number of cores over the cores per run, "
-                                        "train.threads x train.critic_threads; slurm: "
+  cmd->add_option("--jobs,-j", a->jobs, "Runs at a time (local: default as many as the cores hold, a run taking "
+                                        "train.threads x train.critic_threads of them; slurm: "
                                         "the array's %N limit, default none)")
       ->check(non_negative_integer());
   cmd->add_flag("--dry-run", a->dry_run, "Expand and check every run's config, list the runs, run nothing");

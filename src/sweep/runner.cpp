@@ -209,6 +209,16 @@ pid_t spawn(const std::string& caerl, const std::vector<std::string>& args, cons
 
 }  // namespace
 
+std::size_t next_to_start(const std::vector<std::size_t>& queue, const std::vector<std::int64_t>& cores_of,
+                          std::size_t running, std::int64_t cores_used, const LocalOptions& o) {
+  if (queue.empty() || (o.jobs > 0 && running >= static_cast<std::size_t>(o.jobs))) return queue.size();
+  if (o.cores <= 0 || running == 0) return 0;
+  for (std::size_t k = 0; k < queue.size(); ++k) {
+    if (cores_used + cores_of[queue[k]] <= o.cores) return k;
+  }
+  return queue.size();
+}
+
 int run_local(const Sweep& s, const LocalOptions& o) {
   const std::size_t n = s.runs.size();
   std::error_code ec;
@@ -218,7 +228,7 @@ int run_local(const Sweep& s, const LocalOptions& o) {
   std::vector<RunStatus> st(n);
   std::vector<std::string> label(n);  // the local runner's own state: queued, failed (exit 1), ...
   std::vector<Child> child(n);
-  std::deque<std::size_t> queue;
+  std::vector<std::size_t> queue;
   int skipped = 0;
   for (std::size_t i = 0; i < n; ++i) {
     st[i] = read_status(run_dir(o.root, s.runs[i]), s.runs[i].config.train.total_steps);
@@ -232,8 +242,11 @@ int run_local(const Sweep& s, const LocalOptions& o) {
       queue.push_back(i);
     }
   }
-  std::printf("caerl sweep %s: %zu runs, %d done before, %zu to run, %d at a time -> %s\n",
-              s.file.c_str(), n, skipped, queue.size(), o.jobs, o.root.c_str());
+  std::string at_once = o.jobs > 0 ? std::to_string(o.jobs) + " at a time" : "";
+  if (o.cores > 0) at_once += (at_once.empty() ? "" : ", ") + std::string("as many as ") + std::to_string(o.cores) + " cores hold";
+  if (at_once.empty()) at_once = "all at once";
+  std::printf("caerl sweep %s: %zu runs, %d done before, %zu to run, %s -> %s\n", s.file.c_str(), n, skipped,
+              queue.size(), at_once.c_str(), o.root.c_str());
 
   const bool tty = ::isatty(STDOUT_FILENO) != 0;
   auto clock_now = [] {
@@ -286,6 +299,9 @@ int run_local(const Sweep& s, const LocalOptions& o) {
   };
 
   std::size_t running = 0;
+  std::int64_t cores_used = 0;
+  std::vector<std::int64_t> cores_of(n);
+  for (std::size_t i = 0; i < n; ++i) cores_of[i] = config::cores_per_run(s.runs[i].config);
   int failed = 0, interrupted = 0, seen_interrupts = 0;
   auto last_table = Clock::now();
   draw();
@@ -302,10 +318,13 @@ int run_local(const Sweep& s, const LocalOptions& o) {
       say(interrupts >= 2 ? "caerl sweep: second interrupt: killing the runs (they resume from their last checkpoint)\n"
                           : "caerl sweep: stopping: every running run writes a checkpoint (Ctrl-C again to kill)\n");
     }
-    while (running < static_cast<std::size_t>(std::max(o.jobs, 1)) && !queue.empty()) {
-      const std::size_t i = queue.front();
-      queue.pop_front();
+    for (;;) {
+      const std::size_t k = next_to_start(queue, cores_of, running, cores_used, o);
+      if (k == queue.size()) break;
+      const std::size_t i = queue[k];
+      queue.erase(queue.begin() + static_cast<std::ptrdiff_t>(k));
       const Run& r = s.runs[i];
+      cores_used += cores_of[i];
       child[i].pid = spawn(o.caerl, {"train", config_path(o.root, r), "--out", run_dir(o.root, r), "--quiet"},
                            log_path(o.root, r));
       label[i] = "";
@@ -318,6 +337,7 @@ int run_local(const Sweep& s, const LocalOptions& o) {
       if (w == 0) continue;
       child[i].pid = -1;
       --running;
+      cores_used -= cores_of[i];
       st[i] = read_status(run_dir(o.root, s.runs[i]), s.runs[i].config.train.total_steps);
       const bool ok = WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0 && st[i].state == "done";
       if (ok) {

@@ -44,13 +44,24 @@ std::string format_status_table(const Sweep& s, const std::vector<RunStatus>& st
 
 struct LocalOptions {
   std::string root;
+  // what may run at once: at most `jobs` runs (0: no limit) and, when cores > 0, runs whose
+  // cores (config::cores_per_run) add up to at most `cores`; one run always may, whatever it needs
   int jobs = 1;
+  int cores = 0;
   std::string caerl;  // the binary to run (`caerl train CONFIG --out RUN --quiet`)
   // incremented by the caller's SIGINT/SIGTERM handler: 1 = stop (runs checkpoint), 2 = kill
   const std::atomic<int>* interrupts = nullptr;
   double refresh_s = 1.0;            // table refresh on a terminal
   double plain_refresh_s = 60.0;     // ... and when stdout is not one (plus every state change)
 };
+// which queued run the local runner starts next, as an index into `queue` (queue.size(): none
+// now): the first, in queue order, that the free cores hold (a two-core run waits for two free
+// cores while one-core runs behind it take single ones). `cores_of[r]` is run r's cores,
+// `cores_used` the running runs' total; when nothing runs, the first queued run starts whatever
+// it needs
+std::size_t next_to_start(const std::vector<std::size_t>& queue, const std::vector<std::int64_t>& cores_of,
+                          std::size_t running, std::int64_t cores_used, const LocalOptions& o);
+
 // runs every run that is not done; returns the exit code: 0 all done, 1 some failed, 130
 // interrupted
 int run_local(const Sweep& s, const LocalOptions& o);

@@ -349,3 +349,25 @@ sweep:
   CHECK(cpus_line({}) == "#SBATCH --cpus-per-task=2");  // the largest run's: fw_td3 on 2 threads
   CHECK(cpus_line({"train.threads=2"}) == "#SBATCH --cpus-per-task=4");
 }
+
+TEST_CASE("the local runner starts the first queued run the free cores hold", "[unit]") {
+  // runs 0..3 need 2, 1, 1, 2 cores
+  const std::vector<std::int64_t> cores_of = {2, 1, 1, 2};
+  sweep::LocalOptions o;
+  o.jobs = 0;
+  o.cores = 2;
+  // nothing running: the first run starts, even one that needs more cores than the machine has
+  CHECK(sweep::next_to_start({0, 1, 2, 3}, cores_of, 0, 0, o) == 0);
+  CHECK(sweep::next_to_start({3}, {1, 1, 1, 8}, 0, 0, o) == 0);
+  // one core busy: the two-core run waits, the one-core run behind it starts
+  CHECK(sweep::next_to_start({0, 1, 2, 3}, cores_of, 1, 1, o) == 1);
+  CHECK(sweep::next_to_start({0, 3}, cores_of, 1, 1, o) == 2);  // none fits
+  // both cores busy: none
+  CHECK(sweep::next_to_start({1, 2}, cores_of, 1, 2, o) == 2);
+  CHECK(sweep::next_to_start({}, cores_of, 0, 0, o) == 0);
+  // --jobs N: N runs at a time, whatever their cores
+  o.jobs = 2;
+  o.cores = 0;
+  CHECK(sweep::next_to_start({0, 3}, cores_of, 1, 2, o) == 0);
+  CHECK(sweep::next_to_start({3}, cores_of, 2, 4, o) == 1);
+}
