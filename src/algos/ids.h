@@ -14,7 +14,8 @@ bool uses_cae_encoder(const std::string& algo);
 
 // the algorithms whose two critics share nothing (nets::TwinCriticBase::independent()), so that
 // train.critic_threads: 2 can run them concurrently; LSTM-TD3 stacks its two critics in one
-// module and RMF's share their RNN
+// module and RMF's share their RNN (the networks' own answer is checked against this list by
+// tests/algos/td3_core_test.cpp)
 bool has_independent_critics(const std::string& algo);
 
 // the algorithms trained by the one TD3 update of algos/td3_core (nets::ActorBase actors, so

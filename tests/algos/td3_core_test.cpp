@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "algos/ids.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
 #include "nets/mlp.h"
@@ -384,6 +385,21 @@ TEST_CASE("critic_threads 2 is refused for critics that share parts", "[unit][al
     } catch (const Error& e) {
       const std::string msg = e.what();
       CHECK_THAT(msg, Catch::Matchers::Contains("t.yaml:2:19: train.critic_threads: 2 needs two critics that share nothing"));
+    }
+  }
+  // the config layer's list (algos::has_independent_critics, by name) against the networks'
+  // own answer (TwinCriticBase::independent(), checked by the TD3 core when it is built): past
+  // the config check, a TD3-core agent with critics that share parts refuses two threads
+  for (const auto& algo : algos::algo_ids()) {
+    if (!algos::uses_td3_core(algo)) continue;
+    INFO(algo);
+    auto cfg = config::parse_run_config_string("", "t", {"algo.name=" + algo, "env.id=Hopper-v4",
+                                                         "env.obs=position"});
+    cfg.train.critic_threads = 2;
+    if (algos::has_independent_critics(algo)) {
+      CHECK_NOTHROW(algos::make_algorithm(cfg, {5, 3}));
+    } else {
+      CHECK_THROWS_WITH(algos::make_algorithm(cfg, {5, 3}), Catch::Matchers::Contains("share parts"));
     }
   }
   // and only 1 or 2
