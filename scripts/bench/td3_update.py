@@ -51,6 +51,43 @@ class Critic(nn.Module):
         return self.l3(F.relu(self.l2(F.relu(self.l1(sa)))))
 
 
+class TD3:
+    """The reference algorithm's networks, optimisers and one update (TD3.py's train()); also used
+    by scripts/crosscheck/td3_on_caerl_env.py, which trains it on caerl's C++ environments."""
+
+    def __init__(self, obs_dim, act_dim, hidden=256):
+        self.actor = Actor(obs_dim, act_dim, hidden)
+        self.actor_target = copy.deepcopy(self.actor)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=3e-4)
+        self.critic = Critic(obs_dim, act_dim, hidden)
+        self.critic_target = copy.deepcopy(self.critic)
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=3e-4)
+        self.it = 0
+
+    def update(self, s, ac, s2, r, nd):
+        """One update on a batch of [B, .] float32 tensors (nd: 1 - terminated)."""
+        self.it += 1
+        with torch.no_grad():
+            noise = (torch.randn_like(ac) * 0.2).clamp(-0.5, 0.5)
+            a2 = (self.actor_target(s2) + noise).clamp(-1.0, 1.0)
+            tq1, tq2 = self.critic_target(s2, a2)
+            y = r + nd * 0.99 * torch.min(tq1, tq2)
+        q1, q2 = self.critic(s, ac)
+        critic_loss = F.mse_loss(q1, y) + F.mse_loss(q2, y)
+        self.critic_opt.zero_grad()
+        critic_loss.backward()
+        self.critic_opt.step()
+        if self.it % 2 == 0:
+            actor_loss = -self.critic.q1(s, self.actor(s)).mean()
+            self.actor_opt.zero_grad()
+            actor_loss.backward()
+            self.actor_opt.step()
+            for p_, tp in zip(self.critic.parameters(), self.critic_target.parameters()):
+                tp.data.copy_(0.005 * p_.data + 0.995 * tp.data)
+            for p_, tp in zip(self.actor.parameters(), self.actor_target.parameters()):
+                tp.data.copy_(0.005 * p_.data + 0.995 * tp.data)
+
+
 def main():
     p = bench_parser(batch=256)
     p.add_argument("--hidden", type=int, default=256)
@@ -63,40 +100,13 @@ def main():
     next_state = rng.standard_normal((n, od)).astype(np.float32)
     reward = rng.standard_normal((n, 1)).astype(np.float32)
     not_done = np.ones((n, 1), dtype=np.float32)
-
-    actor = Actor(od, ad, a.hidden)
-    actor_target = copy.deepcopy(actor)
-    actor_opt = torch.optim.Adam(actor.parameters(), lr=3e-4)
-    critic = Critic(od, ad, a.hidden)
-    critic_target = copy.deepcopy(critic)
-    critic_opt = torch.optim.Adam(critic.parameters(), lr=3e-4)
-    it = 0
+    td3 = TD3(od, ad, a.hidden)
 
     def update():
-        nonlocal it
-        it += 1
         ind = rng.integers(0, n, size=a.batch)
-        s, ac = torch.FloatTensor(state[ind]), torch.FloatTensor(action[ind])
-        s2, r, nd = torch.FloatTensor(next_state[ind]), torch.FloatTensor(reward[ind]), torch.FloatTensor(not_done[ind])
-        with torch.no_grad():
-            noise = (torch.randn_like(ac) * 0.2).clamp(-0.5, 0.5)
-            a2 = (actor_target(s2) + noise).clamp(-1.0, 1.0)
-            tq1, tq2 = critic_target(s2, a2)
-            y = r + nd * 0.99 * torch.min(tq1, tq2)
-        q1, q2 = critic(s, ac)
-        critic_loss = F.mse_loss(q1, y) + F.mse_loss(q2, y)
-        critic_opt.zero_grad()
-        critic_loss.backward()
-        critic_opt.step()
-        if it % 2 == 0:
-            actor_loss = -critic.q1(s, actor(s)).mean()
-            actor_opt.zero_grad()
-            actor_loss.backward()
-            actor_opt.step()
-            for p_, tp in zip(critic.parameters(), critic_target.parameters()):
-                tp.data.copy_(0.005 * p_.data + 0.995 * tp.data)
-            for p_, tp in zip(actor.parameters(), actor_target.parameters()):
-                tp.data.copy_(0.005 * p_.data + 0.995 * tp.data)
+        td3.update(torch.FloatTensor(state[ind]), torch.FloatTensor(action[ind]),
+                   torch.FloatTensor(next_state[ind]), torch.FloatTensor(reward[ind]),
+                   torch.FloatTensor(not_done[ind]))
 
     report_rate("td3", update, a.updates, a.rounds, warmup=20, digits=1)
 

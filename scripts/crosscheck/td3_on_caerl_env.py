@@ -10,7 +10,7 @@ Written for caerl; no code copied. Prints one line per evaluation and writes a C
       --seed 0 --steps 200000 --out /tmp/py_td3_hopper_s0.csv
 """
 import argparse
-import copy
+import os
 import struct
 import subprocess
 import sys
@@ -18,8 +18,10 @@ import time
 
 import numpy as np
 import torch
-import torch.nn as nn
-import torch.nn.functional as F
+
+# the reference networks and update, shared with the benchmark's reference
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "bench"))
+from td3_update import TD3  # noqa: E402
 
 
 class PipeEnv:
@@ -44,31 +46,6 @@ class PipeEnv:
         o = np.frombuffer(self._read(8 * self.obs_dim), dtype=np.float64).copy()
         r, term, trunc = struct.unpack("dBB", self._read(10))
         return o, r, bool(term), bool(trunc)
-
-
-class Actor(nn.Module):
-    def __init__(self, s, a):
-        super().__init__()
-        self.l1, self.l2, self.l3 = nn.Linear(s, 256), nn.Linear(256, 256), nn.Linear(256, a)
-
-    def forward(self, x):
-        return torch.tanh(self.l3(F.relu(self.l2(F.relu(self.l1(x))))))
-
-
-class Critic(nn.Module):
-    def __init__(self, s, a):
-        super().__init__()
-        self.l1, self.l2, self.l3 = nn.Linear(s + a, 256), nn.Linear(256, 256), nn.Linear(256, 1)
-        self.l4, self.l5, self.l6 = nn.Linear(s + a, 256), nn.Linear(256, 256), nn.Linear(256, 1)
-
-    def forward(self, s, a):
-        sa = torch.cat([s, a], 1)
-        return (self.l3(F.relu(self.l2(F.relu(self.l1(sa))))),
-                self.l6(F.relu(self.l5(F.relu(self.l4(sa))))))
-
-    def q1(self, s, a):
-        sa = torch.cat([s, a], 1)
-        return self.l3(F.relu(self.l2(F.relu(self.l1(sa)))))
 
 
 def evaluate(actor, env, seed, episodes=10):
@@ -101,12 +78,8 @@ def main():
     env, eval_env = PipeEnv(a.pipe, a.env), PipeEnv(a.pipe, a.env)
     sd, ad = env.obs_dim, env.act_dim
 
-    actor = Actor(sd, ad)
-    actor_t = copy.deepcopy(actor)
-    actor_opt = torch.optim.Adam(actor.parameters(), lr=3e-4)
-    critic = Critic(sd, ad)
-    critic_t = copy.deepcopy(critic)
-    critic_opt = torch.optim.Adam(critic.parameters(), lr=3e-4)
+    td3 = TD3(sd, ad)
+    actor = td3.actor
 
     n = a.steps
     S = np.zeros((n, sd), np.float32)
@@ -115,7 +88,6 @@ def main():
     R = np.zeros((n, 1), np.float32)
     ND = np.zeros((n, 1), np.float32)
 
-    it = 0
     out = open(a.out, "w")
     out.write("step,eval_return\n")
     o = env.reset(a.seed)
@@ -140,29 +112,9 @@ def main():
             ep += 1
             o = env.reset(a.seed + 1000 * ep)
         if t >= a.start_steps:
-            it += 1
             ind = rng.integers(0, t + 1, size=256)
-            s, ac = torch.from_numpy(S[ind]), torch.from_numpy(A[ind])
-            s2, rr, nd = torch.from_numpy(S2[ind]), torch.from_numpy(R[ind]), torch.from_numpy(ND[ind])
-            with torch.no_grad():
-                noise = (torch.randn_like(ac) * 0.2).clamp(-0.5, 0.5)
-                a2 = (actor_t(s2) + noise).clamp(-1.0, 1.0)
-                y = rr + nd * 0.99 * torch.min(*critic_t(s2, a2))
-            q1, q2 = critic(s, ac)
-            loss = F.mse_loss(q1, y) + F.mse_loss(q2, y)
-            critic_opt.zero_grad()
-            loss.backward()
-            critic_opt.step()
-            if it % 2 == 0:
-                al = -critic.q1(s, actor(s)).mean()
-                actor_opt.zero_grad()
-                al.backward()
-                actor_opt.step()
-                with torch.no_grad():
-                    for q, tq in zip(critic.parameters(), critic_t.parameters()):
-                        tq.mul_(0.995).add_(0.005 * q)
-                    for q, tq in zip(actor.parameters(), actor_t.parameters()):
-                        tq.mul_(0.995).add_(0.005 * q)
+            td3.update(torch.from_numpy(S[ind]), torch.from_numpy(A[ind]), torch.from_numpy(S2[ind]),
+                       torch.from_numpy(R[ind]), torch.from_numpy(ND[ind]))
     e = evaluate(actor, eval_env, a.seed)
     out.write(f"{n},{e:.3f}\n")
     print(f"step {n} eval {e:.1f} ({time.time() - t0:.0f} s)", flush=True)
