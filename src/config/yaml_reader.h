@@ -65,13 +65,14 @@ RunConfig parse_saved_run_config_string(const std::string& yaml_text, const std:
 std::string to_yaml(const RunConfig& c, bool with_docs = true);
 
 // FNV-1a (64-bit, stable across builds and machines) of to_yaml(c, false) without the
-// train.total_steps and train.critic_threads lines, for checkpoint compatibility: a resumed run
-// may extend its step budget, or change how many threads its critics use (the same arithmetic),
-// and still load the checkpoint; every other field must match. Hash the resolved config
-// (load_run_config returns it resolved).
+// train.total_steps, train.critic_threads, train.checkpoint_every and train.log_every lines, for
+// checkpoint compatibility: a resumed run may extend its step budget, change how many threads
+// its critics use (the same arithmetic) or how often it checkpoints and logs, and still load the
+// checkpoint; every other field must match. Hash the resolved config (load_run_config returns it
+// resolved).
 std::uint64_t config_hash(const RunConfig& c);
 
-// the first setting (other than the two config_hash ignores) where `a` and
+// the first setting (other than those config_hash ignores) where `a` and
 // `b` differ, as "algo.cae.heads: <a_label> 4, <b_label> 8"; "" when they agree
 std::string first_difference(const RunConfig& a, const RunConfig& b, const std::string& a_label,
                              const std::string& b_label);

@@ -128,30 +128,13 @@ class Writer {
 };
 
 // settings that do not change a run's results, so a checkpoint resumes under any value of them:
-// the budget (a run may be extended), and whether the twin critics run on one thread or two (the
-// same arithmetic either way; added after runs existed, whose hashes stay valid)
-const std::vector<std::string> kNotHashed = {"train.total_steps", "train.critic_threads"};
-
-// keys added after runs existed, hashed only when not at the value every earlier run had (the
-// schema default, which a saved config without the key reads back to), so that those runs'
-// checkpoints still resume: each key with its "at the legacy value" test
-struct LegacyKey {
-  const char* path;
-  bool (*at_legacy_value)(const RunConfig&);
-};
-const LegacyKey kHashedUnlessLegacy[] = {
-    {"algo.policy_pre_activation_weight",
-     [](const RunConfig& c) { return c.algo.policy_pre_activation_weight == 0.0; }},
-};
-
-// what config_hash leaves out of `a` (and of `b`, which must leave out the same keys)
-std::vector<std::string> not_hashed(const RunConfig& a, const RunConfig& b) {
-  std::vector<std::string> skip = kNotHashed;
-  for (const LegacyKey& k : kHashedUnlessLegacy) {
-    if (k.at_legacy_value(a) && k.at_legacy_value(b)) skip.emplace_back(k.path);
-  }
-  return skip;
-}
+// the budget (a run may be extended), whether the twin critics run on one thread or two (the
+// same arithmetic either way), and how often the run checkpoints and prints its progress.
+// Checkpoints hashed under another rule (before session 9 the intervals counted) or before a
+// field existed carry their config, which the trainer compares with first_difference instead
+// (train/trainer.cpp)
+const std::vector<std::string> kNotHashed = {"train.total_steps", "train.critic_threads", "train.checkpoint_every",
+                                             "train.log_every"};
 
 std::string write(const RunConfig& c, bool with_docs, const std::vector<std::string>& skip) {
   RunConfig copy = c;  // visit() is not const
@@ -165,8 +148,7 @@ std::string write(const RunConfig& c, bool with_docs, const std::vector<std::str
 std::string to_yaml(const RunConfig& c, bool with_docs) { return write(c, with_docs, {}); }
 
 std::uint64_t config_hash(const RunConfig& c) {
-  // excluded: kNotHashed, and kHashedUnlessLegacy at their legacy values
-  const std::string text = write(c, false, not_hashed(c, c));
+  const std::string text = write(c, false, kNotHashed);
   std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
   for (char ch : text) {
     h ^= static_cast<unsigned char>(ch);
@@ -177,11 +159,9 @@ std::uint64_t config_hash(const RunConfig& c) {
 
 std::string first_difference(const RunConfig& a, const RunConfig& b, const std::string& a_label,
                              const std::string& b_label) {
-  // the texts config_hash hashes (kNotHashed left out; kHashedUnlessLegacy too when both are at
-  // the legacy value, else both have the key): the same keys in the same order,
-  // two spaces per level, a section as "key:" alone on its line, every value on one line
-  const auto skip = not_hashed(a, b);
-  std::istringstream ta(write(a, false, skip)), tb(write(b, false, skip));
+  // the texts config_hash hashes (kNotHashed left out): the same keys in the same order, two
+  // spaces per level, a section as "key:" alone on its line, every value on one line
+  std::istringstream ta(write(a, false, kNotHashed)), tb(write(b, false, kNotHashed));
   // the end of a line's key: its first ": ", or the ':' closing a section line
   auto key_end = [](const std::string& line) {
     const std::size_t sep = line.find(": ");

@@ -41,15 +41,18 @@ namespace {
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// what differs between the config a checkpoint was written with and `cfg`, for the refusal
-// message; checkpoints before session 5 do not carry their config, only its hash
+// what differs between the config a checkpoint was written with and `cfg` in a setting
+// config_hash counts: "" when nothing does, else the first difference, or the two hashes when the
+// checkpoint's config cannot tell (checkpoints before session 5 carry only its hash)
 std::string checkpoint_difference(const Checkpoint& c, const config::RunConfig& cfg) {
+  if (c.config_hash == config::config_hash(cfg)) return "";
   const auto it = c.sections.find("config");
   if (it != c.sections.end()) {
     try {
-      const std::string d = config::first_difference(config::parse_saved_run_config_string(it->second, "<checkpoint>"),
-                                                     cfg, "checkpoint", "now");
-      if (!d.empty()) return d;
+      // a checkpoint hashed when more settings counted (before session 9 train.checkpoint_every
+      // and train.log_every did) fits a config that differs from its own only in those
+      return config::first_difference(config::parse_saved_run_config_string(it->second, "<checkpoint>"), cfg,
+                                      "checkpoint", "now");
     } catch (const Error&) {
       // an older build's config, no longer readable: the hashes below
     }
@@ -228,9 +231,9 @@ class Run {
       // a truncated or corrupt checkpoint is refused like another config's: the run directory
       // keeps its state (a finished run stays finished)
       const Checkpoint c = read_checkpoint(ckpt_path);
-      CAERL_CHECK(c.config_hash == hash_, "checkpoint ", ckpt_path, " was written by a different config (",
-                  checkpoint_difference(c, cfg_), "); refusing to resume. Start a new run directory or "
-                  "restore the original config.");
+      const std::string diff = checkpoint_difference(c, cfg_);
+      CAERL_CHECK(diff.empty(), "checkpoint ", ckpt_path, " was written by a different config (", diff,
+                  "); refusing to resume. Start a new run directory or restore the original config.");
       CAERL_CHECK(c.step <= cfg_.train.total_steps, "checkpoint ", ckpt_path, " is at step ", c.step,
                   ", beyond train.total_steps (", cfg_.train.total_steps, "): raise train.total_steps to ",
                   "continue the run, or evaluate it with `caerl eval ", dir_, "`");
@@ -618,8 +621,9 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
   const config::RunConfig cfg = config::load_saved_run_config(cfg_path, {});
   const std::string ckpt_path = checkpoint.empty() ? latest_checkpoint_path(run_dir) : checkpoint;
   const Checkpoint c = read_checkpoint(ckpt_path);
-  CAERL_CHECK(c.config_hash == config::config_hash(cfg), "checkpoint ", ckpt_path,
-              " was written by a different config than ", cfg_path, " (", checkpoint_difference(c, cfg), ")");
+  const std::string diff = checkpoint_difference(c, cfg);
+  CAERL_CHECK(diff.empty(), "checkpoint ", ckpt_path, " was written by a different config than ", cfg_path, " (",
+              diff, ")");
   CAERL_CHECK(c.sections.count("algo"), "checkpoint ", ckpt_path, ": no algorithm state");
   auto env = make_agent_env(cfg, static_cast<std::uint64_t>(cfg.seed));
   auto algo = algos::make_algorithm(cfg, {env->obs_dim(), env->act_dim()});

@@ -505,13 +505,17 @@ TEST_CASE("resolve fills start_steps from the env id", "[unit][config]") {
   CHECK(c.train.start_steps == 25'000);
 }
 
-TEST_CASE("config_hash ignores train.total_steps and train.critic_threads only", "[unit][config]") {
+TEST_CASE("config_hash ignores the budget, critic threads and checkpoint and log intervals only", "[unit][config]") {
   const RunConfig a = resolved_defaults();
   RunConfig b = a;
   b.train.total_steps = 2 * a.train.total_steps;
   CHECK(config_hash(a) == config_hash(b));
   CHECK(a != b);
   b.train.critic_threads = 2;  // how fast an update runs, not what it computes
+  CHECK(config_hash(a) == config_hash(b));
+  CHECK(first_difference(a, b, "a", "b").empty());
+  b.train.checkpoint_every = 7;  // when the run saves and prints, not what it computes
+  b.train.log_every = 3;
   CHECK(config_hash(a) == config_hash(b));
   CHECK(first_difference(a, b, "a", "b").empty());
   b.train.threads = 2;
@@ -524,9 +528,7 @@ TEST_CASE("config_hash ignores train.total_steps and train.critic_threads only",
   CHECK(config_hash(a) != config_hash(s));
 }
 
-TEST_CASE("algo.policy_pre_activation_weight is hashed only when it is not 0", "[unit][config]") {
-  // added after runs existed: at 0 (what every earlier run had) it leaves the hash as it was,
-  // so their checkpoints still resume; any other value is a different run
+TEST_CASE("algo.policy_pre_activation_weight is hashed and named like any other key", "[unit][config]") {
   const RunConfig a = resolved_defaults();
   REQUIRE(a.algo.policy_pre_activation_weight == 0.0);
   CHECK_THAT(to_yaml(a, false), Catch::Matchers::Contains("policy_pre_activation_weight: 0.0\n"));
@@ -557,7 +559,8 @@ TEST_CASE("a run's saved config reads back without the preset: keys added later 
   const RunConfig saved = load_saved_run_config(path);
   CHECK(saved.algo.policy_pre_activation_weight == 0.0);
   CHECK(saved.algo.actor_lr == 0.0001);
-  CHECK(config_hash(saved) == config_hash(old));  // its checkpoints resume
+  CHECK(first_difference(saved, old, "saved", "old").empty());  // its checkpoints resume (their config copy)
+  CHECK(config_hash(saved) == config_hash(old));
   CHECK(parse_saved_run_config_string(text, "<checkpoint>") == saved);
   // read as a new experiment file, the preset fills the missing key in: another run
   CHECK(load_run_config(path).algo.policy_pre_activation_weight == 0.001);

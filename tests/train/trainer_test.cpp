@@ -92,7 +92,8 @@ TEST_CASE("a resumed run continues exactly where the checkpoint left off", "[beh
   train::train(cfg, quiet("test_runs/full"));
 
   // a run that stops at step 700 (mid-episode: the final checkpoint is there), then the same
-  // run resumed with the full budget (total_steps is not part of the config hash)
+  // run resumed with the full budget, checkpointing and logging at other intervals (none of
+  // the three is part of the config hash, and none changes what the run computes)
   auto part = cfg;
   part.train.total_steps = 700;
   train::train(part, quiet("test_runs/resumed"));
@@ -100,7 +101,10 @@ TEST_CASE("a resumed run continues exactly where the checkpoint left off", "[beh
   o.run_dir = "test_runs/resumed";
   o.quiet = true;
   o.resume = true;
-  const auto r = train::train(cfg, o);
+  auto rest = cfg;
+  rest.train.checkpoint_every = 300;
+  rest.train.log_every = 100;
+  const auto r = train::train(rest, o);
   CHECK(r.completed);
   CHECK(r.steps == 1200);
   CHECK(slurp("test_runs/resumed/metrics.csv") == slurp("test_runs/full/metrics.csv"));
@@ -124,7 +128,23 @@ TEST_CASE("checkpoints from another config or truncated files are refused", "[un
   CHECK_THROWS_WITH(train::train(other, o), Catch::Contains("different config (algo.tau: checkpoint 0.005, now 0.01)") &&
                                                  Catch::Contains("refusing to resume"));
 
+  // a checkpoint hashed under an earlier rule (more settings counted) is judged by the config it
+  // carries: it resumes under its own config, and under another it names the difference
   const std::string bytes = slurp(ckpt);
+  auto rehashed = c;
+  rehashed.config_hash ^= 1;
+  train::write_checkpoint(ckpt, rehashed);
+  auto longer = cfg;
+  longer.train.total_steps = 600;
+  longer.train.checkpoint_every = 100;
+  CHECK(train::train(longer, o).steps == 600);
+  train::write_checkpoint(ckpt, rehashed);
+  CHECK_THROWS_WITH(train::train(other, o), Catch::Contains("different config (algo.tau: checkpoint 0.005, now 0.01)"));
+  // ... and without its config (before session 5), by the hash alone
+  rehashed.sections.erase("config");
+  train::write_checkpoint(ckpt, rehashed);
+  CHECK_THROWS_WITH(train::train(longer, o), Catch::Contains("different config (hash "));
+
   { std::ofstream(ckpt, std::ios::binary) << bytes.substr(0, bytes.size() - 100); }
   CHECK_THROWS_WITH(train::read_checkpoint(ckpt), Catch::Contains("truncated or corrupt"));
   { std::ofstream(ckpt, std::ios::binary) << ""; }
