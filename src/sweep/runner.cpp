@@ -324,11 +324,11 @@ int run_local(const Sweep& s, const LocalOptions& o) {
       const std::size_t i = queue[k];
       queue.erase(queue.begin() + static_cast<std::ptrdiff_t>(k));
       const Run& r = s.runs[i];
-      cores_used += cores_of[i];
       child[i].pid = spawn(o.caerl, {"train", config_path(o.root, r), "--out", run_dir(o.root, r), "--quiet"},
                            log_path(o.root, r));
       label[i] = "";
       ++running;
+      cores_used += cores_of[i];
     }
     for (std::size_t i = 0; i < n; ++i) {
       if (child[i].pid <= 0) continue;

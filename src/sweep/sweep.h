@@ -89,8 +89,8 @@ std::string log_path(const std::string& root, const Run& run);
 std::string default_root(const Sweep& s);
 
 // the cores the most demanding run keeps busy (config::cores_per_run: train.threads x
-// train.critic_threads), at least 1: the local default --jobs divides the machine by it, the
-// Slurm script asks for it per task
+// train.critic_threads), at least 1: the Slurm script asks for it per task (the local runner
+// counts each run's own, sweep/runner.h)
 std::int64_t max_cores_per_run(const Sweep& s);
 
 // writes <root>/configs/<run>.yaml for every run and <root>/sweep.yaml (what was expanded)

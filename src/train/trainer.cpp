@@ -240,8 +240,8 @@ class Run {
       restore(c, metrics_off, episodes_off);
       log_->info("resumed from {} at step {}", ckpt_path, t_);
     }
-    // the resolved config, also on resume: a resume may extend train.total_steps (the one key the
-    // config hash leaves out), and config.yaml must say what the run is trained for (reports read
+    // the resolved config, also on resume: a resume may extend train.total_steps or change
+    // another setting the config hash leaves out, and config.yaml must say what the run is trained for (reports read
     // it); temp file + rename, so a kill never leaves half a config
     write_file_atomically(dir_ + "/config.yaml", config::to_yaml(cfg_, true));
     metrics_ = std::make_unique<CsvFile>(dir_ + "/metrics.csv", kMetricsHeader, resuming, metrics_off);

@@ -390,9 +390,11 @@ TEST_CASE("critic_threads 2 is refused for critics that share parts", "[unit][al
   // the config layer's list (algos::has_independent_critics, by name) against the networks'
   // own answer (TwinCriticBase::independent(), checked by the TD3 core when it is built): past
   // the config check, a TD3-core agent with critics that share parts refuses two threads
+  CHECK_FALSE(algos::uses_td3_core("rmf"));
   for (const auto& algo : algos::algo_ids()) {
-    if (!algos::uses_td3_core(algo)) continue;
+    if (algo == "rmf") continue;  // its own sequence update; refused by the config layer (above)
     INFO(algo);
+    REQUIRE(algos::uses_td3_core(algo));
     auto cfg = config::parse_run_config_string("", "t", {"algo.name=" + algo, "env.id=Hopper-v4",
                                                          "env.obs=position"});
     cfg.train.critic_threads = 2;
