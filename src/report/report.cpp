@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -191,13 +192,21 @@ void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vect
   if (bad == 0 && r.eval_steps.empty()) r.problem = path + ": no evaluations (a header only)";
 }
 
-double read_timing_sps(const std::string& path) {
+// timing.yaml's steps_per_s and cpu_s / steps into r (each left 0 when the file lacks it)
+void read_timing(const std::string& path, RunRecord& r) {
   std::ifstream f(path);
   std::string line;
+  double steps = 0.0, cpu = 0.0;
+  auto value = [&](const char* key, double& out) {
+    const std::size_t n = std::strlen(key);
+    if (line.rfind(key, 0) == 0 && line.size() > n && line[n] == ':') out = std::atof(line.c_str() + n + 1);
+  };
   while (std::getline(f, line)) {
-    if (line.rfind("steps_per_s:", 0) == 0) return std::atof(line.c_str() + 12);
+    value("steps_per_s", r.steps_per_s);
+    value("steps", steps);
+    value("cpu_s", cpu);
   }
-  return 0.0;
+  if (steps > 0 && cpu > 0) r.cpu_s_per_step = cpu / steps;
 }
 
 // "Hopper-v4__cae_td3__history-5__s3" -> "cae_td3__history-5"; the algorithm when the name has
@@ -314,7 +323,7 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
     // failed (e.g. a full disk), pending (killed before its first status.yaml), interrupted
     read_metrics(d + "/metrics.csv", !st.finished(), r, problems);
     r.steps_done = std::max(st.step, r.eval_steps.empty() ? 0 : r.eval_steps.back());
-    r.steps_per_s = read_timing_sps(d + "/timing.yaml");
+    read_timing(d + "/timing.yaml", r);
     const double from = (1.0 - final_fraction) * static_cast<double>(r.total_steps);
     double s = 0.0, first = 0.0;
     bool same = true;
@@ -511,12 +520,15 @@ std::vector<std::string> write_report(const ReportOptions& o) {
      << "normalisation layers) and the total (actor + both critics, targets not counted), from the run's "
      << "config. Steps/s: the mean over the finished runs' last training session (`timing.yaml`: wall "
      << "clock, everything included: environment, updates, evaluation, checkpoints), on this machine, "
-     << "one run per core. Hours per 1M steps = 1,000,000 / steps/s / 3600. The paper's hours are "
+     << "one run per core. Hours per 1M steps = 1,000,000 / steps/s / 3600. Wall-clock figures include "
+     << "any time a run waited for a core it shared; CPU-hours per 1M steps (the session's CPU time "
+     << "over its steps, `cpu_s` in `timing.yaml`, all threads) leave that out. The paper's hours are "
      << "its Table 3 (Hopper-v4 position-only, 1M steps, one V100 GPU).\n\n"
-     << "| env | obs | algorithm | params (paper rule) | params (total) | steps/s | hours per 1M steps | paper hours (V100) | paper params |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+     << "| env | obs | algorithm | params (paper rule) | params (total) | steps/s | hours per 1M steps | CPU-hours per 1M steps | paper hours (V100) | paper params |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::ofstream cost_csv(out / "cost.csv");
-  cost_csv << "env,obs,group,params_paper_rule,params_total,steps_per_s,hours_per_1m,paper_hours,paper_params\n";
+  cost_csv << "env,obs,group,params_paper_rule,params_total,steps_per_s,hours_per_1m,cpu_hours_per_1m,paper_hours,"
+              "paper_params\n";
   for (const auto& obs : obs_models) {
     for (const auto& e : envs) {
       for (const auto& g : groups) {
@@ -529,15 +541,20 @@ std::vector<std::string> write_report(const ReportOptions& o) {
         const auto model = envs::ObsModel::parse(cfg.env.obs, spec);
         const auto algo = algos::make_algorithm(cfg, {model.dim(), spec.act_dim});
         const auto p = algo->params();
-        double sps = 0.0;
-        int n = 0;
+        double sps = 0.0, cpu = 0.0;
+        int n = 0, n_cpu = 0;
         for (const auto* r : c.done) {
           if (r->steps_per_s > 0) {
             sps += r->steps_per_s;
             ++n;
           }
+          if (r->cpu_s_per_step > 0) {
+            cpu += r->cpu_s_per_step;
+            ++n_cpu;
+          }
         }
         sps = n > 0 ? sps / n : 0.0;
+        const std::string cpu_hours = n_cpu > 0 ? num(cpu / n_cpu * 1e6 / 3600.0) : "-";
         std::string paper_h = "-", paper_p = "-";
         if (e == "Hopper-v4" && obs == "position") {
           for (const auto& pc : kTable3) {
@@ -549,9 +566,10 @@ std::vector<std::string> write_report(const ReportOptions& o) {
         }
         const std::string hours = sps > 0 ? num(1e6 / sps / 3600.0) : "-";
         md << "| " << e << " | " << obs << " | " << g << " | " << p.paper_rule << " | " << p.total << " | "
-           << (sps > 0 ? num(sps, 1) : "-") << " | " << hours << " | " << paper_h << " | " << paper_p << " |\n";
+           << (sps > 0 ? num(sps, 1) : "-") << " | " << hours << " | " << cpu_hours << " | " << paper_h << " | "
+           << paper_p << " |\n";
         cost_csv << e << "," << obs << "," << g << "," << p.paper_rule << "," << p.total << "," << num(sps, 3) << ","
-                 << hours << "," << paper_h << "," << paper_p << "\n";
+                 << hours << "," << cpu_hours << "," << paper_h << "," << paper_p << "\n";
       }
     }
   }

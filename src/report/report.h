@@ -3,7 +3,8 @@
 //                            evaluation return over the final 20% of its training steps, the
 //                            paper's Table 2 value beside it, the best per column in bold
 //   cost.md (in results.md)  parameters (paper rule, total), measured steps/s, projected hours
-//                            per 1,000,000 steps, the paper's Table 3 hours (V100)
+//                            per 1,000,000 steps, CPU-hours per 1,000,000 steps, the paper's
+//                            Table 3 hours (V100)
 //   curves_<obs>.csv/.png    learning curves (scripts/report/plot_curves.py draws them)
 //   runs.csv                 one row per run found: state, steps, final score
 // Partial runs (not finished at their configured steps) are listed with their step count and
@@ -44,6 +45,7 @@ struct RunRecord {
   int final_evals = 0;                // evaluations in that window
   bool constant_final = false;        // >= 3 of them, all exactly equal: the policy did not change
   double steps_per_s = 0.0;           // timing.yaml of the last session (0: unknown)
+  double cpu_s_per_step = 0.0;        // ... its cpu_s / steps (0: unknown, before session 9)
   bool complete() const { return state == "done"; }
 };
 

@@ -5,6 +5,8 @@
 #include <spdlog/spdlog.h>
 
 #include <cerrno>
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -40,6 +42,14 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// user + system CPU seconds of this process so far, all its threads
+double process_cpu_seconds() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return sec(u.ru_utime) + sec(u.ru_stime);
+}
 
 // what differs between the config a checkpoint was written with and `cfg` in a setting
 // config_hash counts: "" when nothing does, else the first difference, or the two hashes when the
@@ -283,6 +293,7 @@ class Run {
     }
     write_status("running");
     const auto t_start = Clock::now();
+    const double cpu_start = process_cpu_seconds();
     const std::int64_t t_begin = t_;
     last_log_time_ = Clock::now();
     last_log_step_ = t_;
@@ -319,7 +330,7 @@ class Run {
       log_->info("time: env {:.1f}s, act {:.1f}s, sampling {:.1f}s, update {:.1f}s, eval {:.1f}s, "
                  "checkpoints {:.1f}s", time_env_, time_act_, time_sample_, time_update_, time_eval_,
                  time_ckpt_);
-      write_timing(wall, t_ - t_begin);
+      write_timing(wall, process_cpu_seconds() - cpu_start, t_ - t_begin);
       write_status("finished");
     }
     return res;
@@ -474,11 +485,12 @@ class Run {
     write_file_atomically(dir_ + "/status.yaml", s.str());  // the sweep's status table reads it live
   }
 
-  void write_timing(double wall, std::int64_t steps) {
+  void write_timing(double wall, double cpu, std::int64_t steps) {
     std::ostringstream s;
-    s << "# wall-clock breakdown of the last session (not deterministic; metrics.csv is)\n"
+    s << "# wall-clock breakdown of the last session (not deterministic; metrics.csv is); cpu_s: the\n"
+      << "# process's CPU seconds in it (all threads), which time spent waiting for a shared core leaves out\n"
       << "steps: " << steps << "\nwall_s: " << wall << "\nsteps_per_s: " << static_cast<double>(steps) / std::max(wall, 1e-9)
-      << "\nenv_s: " << time_env_ << "\nact_s: " << time_act_ << "\nsample_s: " << time_sample_
+      << "\ncpu_s: " << cpu << "\nenv_s: " << time_env_ << "\nact_s: " << time_act_ << "\nsample_s: " << time_sample_
       << "\nupdate_s: " << time_update_ << "\neval_s: " << time_eval_ << "\ncheckpoint_s: " << time_ckpt_
       << "\n";
     try {
