@@ -15,6 +15,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -443,16 +444,30 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   if (todo.empty()) return 0;
 
   const SlurmOptions& so = s.slurm;
-  const std::int64_t cpus = so.cpus != 0 ? so.cpus : max_cores_per_run(s);
   const std::string caerl = !so.caerl.empty() ? so.caerl : o.caerl;
-  const fs::path script = dir / "sweep.sbatch";
-  {
+  // one job array per distinct cpu count (sweep.slurm.cpus, or each run's train.threads x
+  // train.critic_threads): a one-core run does not ask for the cores of a two-core one
+  std::map<std::int64_t, std::vector<std::size_t>> by_cpus;
+  for (std::size_t i : todo) by_cpus[so.cpus != 0 ? so.cpus : config::cores_per_run(s.runs[i].config)].push_back(i);
+  struct Array {
+    std::int64_t cpus;
+    std::vector<std::size_t> tasks;
+    fs::path script;  // sweep.sbatch, or sweep_cpus<N>.sbatch when there are several
+  };
+  std::vector<Array> arrays;
+  for (auto& [cpus, tasks] : by_cpus) {
+    arrays.push_back({cpus, std::move(tasks),
+                      dir / (by_cpus.size() == 1 ? std::string("sweep.sbatch")
+                                                 : "sweep_cpus" + std::to_string(cpus) + ".sbatch")});
+  }
+  for (const Array& a : arrays) {
+    const auto& [cpus, tasks, script] = a;
     std::ofstream f(script);
     f << "#!/bin/bash\n"
       << "# written by `caerl sweep " << s.file << " --backend slurm`: one array task per run;\n"
       << "# each runs `caerl train` on its resolved config (resumes from its checkpoint if any)\n"
       << "#SBATCH --job-name=caerl-" << s.experiment << "\n"
-      << "#SBATCH --array=" << index_ranges(todo) << (o.max_parallel > 0 ? "%" + std::to_string(o.max_parallel) : "") << "\n"
+      << "#SBATCH --array=" << index_ranges(tasks) << (o.max_parallel > 0 ? "%" + std::to_string(o.max_parallel) : "") << "\n"
       << "#SBATCH --ntasks=1\n"
       << "#SBATCH --cpus-per-task=" << cpus << "\n"
       << "#SBATCH --mem=" << so.mem << "\n"
@@ -470,30 +485,40 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
       << "echo \"caerl sweep task $SLURM_ARRAY_TASK_ID: $name on $(hostname)\"\n"
       << "exec " << shell_quote(caerl) << " train \"$root/configs/$name.yaml\" --out \"$root/$name\" --quiet\n";
     CAERL_CHECK(f.good(), script.string(), ": write failed");
+    f.close();
+    fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add, ec);
   }
-  fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add, ec);
   if (!o.submit) {
-    std::printf("caerl sweep: wrote %s (%zu array tasks); not submitted (--no-submit). Submit with: sbatch %s\n",
-                script.c_str(), todo.size(), script.c_str());
+    for (const Array& a : arrays) {
+      std::printf("caerl sweep: wrote %s (%zu array tasks, %lld cpus each); not submitted (--no-submit). Submit "
+                  "with: sbatch %s\n",
+                  a.script.c_str(), a.tasks.size(), static_cast<long long>(a.cpus), a.script.c_str());
+    }
     return 0;
   }
-  const std::string cmd = "sbatch --parsable " + shell_quote(script.string()) + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  CAERL_CHECK(p, "cannot run sbatch: ", std::strerror(errno));
-  std::string out;
-  char buf[256];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int rc = ::pclose(p);
-  out = trim(out);
-  if (rc != 0) {
-    const bool missing = WIFEXITED(rc) && WEXITSTATUS(rc) == 127;
-    throw Error("sbatch failed" + std::string(missing ? " (is Slurm installed? sbatch is not on PATH)" : "") +
-                ": " + out + "\n  the script is " + script.string() + "; --no-submit writes it without submitting");
+  for (std::size_t k = 0; k < arrays.size(); ++k) {
+    const Array& a = arrays[k];
+    const std::string cmd = "sbatch --parsable " + shell_quote(a.script.string()) + " 2>&1";
+    FILE* p = ::popen(cmd.c_str(), "r");
+    CAERL_CHECK(p, "cannot run sbatch: ", std::strerror(errno));
+    std::string out;
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+    const int rc = ::pclose(p);
+    out = trim(out);
+    if (rc != 0) {
+      const bool missing = WIFEXITED(rc) && WEXITSTATUS(rc) == 127;
+      throw Error("sbatch failed" + std::string(missing ? " (is Slurm installed? sbatch is not on PATH)" : "") +
+                  ": " + out + "\n  the script is " + a.script.string() +
+                  "; --no-submit writes it without submitting" +
+                  (k > 0 ? " (the arrays before it were submitted: " + dir.string() + "/job_ids.txt)" : ""));
+    }
+    const std::string job = out.substr(0, out.find(';'));
+    std::ofstream(dir / "job_ids.txt", std::ios::app) << job << "\n";
+    std::printf("caerl sweep: submitted job array %s (%zu tasks, %lld cpus each): %s\n", job.c_str(), a.tasks.size(),
+                static_cast<long long>(a.cpus), a.script.c_str());
   }
-  const std::string job = out.substr(0, out.find(';'));
-  std::ofstream(dir / "job_ids.txt", std::ios::app) << job << "\n";
-  std::printf("caerl sweep: submitted job array %s (%zu tasks): %s\n  progress: caerl sweep status %s --out %s\n",
-              job.c_str(), todo.size(), script.c_str(), s.file.c_str(), o.root.c_str());
+  std::printf("  progress: caerl sweep status %s --out %s\n", s.file.c_str(), o.root.c_str());
   return 0;
 }
 

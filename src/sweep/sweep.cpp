@@ -340,11 +340,6 @@ std::string log_path(const std::string& root, const Run& run) {
 
 std::string default_root(const Sweep& s) { return (fs::path("runs") / s.experiment).string(); }
 
-std::int64_t max_cores_per_run(const Sweep& s) {
-  std::int64_t cores = 1;
-  for (const Run& r : s.runs) cores = std::max(cores, config::cores_per_run(r.config));
-  return cores;
-}
 
 void write_configs(const Sweep& s, const std::string& root) {
   std::error_code ec;

@@ -29,7 +29,7 @@
 namespace caerl::sweep {
 
 struct SlurmOptions {
-  std::int64_t cpus = 0;          // cpus per task; 0: the runs' largest train.threads x critic_threads
+  std::int64_t cpus = 0;          // cpus per task; 0: each run's train.threads x critic_threads
   std::string mem = "4G";         // --mem per task
   std::string time = "72:00:00";  // --time per task
   std::string partition;          // "" = the cluster's default
@@ -39,7 +39,7 @@ struct SlurmOptions {
 
   template <class V>
   void visit(V& v) {
-    v.field("cpus", cpus, "cpus per array task (0: the runs' largest train.threads x train.critic_threads)", config::at_least(0));
+    v.field("cpus", cpus, "cpus per array task (0: each run's train.threads x train.critic_threads, one array per count)", config::at_least(0));
     v.field("mem", mem, "memory per array task (sbatch --mem)");
     v.field("time", time, "time limit per array task (sbatch --time)");
     v.field("partition", partition, "partition (empty: the cluster's default)");
@@ -87,11 +87,6 @@ std::string log_path(const std::string& root, const Run& run);
 
 // the default root: runs/<experiment>
 std::string default_root(const Sweep& s);
-
-// the cores the most demanding run keeps busy (config::cores_per_run: train.threads x
-// train.critic_threads), at least 1: the Slurm script asks for it per task (the local runner
-// counts each run's own, sweep/runner.h)
-std::int64_t max_cores_per_run(const Sweep& s);
 
 // writes <root>/configs/<run>.yaml for every run and <root>/sweep.yaml (what was expanded)
 void write_configs(const Sweep& s, const std::string& root);

@@ -2,7 +2,9 @@
 # End-to-end test of `caerl sweep --backend slurm` on a real one-node Slurm cluster on localhost
 # (ctest label `slurm`). It installs Slurm and munge if needed, starts the cluster with
 # slurm_cluster.sh, runs the sweep, waits for its job array to leave the queue, checks that every
-# run finished, then `caerl sweep status` must succeed. The cluster is always stopped on exit.
+# run finished, then `caerl sweep status` must succeed; then the same for a sweep whose runs keep
+# one and two cores busy, which must submit one array per cpu count. The cluster is always
+# stopped on exit.
 #
 # usage: slurm_sweep_test.sh CAERL_BIN WORKDIR SWEEP_FILE
 #   WORKDIR/cluster  the cluster's config, state and daemon logs (wiped by `start`)
@@ -37,8 +39,7 @@ fi
 
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
-out=$work/sweep
-rm -rf "$out"
+out=$work/sweep  # the sweep being checked (submit_and_check sets it)
 
 on_exit() {
   local rc=$?
@@ -72,66 +73,94 @@ dump_outputs() {
 export SLURM_CONF=$work/cluster/slurm.conf
 say "cluster up"
 
-# --- submit -----------------------------------------------------------------------------------
-say "running: $caerl sweep $sweep_file --backend slurm --out $out"
-if ! "$caerl" sweep "$sweep_file" --backend slurm --out "$out"; then
-  dump_outputs
-  fail "'caerl sweep --backend slurm' exited non-zero"
-fi
-ids=$out/slurm/job_ids.txt
-[[ -s $ids ]] || fail "caerl sweep did not write any job id to $ids"
-job=$(grep -E '^[0-9]+' "$ids" | tail -n 1 | cut -d';' -f1 || true)
-[[ $job =~ ^[0-9]+$ ]] || fail "no job id in the last line of $ids: '$(tail -n 1 "$ids")'"
-[[ -f $out/slurm/sweep.sbatch ]] || fail "$out/slurm/sweep.sbatch was not written"
-say "submitted job $job"
-
-# --- wait until no task of the job is pending or running ----------------------------------------
-t0=$SECONDS
-errors=0
-while :; do
-  if queue=$(squeue -h -j "$job" -o '%i %T %R' 2>"$work/squeue.err"); then
-    errors=0
-    [[ -z $queue ]] && break
-  elif grep -qi 'invalid job id' "$work/squeue.err"; then
-    break  # already purged from slurmctld's memory: done
-  else
-    errors=$(( errors + 1 ))
-    (( errors < 5 )) || { cat "$work/squeue.err" >&2; fail "squeue keeps failing"; }
-  fi
-  if (( SECONDS - t0 >= timeout )); then
-    echo "----- squeue -----" >&2;                squeue >&2 || true
-    echo "----- scontrol show job $job -----" >&2; scontrol show job "$job" >&2 || true
+# submit_and_check SWEEP_FILE OUT [caerl sweep options]: submits the sweep, waits until none of its
+# job arrays has a task pending or running, checks that every run finished and that `sweep
+# status` succeeds
+submit_and_check() {
+  local file=$1
+  out=$2
+  shift 2
+  rm -rf "$out"
+  say "running: $caerl sweep $file --backend slurm --out $out $*"
+  if ! "$caerl" sweep "$file" --backend slurm --out "$out" "$@"; then
     dump_outputs
-    fail "job $job still queued or running after ${timeout}s"
+    fail "'caerl sweep --backend slurm' exited non-zero"
   fi
-  sleep 2
-done
-say "job $job left the queue after $(( SECONDS - t0 ))s; its tasks:"
-squeue -h -t all -j "$job" -o '  %i %T elapsed=%M' 2>/dev/null || true
+  local ids=$out/slurm/job_ids.txt
+  [[ -s $ids ]] || fail "caerl sweep did not write any job id to $ids"
+  local jobs
+  jobs=$(grep -E '^[0-9]+' "$ids" | cut -d';' -f1 | paste -sd, || true)
+  [[ $jobs =~ ^[0-9]+(,[0-9]+)*$ ]] || fail "no job ids in $ids: '$(cat "$ids")'"
+  say "submitted job(s) $jobs"
 
-# --- every run finished -------------------------------------------------------------------------
-mapfile -t runs < <(find "$out" -mindepth 2 -maxdepth 2 -name config.yaml -printf '%h\n' | sort)
-if (( ${#runs[@]} < 2 )); then
-  ls -la "$out" >&2 || true
-  dump_outputs
-  fail "expected at least 2 run directories (with config.yaml) under $out, found ${#runs[@]}"
-fi
-unfinished=()
-for r in "${runs[@]}"; do
-  grep -qE '^state:[[:space:]]*finished[[:space:]]*$' "$r/status.yaml" 2>/dev/null || unfinished+=("$r")
-done
-if (( ${#unfinished[@]} > 0 )); then
-  for r in "${unfinished[@]}"; do
-    echo "----- $r/status.yaml -----" >&2
-    cat "$r/status.yaml" >&2 2>/dev/null || echo "(missing)" >&2
+  # wait until no task of the jobs is pending or running
+  local t0=$SECONDS errors=0 queue
+  while :; do
+    if queue=$(squeue -h -j "$jobs" -o '%i %T %R' 2>"$work/squeue.err"); then
+      errors=0
+      [[ -z $queue ]] && break
+    elif grep -qi 'invalid job id' "$work/squeue.err"; then
+      break  # already purged from slurmctld's memory: done
+    else
+      errors=$(( errors + 1 ))
+      (( errors < 5 )) || { cat "$work/squeue.err" >&2; fail "squeue keeps failing"; }
+    fi
+    if (( SECONDS - t0 >= timeout )); then
+      echo "----- squeue -----" >&2;                 squeue >&2 || true
+      echo "----- scontrol show job $jobs -----" >&2; scontrol show job "$jobs" >&2 || true
+      dump_outputs
+      fail "job(s) $jobs still queued or running after ${timeout}s"
+    fi
+    sleep 2
   done
-  dump_outputs
-  fail "${#unfinished[@]} of ${#runs[@]} runs did not finish: ${unfinished[*]}"
-fi
-say "all ${#runs[@]} runs finished"
+  say "job(s) $jobs left the queue after $(( SECONDS - t0 ))s; their tasks:"
+  squeue -h -t all -j "$jobs" -o '  %i %T cpus=%C elapsed=%M' 2>/dev/null || true
 
-# --- sweep status -------------------------------------------------------------------------------
-if ! "$caerl" sweep status "$sweep_file" --out "$out"; then
-  fail "'caerl sweep status' exited non-zero"
-fi
-say "PASS: slurm sweep of ${#runs[@]} runs"
+  # every run finished
+  local runs unfinished=() r
+  mapfile -t runs < <(find "$out" -mindepth 2 -maxdepth 2 -name config.yaml -printf '%h\n' | sort)
+  if (( ${#runs[@]} < 2 )); then
+    ls -la "$out" >&2 || true
+    dump_outputs
+    fail "expected at least 2 run directories (with config.yaml) under $out, found ${#runs[@]}"
+  fi
+  for r in "${runs[@]}"; do
+    grep -qE '^state:[[:space:]]*finished[[:space:]]*$' "$r/status.yaml" 2>/dev/null || unfinished+=("$r")
+  done
+  if (( ${#unfinished[@]} > 0 )); then
+    for r in "${unfinished[@]}"; do
+      echo "----- $r/status.yaml -----" >&2
+      cat "$r/status.yaml" >&2 2>/dev/null || echo "(missing)" >&2
+    done
+    dump_outputs
+    fail "${#unfinished[@]} of ${#runs[@]} runs did not finish: ${unfinished[*]}"
+  fi
+  say "all ${#runs[@]} runs finished"
+  if ! "$caerl" sweep status "$file" --out "$out"; then
+    fail "'caerl sweep status' exited non-zero"
+  fi
+}
+
+# 1. the tiny sweep: one job array
+submit_and_check "$sweep_file" "$work/sweep"
+[[ -f $out/slurm/sweep.sbatch ]] || fail "$out/slurm/sweep.sbatch was not written"
+
+# 2. runs that keep different numbers of cores busy: one array per number, each asking for its own
+cat > "$work/mixed.yaml" <<YAML
+experiment: mixed_cores
+env: {id: Pendulum-v1, obs: position}
+train: {total_steps: 300, start_steps: 100, batch_size: 32, checkpoint_every: 300, log_every: 100}
+eval: {every: 300, episodes: 1}
+sweep:
+  seeds: [0]
+  axes:
+    task:
+      - {algo.name: td3}
+      - {algo.name: fw_td3, train.critic_threads: 2}
+  slurm: {mem: 1G, time: "00:10:00"}
+YAML
+submit_and_check "$work/mixed.yaml" "$work/mixed"
+grep -qxF -- "#SBATCH --cpus-per-task=1" "$out/slurm/sweep_cpus1.sbatch" || fail "no one-cpu array for td3"
+grep -qxF -- "#SBATCH --cpus-per-task=2" "$out/slurm/sweep_cpus2.sbatch" || fail "no two-cpu array for fw_td3"
+(( $(grep -c . "$out/slurm/job_ids.txt") == 2 )) || fail "expected two job arrays in $out/slurm/job_ids.txt"
+say "PASS: slurm sweeps (one array; one array per cpu count)"

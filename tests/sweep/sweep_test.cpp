@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -323,7 +324,7 @@ TEST_CASE("a config conflict names the first differing setting by its key", "[un
              Catch::Contains("(algo.cae.heads: run 4, sweep 8)"));
 }
 
-TEST_CASE("the Slurm script asks for the cores a run keeps busy: threads x critic_threads", "[unit]") {
+TEST_CASE("the Slurm arrays ask for the cores a run keeps busy: threads x critic_threads", "[unit]") {
   TempDir dir("sweep_test");
   const auto p = dir.write("s.yaml", R"(env: {id: Pendulum-v1, obs: position}
 train: {total_steps: 1000}
@@ -334,23 +335,37 @@ sweep:
       - {algo.name: fw_td3, train.critic_threads: 2}
       - {algo.name: lstm_td3}
 )");
-  const auto cpus_line = [&](const std::vector<std::string>& sets) {
+  // script file name -> its --array and --cpus-per-task lines
+  int roots = 0;
+  const auto scripts = [&](const std::vector<std::string>& sets) {
     sweep::ExpandOptions e;
     e.sets = sets;
     const auto s = sweep::load_sweep(p, e);
     sweep::SlurmRunOptions o;
-    o.root = (std::filesystem::path(dir.path()) / ("root" + std::to_string(sets.size()))).string();
+    o.root = (std::filesystem::path(dir.path()) / ("root" + std::to_string(roots++))).string();
     o.caerl = "/bin/true";
     o.submit = false;
     REQUIRE(sweep::run_slurm(s, o) == 0);
-    std::ifstream f(std::filesystem::path(o.root) / "slurm" / "sweep.sbatch");
-    std::string line;
-    while (std::getline(f, line))
-      if (line.rfind("#SBATCH --cpus-per-task=", 0) == 0) return line;
-    return std::string("(none)");
+    std::map<std::string, std::string> out;
+    for (const auto& f : std::filesystem::directory_iterator(std::filesystem::path(o.root) / "slurm")) {
+      std::ifstream in(f.path());
+      std::string line, lines;
+      while (std::getline(in, line)) {
+        if (line.rfind("#SBATCH --array=", 0) == 0 || line.rfind("#SBATCH --cpus-per-task=", 0) == 0) lines += line + ";";
+      }
+      out[f.path().filename().string()] = lines;
+    }
+    return out;
   };
-  CHECK(cpus_line({}) == "#SBATCH --cpus-per-task=2");  // the largest run's: fw_td3 on 2 threads
-  CHECK(cpus_line({"train.threads=2"}) == "#SBATCH --cpus-per-task=4");
+  // runs 0 (fw_td3, two threads) and 1 (lstm_td3, one): one array each
+  using M = std::map<std::string, std::string>;
+  CHECK(scripts({}) == M{{"sweep_cpus1.sbatch", "#SBATCH --array=1;#SBATCH --cpus-per-task=1;"},
+                         {"sweep_cpus2.sbatch", "#SBATCH --array=0;#SBATCH --cpus-per-task=2;"}});
+  CHECK(scripts({"train.threads=2"}) == M{{"sweep_cpus2.sbatch", "#SBATCH --array=1;#SBATCH --cpus-per-task=2;"},
+                                          {"sweep_cpus4.sbatch", "#SBATCH --array=0;#SBATCH --cpus-per-task=4;"}});
+  // the same cores for every run: one array, sweep.sbatch
+  CHECK(scripts({"train.critic_threads=1"}) ==
+        M{{"sweep.sbatch", "#SBATCH --array=0-1;#SBATCH --cpus-per-task=1;"}});
 }
 
 TEST_CASE("the local runner starts the first queued run the free cores hold", "[unit]") {
