@@ -149,7 +149,7 @@ void add_sweep_commands(CLI::App& app) {
   cmd->add_option("file", a->file, "Sweep file (YAML: a run config plus a sweep: section)");
   cmd->add_option("--jobs,-j", a->jobs, "Runs at a time (local: default as many as the cores hold, a run taking "
                                         "train.threads x train.critic_threads of them; slurm: "
-                                        "the array's %N limit, default none)")
+                                        "each job array's %N limit, default none)")
       ->check(non_negative_integer());
   cmd->add_flag("--dry-run", a->dry_run, "Expand and check every run's config, list the runs, run nothing");
   cmd->add_option("--backend", a->backend, "local (child processes) or slurm (sbatch job array)")

@@ -45,7 +45,7 @@ struct RunRecord {
   int final_evals = 0;                // evaluations in that window
   bool constant_final = false;        // >= 3 of them, all exactly equal: the policy did not change
   double steps_per_s = 0.0;           // timing.yaml of the last session (0: unknown)
-  double cpu_s_per_step = 0.0;        // ... its cpu_s / steps (0: unknown, before session 9)
+  double cpu_s_per_step = 0.0;        // ... its cpu_s / steps (0: unknown, an older timing.yaml)
   bool complete() const { return state == "done"; }
 };
 

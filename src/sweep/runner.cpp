@@ -454,6 +454,14 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
     std::vector<std::size_t> tasks;
     fs::path script;  // sweep.sbatch, or sweep_cpus<N>.sbatch when there are several
   };
+  // the scripts of an earlier submission go: which files there are depends on the runs left
+  std::vector<fs::path> old_scripts;
+  for (const auto& f : fs::directory_iterator(dir, ec)) {
+    if (f.path().filename().string().rfind("sweep", 0) == 0 && f.path().extension() == ".sbatch") {
+      old_scripts.push_back(f.path());
+    }
+  }
+  for (const auto& f : old_scripts) fs::remove(f, ec);
   std::vector<Array> arrays;
   for (auto& [cpus, tasks] : by_cpus) {
     arrays.push_back({cpus, std::move(tasks),
@@ -511,7 +519,9 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
       throw Error("sbatch failed" + std::string(missing ? " (is Slurm installed? sbatch is not on PATH)" : "") +
                   ": " + out + "\n  the script is " + a.script.string() +
                   "; --no-submit writes it without submitting" +
-                  (k > 0 ? " (the arrays before it were submitted: " + dir.string() + "/job_ids.txt)" : ""));
+                  (k > 0 ? " (the arrays before it were submitted, " + dir.string() +
+                               "/job_ids.txt: scancel them before re-running, or their runs are queued twice)"
+                         : ""));
     }
     const std::string job = out.substr(0, out.find(';'));
     std::ofstream(dir / "job_ids.txt", std::ios::app) << job << "\n";

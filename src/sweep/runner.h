@@ -70,10 +70,11 @@ struct SlurmRunOptions {
   std::string root;
   std::string caerl;      // default for sweep.slurm.caerl
   bool submit = true;     // false: write the script only
-  int max_parallel = 0;   // > 0: --array=...%N
+  int max_parallel = 0;   // > 0: --array=...%N (each array's limit)
 };
-// writes <root>/slurm/sweep.sbatch (one array task per run that is not done) and submits it with
-// `sbatch --parsable`, appending the job id to <root>/slurm/job_ids.txt; returns the exit code
+// writes <root>/slurm/sweep.sbatch (one array task per run that is not done; when the runs keep
+// different numbers of cores busy, one sweep_cpus<N>.sbatch per number) and submits each with
+// `sbatch --parsable`, appending each job id to <root>/slurm/job_ids.txt; returns the exit code
 int run_slurm(const Sweep& s, const SlurmRunOptions& o);
 
 // the caerl binary of this process (/proc/self/exe)

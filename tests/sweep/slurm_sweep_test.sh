@@ -107,7 +107,10 @@ submit_and_check() {
     fi
     if (( SECONDS - t0 >= timeout )); then
       echo "----- squeue -----" >&2;                 squeue >&2 || true
-      echo "----- scontrol show job $jobs -----" >&2; scontrol show job "$jobs" >&2 || true
+      local j
+      for j in ${jobs//,/ }; do
+        echo "----- scontrol show job $j -----" >&2; scontrol show job "$j" >&2 || true
+      done
       dump_outputs
       fail "job(s) $jobs still queued or running after ${timeout}s"
     fi
@@ -146,6 +149,11 @@ submit_and_check "$sweep_file" "$work/sweep"
 [[ -f $out/slurm/sweep.sbatch ]] || fail "$out/slurm/sweep.sbatch was not written"
 
 # 2. runs that keep different numbers of cores busy: one array per number, each asking for its own
+if (( $(nproc) < 2 )); then
+  say "SKIP part 2 (one- and two-cpu arrays): this machine has $(nproc) core"
+  say "PASS: slurm sweep (one array)"
+  exit 0
+fi
 cat > "$work/mixed.yaml" <<YAML
 experiment: mixed_cores
 env: {id: Pendulum-v1, obs: position}

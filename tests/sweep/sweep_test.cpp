@@ -223,10 +223,10 @@ TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, p
     m << "step,eval/return_mean,eval/return_std\n";
     for (int t = 0; t <= steps_done; t += 100) m << t << "," << base + t << ",1\n";
     std::ofstream(d + "/status.yaml") << "state: " << state << "\nstep: " << steps_done << "\n";
-    // 1000 steps at 250 steps/s of wall clock, 8 CPU seconds (the seed waited for a core): 1.11 h and
-    // 2.22 CPU-h per 1M steps; a timing.yaml from before cpu_s existed for seed 1
+    // 1000 steps in 4 s of wall clock and 2 CPU seconds (the seed waited for a core half the
+    // time): 1.11 h and 0.56 CPU-h per 1M steps; a timing.yaml from before cpu_s existed for seed 1
     std::ofstream(d + "/timing.yaml") << "steps: 1000\nwall_s: 4\nsteps_per_s: 250\n"
-                                      << (seed == 0 ? "cpu_s: 8\n" : "");
+                                      << (seed == 0 ? "cpu_s: 2\n" : "");
   };
   make_run(0, 1000, "finished", -1000.0);  // final 20%: steps 800, 900, 1000 -> -100
   make_run(1, 1000, "finished", -1200.0);  // -> -300
@@ -271,7 +271,7 @@ TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, p
   CHECK_THAT(md, Catch::Contains("| fw_td3 | **-200.00 ± 100.00** (n=2)<br>paper: -160.70 ± 10.44"
                                  "<br>not finished: s2 interrupted at 600/1k, s3 not started at 0/1k |"));
   CHECK_THAT(md, Catch::Contains("| Pendulum-v1 | position | fw_td3 |"));
-  CHECK_THAT(md, Catch::Contains("| 250.0 | 1.11 | 2.22 |"));  // steps/s, hours and CPU-hours per 1M steps
+  CHECK_THAT(md, Catch::Contains("| 250.0 | 1.11 | 0.56 |"));  // steps/s, hours and CPU-hours per 1M steps
   CHECK_THAT(md, Catch::Contains("| Pendulum-v1__td3__s0 | done | 1000/1000 | -1414.41 (3) ‡ |"));
   CHECK_THAT(md, Catch::Contains("‡ Every evaluation in the final window returned exactly the same value"));
   std::ifstream c(o.out_dir + "/curves_position.csv");
@@ -337,12 +337,12 @@ sweep:
 )");
   // script file name -> its --array and --cpus-per-task lines
   int roots = 0;
-  const auto scripts = [&](const std::vector<std::string>& sets) {
+  const auto scripts = [&](const std::vector<std::string>& sets, bool same_root = false) {
     sweep::ExpandOptions e;
     e.sets = sets;
     const auto s = sweep::load_sweep(p, e);
     sweep::SlurmRunOptions o;
-    o.root = (std::filesystem::path(dir.path()) / ("root" + std::to_string(roots++))).string();
+    o.root = (std::filesystem::path(dir.path()) / ("root" + std::to_string(same_root ? roots - 1 : roots++))).string();
     o.caerl = "/bin/true";
     o.submit = false;
     REQUIRE(sweep::run_slurm(s, o) == 0);
@@ -366,6 +366,9 @@ sweep:
   // the same cores for every run: one array, sweep.sbatch
   CHECK(scripts({"train.critic_threads=1"}) ==
         M{{"sweep.sbatch", "#SBATCH --array=0-1;#SBATCH --cpus-per-task=1;"}});
+  // the scripts of an earlier submission into the same root go (nothing stale to resubmit)
+  CHECK(scripts({}, true) == M{{"sweep_cpus1.sbatch", "#SBATCH --array=1;#SBATCH --cpus-per-task=1;"},
+                               {"sweep_cpus2.sbatch", "#SBATCH --array=0;#SBATCH --cpus-per-task=2;"}});
 }
 
 TEST_CASE("the local runner starts the first queued run the free cores hold", "[unit]") {
