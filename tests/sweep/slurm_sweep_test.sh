@@ -154,20 +154,7 @@ if (( $(nproc) < 2 )); then
   say "PASS: slurm sweep (one array)"
   exit 0
 fi
-cat > "$work/mixed.yaml" <<YAML
-experiment: mixed_cores
-env: {id: Pendulum-v1, obs: position}
-train: {total_steps: 300, start_steps: 100, batch_size: 32, checkpoint_every: 300, log_every: 100}
-eval: {every: 300, episodes: 1}
-sweep:
-  seeds: [0]
-  axes:
-    task:
-      - {algo.name: td3}
-      - {algo.name: fw_td3, train.critic_threads: 2}
-  slurm: {mem: 1G, time: "00:10:00"}
-YAML
-submit_and_check "$work/mixed.yaml" "$work/mixed"
+submit_and_check "$here/mixed_cores_sweep.yaml" "$work/mixed"
 grep -qxF -- "#SBATCH --cpus-per-task=1" "$out/slurm/sweep_cpus1.sbatch" || fail "no one-cpu array for td3"
 grep -qxF -- "#SBATCH --cpus-per-task=2" "$out/slurm/sweep_cpus2.sbatch" || fail "no two-cpu array for fw_td3"
 (( $(grep -c . "$out/slurm/job_ids.txt") == 2 )) || fail "expected two job arrays in $out/slurm/job_ids.txt"
