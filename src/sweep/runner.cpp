@@ -449,10 +449,9 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   // train.critic_threads): a one-core run does not ask for the cores of a two-core one
   std::map<std::int64_t, std::vector<std::size_t>> by_cpus;
   for (std::size_t i : todo) by_cpus[so.cpus != 0 ? so.cpus : config::cores_per_run(s.runs[i].config)].push_back(i);
-  struct Array {
-    std::int64_t cpus;
-    std::vector<std::size_t> tasks;
-    fs::path script;  // sweep.sbatch, or sweep_cpus<N>.sbatch when there are several
+  // sweep.sbatch, or sweep_cpus<N>.sbatch when there are several
+  const auto script_for = [&](std::int64_t cpus) {
+    return dir / (by_cpus.size() == 1 ? std::string("sweep.sbatch") : "sweep_cpus" + std::to_string(cpus) + ".sbatch");
   };
   // the scripts of an earlier submission go: which files there are depends on the runs left
   std::vector<fs::path> old_scripts;
@@ -462,14 +461,8 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
     }
   }
   for (const auto& f : old_scripts) fs::remove(f, ec);
-  std::vector<Array> arrays;
-  for (auto& [cpus, tasks] : by_cpus) {
-    arrays.push_back({cpus, std::move(tasks),
-                      dir / (by_cpus.size() == 1 ? std::string("sweep.sbatch")
-                                                 : "sweep_cpus" + std::to_string(cpus) + ".sbatch")});
-  }
-  for (const Array& a : arrays) {
-    const auto& [cpus, tasks, script] = a;
+  for (const auto& [cpus, tasks] : by_cpus) {
+    const fs::path script = script_for(cpus);
     std::ofstream f(script);
     f << "#!/bin/bash\n"
       << "# written by `caerl sweep " << s.file << " --backend slurm`: one array task per run;\n"
@@ -497,16 +490,17 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
     fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add, ec);
   }
   if (!o.submit) {
-    for (const Array& a : arrays) {
+    for (const auto& [cpus, tasks] : by_cpus) {
       std::printf("caerl sweep: wrote %s (%zu array tasks, %lld cpus each); not submitted (--no-submit). Submit "
                   "with: sbatch %s\n",
-                  a.script.c_str(), a.tasks.size(), static_cast<long long>(a.cpus), a.script.c_str());
+                  script_for(cpus).c_str(), tasks.size(), static_cast<long long>(cpus), script_for(cpus).c_str());
     }
     return 0;
   }
-  for (std::size_t k = 0; k < arrays.size(); ++k) {
-    const Array& a = arrays[k];
-    const std::string cmd = "sbatch --parsable " + shell_quote(a.script.string()) + " 2>&1";
+  bool submitted_before = false;  // an earlier array of this call
+  for (const auto& [cpus, tasks] : by_cpus) {
+    const fs::path script = script_for(cpus);
+    const std::string cmd = "sbatch --parsable " + shell_quote(script.string()) + " 2>&1";
     FILE* p = ::popen(cmd.c_str(), "r");
     CAERL_CHECK(p, "cannot run sbatch: ", std::strerror(errno));
     std::string out;
@@ -517,16 +511,17 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
     if (rc != 0) {
       const bool missing = WIFEXITED(rc) && WEXITSTATUS(rc) == 127;
       throw Error("sbatch failed" + std::string(missing ? " (is Slurm installed? sbatch is not on PATH)" : "") +
-                  ": " + out + "\n  the script is " + a.script.string() +
+                  ": " + out + "\n  the script is " + script.string() +
                   "; --no-submit writes it without submitting" +
-                  (k > 0 ? " (the arrays before it were submitted, " + dir.string() +
+                  (submitted_before ? " (the arrays before it were submitted, " + dir.string() +
                                "/job_ids.txt: scancel them before re-running, or their runs are queued twice)"
                          : ""));
     }
     const std::string job = out.substr(0, out.find(';'));
     std::ofstream(dir / "job_ids.txt", std::ios::app) << job << "\n";
-    std::printf("caerl sweep: submitted job array %s (%zu tasks, %lld cpus each): %s\n", job.c_str(), a.tasks.size(),
-                static_cast<long long>(a.cpus), a.script.c_str());
+    std::printf("caerl sweep: submitted job array %s (%zu tasks, %lld cpus each): %s\n", job.c_str(), tasks.size(),
+                static_cast<long long>(cpus), script.c_str());
+    submitted_before = true;
   }
   std::printf("  progress: caerl sweep status %s --out %s\n", s.file.c_str(), o.root.c_str());
   return 0;

@@ -340,7 +340,6 @@ std::string log_path(const std::string& root, const Run& run) {
 
 std::string default_root(const Sweep& s) { return (fs::path("runs") / s.experiment).string(); }
 
-
 void write_configs(const Sweep& s, const std::string& root) {
   std::error_code ec;
   fs::create_directories(fs::path(root) / "configs", ec);
