@@ -541,20 +541,21 @@ std::vector<std::string> write_report(const ReportOptions& o) {
         const auto model = envs::ObsModel::parse(cfg.env.obs, spec);
         const auto algo = algos::make_algorithm(cfg, {model.dim(), spec.act_dim});
         const auto p = algo->params();
-        double sps = 0.0, cpu = 0.0;
-        int n = 0, n_cpu = 0;
-        for (const auto* r : c.done) {
-          if (r->steps_per_s > 0) {
-            sps += r->steps_per_s;
-            ++n;
+        // the mean over the finished runs that have the figure (0 when none has it)
+        const auto mean_known = [&](double RunRecord::*field) {
+          double sum = 0.0;
+          int n = 0;
+          for (const auto* r : c.done) {
+            if (r->*field > 0) {
+              sum += r->*field;
+              ++n;
+            }
           }
-          if (r->cpu_s_per_step > 0) {
-            cpu += r->cpu_s_per_step;
-            ++n_cpu;
-          }
-        }
-        sps = n > 0 ? sps / n : 0.0;
-        const std::string cpu_hours = n_cpu > 0 ? num(cpu / n_cpu * 1e6 / 3600.0) : "-";
+          return n > 0 ? sum / n : 0.0;
+        };
+        const double sps = mean_known(&RunRecord::steps_per_s);
+        const double cpu = mean_known(&RunRecord::cpu_s_per_step);
+        const std::string cpu_hours = cpu > 0 ? num(cpu * 1e6 / 3600.0) : "-";
         std::string paper_h = "-", paper_p = "-";
         if (e == "Hopper-v4" && obs == "position") {
           for (const auto& pc : kTable3) {

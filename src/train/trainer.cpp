@@ -4,9 +4,9 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include <cerrno>
 #include <sys/resource.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -251,8 +251,8 @@ class Run {
       log_->info("resumed from {} at step {}", ckpt_path, t_);
     }
     // the resolved config, also on resume: a resume may extend train.total_steps or change
-    // another setting the config hash leaves out, and config.yaml must say what the run is trained for (reports read
-    // it); temp file + rename, so a kill never leaves half a config
+    // another setting the config hash leaves out, and config.yaml must say what the run is
+    // trained for (reports read it); temp file + rename, so a kill never leaves half a config
     write_file_atomically(dir_ + "/config.yaml", config::to_yaml(cfg_, true));
     metrics_ = std::make_unique<CsvFile>(dir_ + "/metrics.csv", kMetricsHeader, resuming, metrics_off);
     episodes_ = std::make_unique<CsvFile>(dir_ + "/episodes.csv", kEpisodesHeader, resuming, episodes_off);
