@@ -74,6 +74,52 @@ std::string last_segment(const std::string& key) {
 
 bool names_env_or_algo(const std::string& key) { return key == "env.id" || key == "algo.name"; }
 
+// "algo.history" and "algo.history", or "algo" and "algo.history": setting one sets (part of) the other
+bool overlaps(const std::string& a, const std::string& b) {
+  const auto under = [](const std::string& x, const std::string& parent) {
+    return x.size() > parent.size() && x.compare(0, parent.size(), parent) == 0 && x[parent.size()] == '.';
+  };
+  return a == b || under(a, b) || under(b, a);
+}
+
+// A key set by two axes, or by an axis and --set, would make a run's name carry a value the run
+// does not have (the later assignment wins silently): refuse both where the names show the axis
+// (or the key is env.id / algo.name). Elsewhere (--set train.critic_threads=1 over a bundle that
+// also picks the algorithm) it only changes how the runs are resourced; a clash that makes two
+// runs equal is caught after the expansion either way.
+void check_axis_keys(const std::vector<Axis>& axes, const std::vector<std::string>& sets, Diagnostics& d) {
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    std::set<std::string> reported;
+    for (const auto& v : axes[a].values) {
+      for (const auto& as : v.sets) {
+        if (!reported.insert(as.key).second) continue;
+        const bool named = axes[a].in_name || names_env_or_algo(as.key);
+        for (std::size_t b = 0; b < a; ++b) {
+          const auto& other = axes[b].values;
+          const bool clash = std::any_of(other.begin(), other.end(), [&](const AxisValue& w) {
+            return std::any_of(w.sets.begin(), w.sets.end(),
+                               [&](const Assignment& x) { return overlaps(x.key, as.key); });
+          });
+          if (clash && (named || axes[b].in_name)) {
+            d.add(as.key_at, "sweep.axes." + axes[a].name,
+                  "'" + as.key + "' is also set by the axis '" + axes[b].name +
+                      "': a run would take this axis's value and carry both in its name; put the "
+                      "two on one bundle axis or drop one");
+          }
+        }
+        for (const auto& set : sets) {
+          const std::string key = trim(set.substr(0, set.find('=')));
+          if (named && overlaps(key, as.key)) {
+            d.add(config::Source{"--set " + set}, key,
+                  "overrides the axis '" + axes[a].name + "' in every run (its run names would carry values "
+                  "the runs do not have); drop the --set or the axis");
+          }
+        }
+      }
+    }
+  }
+}
+
 void parse_seeds(const Tree& t, Diagnostics& d, std::vector<std::int64_t>& seeds) {
   std::string note;
   std::int64_t n = 0;
@@ -242,6 +288,7 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
             "unknown key '" + e.key + "'; " + did_you_mean(e.key, {"seeds", "axes", "slurm"}));
     }
   }
+  check_axis_keys(axes, options.sets, d);
   if (!have_seeds) d.add(section.where, "sweep.seeds", "missing: list the seeds, e.g. seeds: [0, 1, 2]");
   if (!(options.budget > 0.0) || !std::isfinite(options.budget)) {
     d.add(config::Source{"--budget"}, "", "expected a factor > 0, got " + std::to_string(options.budget));
@@ -252,6 +299,7 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
   // the cartesian product, the first axis outermost, seeds innermost
   std::vector<std::size_t> index(axes.size(), 0);
   std::map<std::string, std::string> names;  // name -> its assignments, for duplicate reports
+  std::map<std::string, std::string> resolved;  // resolved config -> the run it is, to catch twins
   for (bool done = false; !done;) {
     for (std::int64_t seed : seeds) {
       Tree t = root;
@@ -293,6 +341,13 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
         d.add(section.where, "sweep.axes",
               "two runs get the name '" + run.name + "' (" + it->second + " and " + what +
                   "): give the bundle values distinct `label:`s");
+        continue;
+      }
+      if (auto [it, fresh] = resolved.emplace(config::to_yaml(c, false), run.name); !fresh) {
+        d.add(section.where, "sweep.axes",
+              "the runs '" + it->second + "' and '" + run.name +
+                  "' resolve to the same config (one value written two ways, e.g. 0.01 and 0.010, or a "
+                  "bundle setting what another leaves at that value): the same run twice");
         continue;
       }
       if (sweep.experiment.empty()) sweep.experiment = c.experiment;
