@@ -54,9 +54,7 @@ void run_train(const TrainArgs& a) {
   config::RunConfig cfg;
   train::TrainOptions opts;
   if (!a.resume.empty()) {
-    const std::string cfg_path = a.resume + "/config.yaml";
-    CAERL_CHECK(std::filesystem::exists(cfg_path), a.resume,
-                ": not a run directory (no config.yaml)");
+    const std::string cfg_path = train::run_config_path(a.resume);
     CAERL_CHECK(a.config.empty() || a.config == cfg_path,
                 "train: --resume uses the run's own config.yaml; do not pass CONFIG.yaml too");
     cfg = config::load_saved_run_config(cfg_path, a.sets);
@@ -77,8 +75,19 @@ void run_train(const TrainArgs& a) {
       const std::string conflict = sweep::config_conflict(opts.run_dir, cfg, "command");
       CAERL_CHECK(conflict.empty(), opts.run_dir, ": holds a run of a different config and no checkpoint; "
                   "refusing to overwrite it: choose another --out (", conflict, ")");
-      // ... and never over a finished run whose checkpoints were removed
-      CAERL_CHECK(!sweep::read_status(opts.run_dir, cfg.train.total_steps).finished(), opts.run_dir,
+      // ... nor over results whose config.yaml is gone ...
+      std::error_code ec;
+      const fs::path metrics = fs::path(opts.run_dir) / "metrics.csv";
+      CAERL_CHECK(fs::exists(fs::path(opts.run_dir) / "config.yaml") || !fs::exists(metrics) ||
+                      fs::file_size(metrics, ec) == 0,
+                  metrics.string(), ": results without a config.yaml beside them; refusing to overwrite "
+                  "them: choose another --out");
+      // ... and never over a finished run whose checkpoints were removed, or one whose
+      // status.yaml cannot be read
+      const sweep::RunStatus st = sweep::read_status(opts.run_dir, cfg.train.total_steps);
+      CAERL_CHECK(st.problem.empty(), st.problem, "; refusing to train over this run directory: "
+                  "fix or remove status.yaml, or choose another --out");
+      CAERL_CHECK(!st.finished(), opts.run_dir,
                   ": holds a finished run (status.yaml) without checkpoints; refusing to train it "
                   "again over its results: choose another --out");
     }

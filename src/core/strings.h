@@ -1,6 +1,7 @@
 // Small string helpers shared by the registries and the config layer.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,10 @@ std::string join(const std::vector<std::string>& items, const std::string& sep =
 // splits on `sep`, keeping empty fields
 std::vector<std::string> split(const std::string& s, char sep);
 std::string trim(const std::string& s);
+// the whole of `s` as an integer / a number ("300junk" and "" are not; "nan", "inf" and 1e999
+// read as numbers, for callers that check finiteness to name them)
+bool parse_int(const std::string& s, std::int64_t& v);
+bool parse_double(const std::string& s, double& v);
 // "unknown X 'foo'; did you mean 'fob'? known: a, b" pieces
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 

@@ -3,7 +3,6 @@
 #include "report/report.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <cstdio>
@@ -87,19 +86,6 @@ const std::vector<std::string> kAlgoOrder = {"cae_td3", "cae_td3_fo", "rmf", "fw
 
 std::vector<std::string> split_csv(const std::string& line) { return split(line, ','); }
 
-// the whole cell as an integer / a finite number (std::stoll and std::stod accept a prefix:
-// "300junk" is 300)
-bool parse_integer(const std::string& s, std::int64_t& v) {
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  return ec == std::errc() && end == s.data() + s.size() && !s.empty();
-}
-// (1e999 reads as inf, for the finiteness check to name it)
-bool parse_number(const std::string& s, double& v) {
-  char* end = nullptr;
-  v = std::strtod(s.c_str(), &end);
-  return !s.empty() && end == s.c_str() + s.size();
-}
-
 // reads the evaluations of <run>/metrics.csv into r.eval_steps / r.eval_returns. Every row is
 // one evaluation (the trainer writes one per evaluation): a row with the header's number of
 // cells, a step after the previous row's and within the run's train.total_steps, and a finite
@@ -142,7 +128,7 @@ void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vect
     }
     const std::string step_text = trim(cells[cs]);
     std::int64_t step = 0;
-    if (!parse_integer(step_text, step)) {
+    if (!parse_int(step_text, step)) {
       problem("column step: '" + step_text + "' is not an integer");
       continue;
     }
@@ -155,7 +141,7 @@ void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vect
       if (text.empty()) {
         // the trainer writes a NaN as an empty cell
         eval_problem = "column " + header[i] + ": empty (every row is an evaluation; a NaN is written empty)";
-      } else if (!parse_number(text, v)) {
+      } else if (!parse_double(text, v)) {
         eval_problem = "column " + header[i] + ": '" + text + "' is not a number";
       } else if (!std::isfinite(v)) {
         eval_problem = "column " + header[i] + ": '" + text + "' is not a finite number";
@@ -166,7 +152,7 @@ void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vect
       continue;
     }
     double ret = 0.0;
-    parse_number(trim(cells[cr]), ret);
+    parse_double(trim(cells[cr]), ret);
     if (step < 0) {
       problem("column step: expected a step >= 0, got " + step_text);
       continue;
@@ -192,16 +178,27 @@ void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vect
   if (bad == 0 && r.eval_steps.empty()) r.problem = path + ": no evaluations (a header only)";
 }
 
-// timing.yaml's steps_per_s and cpu_s / steps into r (each left 0 when the file lacks it)
+// timing.yaml's steps_per_s and cpu_s / steps into r (each left 0, unknown, when the file lacks
+// it; a value that is not a finite number >= 0 is named on stderr and left unknown too)
 void read_timing(const std::string& path, RunRecord& r) {
   std::ifstream f(path);
   std::string line;
   double steps = 0.0, cpu = 0.0;
+  int lineno = 0;
   auto value = [&](const char* key, double& out) {
     const std::size_t n = std::strlen(key);
-    if (line.rfind(key, 0) == 0 && line.size() > n && line[n] == ':') out = std::atof(line.c_str() + n + 1);
+    if (line.rfind(key, 0) != 0 || line.size() <= n || line[n] != ':') return;
+    const std::string text = trim(line.substr(n + 1));
+    double v = 0.0;
+    if (parse_double(text, v) && std::isfinite(v) && v >= 0.0) {
+      out = v;
+    } else {
+      std::fprintf(stderr, "caerl report: %s:%d: %s: expected a finite number >= 0, got '%s'; the run's cost is "
+                   "shown as unknown\n", path.c_str(), lineno, key, text.c_str());
+    }
   };
   while (std::getline(f, line)) {
+    ++lineno;
     value("steps_per_s", r.steps_per_s);
     value("steps", steps);
     value("cpu_s", cpu);
@@ -298,6 +295,7 @@ bool paper_table2(const std::string& algo, const std::string& env, const std::st
 std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction) {
   CAERL_CHECK(std::isfinite(final_fraction) && final_fraction > 0.0 && final_fraction <= 1.0,
               "final fraction: expected a number in (0, 1], got ", final_fraction);
+  CAERL_CHECK(fs::exists(runs_dir), runs_dir, ": does not exist");
   CAERL_CHECK(fs::is_directory(runs_dir), runs_dir, ": not a directory");
   std::vector<std::string> dirs;
   for (auto it = fs::recursive_directory_iterator(runs_dir); it != fs::recursive_directory_iterator(); ++it) {
@@ -342,6 +340,7 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
     // a finished run without evaluations (an empty metrics.csv) or without one in its window
     // cannot be scored: shown with the not-finished runs, saying why
     if (!st.finished()) r.problem.clear();  // not finished: no rows yet is normal
+    if (!st.problem.empty()) r.problem = st.problem;  // unreadable status.yaml
     if (r.complete() && r.eval_steps.empty()) {
       r.state = "incomplete";
     } else if (r.complete() && r.final_evals == 0) {
@@ -377,6 +376,9 @@ std::vector<std::string> write_report(const ReportOptions& o) {
   const std::vector<RunRecord> runs = collect_runs(o.runs_dir, o.final_fraction);
   CAERL_CHECK(!runs.empty(), o.runs_dir, ": no run directories (directories with config.yaml and metrics.csv) below it");
   for (const auto& r : runs) {
+    if (r.state == "unreadable") {
+      std::fprintf(stderr, "caerl report: %s: shown as unreadable, not scored\n", r.problem.c_str());
+    }
     if (r.state == "incomplete") {
       std::fprintf(stderr, "caerl report: %s; the run says it finished (%lld/%lld steps): shown as incomplete, "
                    "not scored\n", r.problem.c_str(), static_cast<long long>(r.steps_done),
@@ -384,7 +386,9 @@ std::vector<std::string> write_report(const ReportOptions& o) {
     }
   }
   const fs::path out = o.out_dir.empty() ? fs::path(o.runs_dir) / "report" : fs::path(o.out_dir);
-  fs::create_directories(out);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  CAERL_CHECK(!ec, out.string(), ": cannot create the report directory (", ec.message(), ")");
   std::vector<std::string> written;
 
   // tables: one per observation model, columns = envs, rows = groups

@@ -39,28 +39,48 @@ std::string self_executable() {
 RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps) {
   RunStatus s;
   s.total_steps = configured_total_steps;
-  std::ifstream f(run_dir + "/status.yaml");
+  const std::string path = run_dir + "/status.yaml";
+  std::ifstream f(path);
   std::string trainer_state;
+  const auto bad = [&](int line, const std::string& key, const std::string& what, const std::string& value) {
+    if (s.problem.empty()) {
+      s.problem = path + ":" + std::to_string(line) + ": " + key + ": expected " + what + ", got '" + value + "'";
+    }
+  };
   if (f) {
     std::string line;
-    while (std::getline(f, line)) {
+    for (int n = 1; std::getline(f, line); ++n) {
       const auto colon = line.find(':');
       if (colon == std::string::npos) continue;
       const std::string key = trim(line.substr(0, colon));
       const std::string value = trim(line.substr(colon + 1));
-      try {
-        if (key == "state") trainer_state = value;
-        else if (key == "step") s.step = std::stoll(value);
-        else if (key == "steps_per_s") s.steps_per_s = std::stod(value);
-        else if (key == "last_eval_return") s.last_eval_return = std::stod(value);
-        else if (key == "last_eval_step") s.last_eval_step = std::stoll(value);
-      } catch (const std::exception&) {
-        // a half-written file from an older version: keep what was read
+      std::int64_t i = 0;
+      double x = 0.0;
+      if (key == "state") {
+        trainer_state = value;
+        if (value != "running" && value != "finished" && value != "interrupted" && value != "failed") {
+          bad(n, key, "running, finished, interrupted or failed", value);
+        }
+      } else if (key == "step" || key == "last_eval_step") {
+        if (!parse_int(value, i) || i < (key == "step" ? 0 : -1)) {
+          bad(n, key, "a step count", value);
+        } else {
+          (key == "step" ? s.step : s.last_eval_step) = i;
+        }
+      } else if (key == "steps_per_s" || key == "last_eval_return") {
+        // the trainer writes nan for a return it does not have yet: any number is fine
+        if (!parse_double(value, x)) {
+          bad(n, key, "a number", value);
+        } else {
+          (key == "steps_per_s" ? s.steps_per_s : s.last_eval_return) = x;
+        }
       }
     }
   }
   if (train::run_dir_locked(run_dir)) {
     s.state = "running";
+  } else if (!s.problem.empty()) {
+    s.state = "unreadable";
   } else if (trainer_state.empty()) {
     s.state = "pending";
   } else if (trainer_state == "finished") {

@@ -17,13 +17,15 @@ struct RunStatus {
   // pending (nothing yet), running (a process holds the run's lock), done (finished at the
   // configured steps), interrupted (stopped with a checkpoint), failed (the trainer reported an
   // error), stopped (status says running but no process holds the lock: killed), partial
-  // (finished at fewer steps than now configured: resumes)
+  // (finished at fewer steps than now configured: resumes), unreadable (status.yaml holds a value
+  // the trainer never writes: `problem` says where)
   std::string state = "pending";
   std::int64_t step = 0;
   std::int64_t total_steps = 0;
   double steps_per_s = 0.0;
   double last_eval_return = 0.0;
   std::int64_t last_eval_step = -1;  // -1: no evaluation yet
+  std::string problem;  // "RUN/status.yaml:LINE: key: expected ..., got '...'" when unreadable
   // the trainer wrote "finished" (done or partial)
   bool finished() const { return state == "done" || state == "partial"; }
 };

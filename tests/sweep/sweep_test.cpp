@@ -161,6 +161,39 @@ sweep:
       - {env.id: Ant-v4, algo.tau: 0.01, label: a}
 )");
   CHECK_THAT(errors_of_sweep(q), Catch::Contains("two runs get the name 'Ant-v4__td3__a__s0'"));
+  // a key set twice (two axes, an axis and --set) and two runs with one config are refused
+  const auto twice = dir.write("twice.yaml", R"(env: {id: Pendulum-v1}
+algo: {name: cae_td3}
+sweep:
+  seeds: [0]
+  axes:
+    algo.history: [1, 3]
+    task:
+      - {algo.history: 5, label: x}
+    algo.tau: [0.01, 0.010]
+)");
+  const std::string t = errors_of_sweep(twice);
+  const std::string tf = dir.path() + "/twice.yaml";
+  CHECK_THAT(t, Catch::Contains(tf + ":8:10: sweep.axes.task: 'algo.history' is also set by the axis 'algo.history'"));
+  CHECK_THAT(t, Catch::Contains("the runs 'Pendulum-v1__cae_td3__history-1__x__tau-0.01__s0' and "
+                                "'Pendulum-v1__cae_td3__history-1__x__tau-0.010__s0' resolve to the same config"));
+  const auto axis = dir.write("axis.yaml", R"(env: {id: Pendulum-v1}
+algo: {name: cae_td3}
+sweep:
+  seeds: [0]
+  axes:
+    algo.history: [1, 3]
+)");
+  sweep::ExpandOptions o;
+  o.sets = {"algo.history=5"};
+  try {
+    sweep::load_sweep(axis, o);
+    FAIL("--set over an axis accepted");
+  } catch (const config::ConfigError& err) {
+    CHECK_THAT(err.what(), Catch::Contains("--set algo.history=5: algo.history: overrides the axis 'algo.history'"));
+  }
+  o.sets = {"algo.tau=0.01"};
+  CHECK(sweep::load_sweep(axis, o).runs.size() == 2);
   const auto r = dir.write("none.yaml", "env: {id: Ant-v4}\n");
   CHECK_THAT(errors_of_sweep(r), Catch::Contains("a sweep file needs a `sweep:` map"));
 }
@@ -207,6 +240,16 @@ TEST_CASE("run status: pending, running (lock held), done, partial, stopped", "[
   CHECK(sweep::read_status(run, 100).state == "stopped");
   status("interrupted", 40);
   CHECK(sweep::read_status(run, 100).state == "interrupted");
+  // a value the trainer never writes makes the run unreadable, saying where
+  status("finishd", 100);
+  s = sweep::read_status(run, 100);
+  CHECK(s.state == "unreadable");
+  CHECK(s.problem == run + "/status.yaml:1: state: expected running, finished, interrupted or failed, got 'finishd'");
+  std::ofstream(run + "/status.yaml") << "state: finished\nstep: lots\n";
+  s = sweep::read_status(run, 100);
+  CHECK(s.state == "unreadable");
+  CHECK(s.problem == run + "/status.yaml:2: step: expected a step count, got 'lots'");
+  CHECK_FALSE(s.finished());
 }
 
 TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, partial runs shown apart", "[unit]") {
