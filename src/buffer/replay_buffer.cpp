@@ -26,15 +26,21 @@ double storage_bytes(std::int64_t slots, int obs_dim, int act_dim) {
   return static_cast<double>(slots) *
          (sizeof(float) * static_cast<double>(obs_dim + act_dim + 1) + sizeof(std::uint8_t) + sizeof(std::int32_t));
 }
+// the slots for `capacity` steps (one per step plus each episode's padding), checked before the
+// arithmetic can overflow
+std::int64_t slots_for(std::int64_t capacity) {
+  CAERL_CHECK(capacity > 0 && capacity <= (std::int64_t{1} << 40), "buffer.capacity ", capacity,
+              ": expected a step count in [1, 2^40]");
+  return capacity + capacity / 64 + 2;
+}
 }  // namespace
 
 ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, std::int64_t capacity)
     : obs_dim_(obs_dim),
       act_dim_(act_dim),
       capacity_(capacity),
-      slots_(capacity + capacity / 64 + 2) {
+      slots_(slots_for(capacity)) {
   CAERL_CHECK(obs_dim > 0 && act_dim > 0, "replay buffer: dimensions must be positive");
-  CAERL_CHECK(capacity > 0, "replay buffer: capacity must be positive");
   // what it will take, before taking it: a capacity typo should be an error naming the key, not
   // std::bad_alloc (or the machine swapping)
   const double need = storage_bytes(slots_, obs_dim_, act_dim_);

@@ -175,7 +175,7 @@ struct BufferConfig {
 
   template <class V>
   void visit(V& v) {
-    v.field("capacity", capacity, "replay capacity in environment steps", positive());
+    v.field("capacity", capacity, "replay capacity in environment steps", in_range(1.0, 1e12));
     v.field("episode_start", episode_start,
             "episode-start windows: zero_pad (zeros + mask) or random_prefix (first N steps random)",
             one_of({"zero_pad", "random_prefix"}));

@@ -218,6 +218,18 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
           "applies to the TD3-core actors (td3, fw_td3, lstm_td3, cae_td3, cae_td3_fo), not to " + c.algo.name + ", got " +
               format_double(c.algo.policy_pre_activation_weight));
   }
+  // a window of N + 1 steps (a subsequence of seq_len) must fit in the buffer, or sampling fails
+  // at the first update
+  if (c.algo.history >= c.buffer.capacity) {
+    d.add(at({"algo", "history"}, {"buffer", "capacity"}), "algo.history",
+          "a window of history + 1 steps does not fit in buffer.capacity (" + std::to_string(c.buffer.capacity) +
+              "), got " + std::to_string(c.algo.history));
+  }
+  if (c.algo.name == "rmf" && c.algo.rmf.seq_len > c.buffer.capacity) {
+    d.add(at({"algo", "rmf", "seq_len"}, {"buffer", "capacity"}), "algo.rmf.seq_len",
+          "longer than buffer.capacity (" + std::to_string(c.buffer.capacity) + "), got " +
+              std::to_string(c.algo.rmf.seq_len));
+  }
   if (c.train.batch_size > c.buffer.capacity) {
     d.add(at({"train", "batch_size"}, {"buffer", "capacity"}), "train.batch_size",
           "larger than buffer.capacity (" + std::to_string(c.buffer.capacity) + "), got " +

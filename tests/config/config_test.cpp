@@ -312,6 +312,12 @@ TEST_CASE("checks across fields name the field the user wrote", "[unit][config]"
         "--set algo.cae.channels=30: algo.cae.heads: must divide algo.cae.channels (30), got 4");
   CHECK(errors_of_text("train: {batch_size: 512}\nbuffer: {capacity: 100}\n") ==
         "t.yaml:1:21: train.batch_size: larger than buffer.capacity (100), got 512");
+  CHECK(errors_of_text("algo: {name: cae_td3, history: 100}\nbuffer: {capacity: 40}\ntrain: {batch_size: 8}\n") ==
+        "t.yaml:1:32: algo.history: a window of history + 1 steps does not fit in buffer.capacity (40), got 100");
+  CHECK(errors_of_text("algo: {name: rmf, rmf: {seq_len: 64}}\nbuffer: {capacity: 32}\ntrain: {batch_size: 8}\n") ==
+        "t.yaml:1:34: algo.rmf.seq_len: longer than buffer.capacity (32), got 64");
+  CHECK_THAT(errors_of_text("buffer: {capacity: 9223372036854775807}\n"),
+             Catch::StartsWith("t.yaml:1:20: buffer.capacity: "));
 }
 
 TEST_CASE("range and choice checks", "[unit][config]") {
