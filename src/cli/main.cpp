@@ -3,13 +3,16 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/gemm.h"
+#include "core/strings.h"
 
 int main(int argc, char** argv) {
   // glibc's default trim/mmap thresholds cause page-fault storms with LibTorch's allocation
@@ -35,13 +38,34 @@ int main(int argc, char** argv) {
   caerl::cli::add_sweep_commands(app);
   caerl::cli::add_report_command(app);
 
+  constexpr const char* kOutOfMemory =
+      "caerl: error: out of memory (%s): the run's sizes (algo.hidden and the encoders' sizes, "
+      "algo.history, buffer.capacity, train.batch_size) need more than this machine has\n";
   try {
     caerl::gemm::check_environment();  // an unknown CAERL_GEMM is an error before anything runs
+    // a misspelled subcommand: CLI11 would only say that one is required
+    if (argc > 1 && argv[1][0] != '-') {
+      std::vector<std::string> names;
+      for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+        names.push_back(sub->get_name());
+      }
+      if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+        throw caerl::Error("unknown command '" + std::string(argv[1]) + "'; " +
+                           caerl::did_you_mean(argv[1], names));
+      }
+    }
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --help-all (exit 0) as CLI11 prints them; a usage error as every other error,
+    // with the command line's conventional exit status 2
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "caerl: error: %s (--help lists the options)\n", e.what());
+    return 2;
   } catch (const caerl::Error& e) {
     std::fprintf(stderr, "caerl: error: %s\n", e.what());
+    return 1;
+  } catch (const std::bad_alloc& e) {
+    std::fprintf(stderr, kOutOfMemory, e.what());
     return 1;
   } catch (const std::exception& e) {
     // LibTorch's errors (c10::Error) carry a stack trace of its frames: keep the message
@@ -49,6 +73,10 @@ int main(int argc, char** argv) {
     for (const char* marker : {"\nException raised from", "\nframe #"}) {
       const auto cut = what.find(marker);
       if (cut != std::string::npos) what.resize(cut);
+    }
+    if (what.find("can't allocate memory") != std::string::npos) {
+      std::fprintf(stderr, kOutOfMemory, what.c_str());
+      return 1;
     }
     std::fprintf(stderr, "caerl: internal error: %s\n", what.c_str());
     return 1;

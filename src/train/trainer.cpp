@@ -227,7 +227,9 @@ class Run {
   }
 
   TrainResult run() {
-    fs::create_directories(fs::path(dir_) / "checkpoints");
+    std::error_code ec;
+    fs::create_directories(fs::path(dir_) / "checkpoints", ec);
+    CAERL_CHECK(!ec, dir_, ": cannot create the run directory (", ec.message(), ")");
     lock_ = RunDirLock(dir_);  // before anything is written: one process per run directory
     log_ = make_logger(dir_, opts_.quiet);
     const std::string ckpt_path = latest_checkpoint_path(dir_);
@@ -414,7 +416,9 @@ class Run {
       throw Error(dir_, "non-finite loss at step " + std::to_string(t_) + " (critic " +
                             std::to_string(s.critic_loss) + ", actor " + std::to_string(s.actor_loss) +
                             "); stopped. The state is in " + path +
-                            "; checkpoints/latest.ckpt is the last good one");
+                            (fs::exists(latest_checkpoint_path(dir_))
+                                 ? "; checkpoints/latest.ckpt is the last good one"
+                                 : "; there is no earlier checkpoint (checkpoints/latest.ckpt)"));
     }
     acc_critic_ += s.critic_loss;
     acc_q_ += s.q_mean;
@@ -617,6 +621,13 @@ std::string default_run_dir(const config::RunConfig& cfg, const std::string& roo
       .string();
 }
 
+std::string run_config_path(const std::string& run_dir) {
+  CAERL_CHECK(fs::exists(run_dir), run_dir, ": does not exist");
+  const std::string path = (fs::path(run_dir) / "config.yaml").string();
+  CAERL_CHECK(fs::exists(path), run_dir, ": not a run directory (no config.yaml)");
+  return path;
+}
+
 std::string latest_checkpoint_path(const std::string& run_dir) {
   return (fs::path(run_dir) / "checkpoints" / "latest.ckpt").string();
 }
@@ -628,8 +639,7 @@ TrainResult train(const config::RunConfig& cfg, const TrainOptions& opts) {
 
 EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::string& checkpoint,
                         const std::string& trajectory) {
-  const std::string cfg_path = run_dir + "/config.yaml";
-  CAERL_CHECK(fs::exists(cfg_path), run_dir, ": not a run directory (no config.yaml)");
+  const std::string cfg_path = run_config_path(run_dir);
   const config::RunConfig cfg = config::load_saved_run_config(cfg_path, {});
   const std::string ckpt_path = checkpoint.empty() ? latest_checkpoint_path(run_dir) : checkpoint;
   const Checkpoint c = read_checkpoint(ckpt_path);

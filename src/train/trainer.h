@@ -47,5 +47,7 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
 
 // the checkpoint of a run directory that `--resume` continues from
 std::string latest_checkpoint_path(const std::string& run_dir);
+// <run_dir>/config.yaml; throws naming run_dir when it does not exist or holds no config.yaml
+std::string run_config_path(const std::string& run_dir);
 
 }  // namespace caerl::train

@@ -19,6 +19,15 @@ function(expect_match text regex)
   endif()
 endfunction()
 
+# a misspelled command and a usage error: one "caerl: error:" line each, exit status 2 for usage
+run(FALSE ${CAERL} trian)
+expect_match("${err}" "caerl: error: unknown command 'trian'; did you mean 'train'\\?")
+execute_process(COMMAND ${CAERL} eval --episodes 0 x RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 2)
+  message(FATAL_ERROR "a usage error should exit 2, got ${rc}: ${err}")
+endif()
+expect_match("${err}" "^caerl: error: .*--episodes")
+
 # envs table
 run(TRUE ${CAERL} envs)
 expect_match("${out}" "Hopper-v4 +11 +5 +6 +3 +\\[-1, 1\\] +0.008 +1000")

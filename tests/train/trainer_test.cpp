@@ -167,7 +167,7 @@ TEST_CASE("caerl eval evaluates a run's checkpoint", "[unit][train]") {
   CHECK(e.episodes == 7);
   CHECK(e.checkpoint_step == 800);
   CHECK(e.return_mean <= 0.0);
-  CHECK_THROWS_WITH(train::evaluate_run("test_runs/nonexistent", 1, ""), Catch::Contains("not a run directory"));
+  CHECK_THROWS_WITH(train::evaluate_run("test_runs/nonexistent", 1, ""), Catch::Contains("test_runs/nonexistent: does not exist"));
 
   SECTION("--trajectory writes every step of the same episodes") {
     const auto t = train::evaluate_run("test_runs/evalrun", 7, "", "test_runs/evalrun_traj.csv");
