@@ -200,6 +200,14 @@ void parse_axes(const Tree& t, Diagnostics& d, std::vector<Axis>& axes) {
             d.add(kv.key_at, ipath + ".seed", "seeds are not an axis: list them under sweep.seeds");
             continue;
           }
+          // `algo: [{tau: 0.01}, ...]` reads as a bundle of top-level keys: say what was meant
+          static const std::set<std::string> kSections = {"env", "algo", "buffer", "train", "eval"};
+          if (kSections.count(e.key) && kv.key.find('.') == std::string::npos) {
+            d.add(kv.key_at, ipath + "." + kv.key,
+                  "a list of maps is a bundle axis, whose keys are full key paths: did you mean '" + e.key +
+                      "." + kv.key + "' (as `" + e.key + "." + kv.key + ": [...]`, or in a bundle)?");
+            continue;
+          }
           v.sets.push_back({kv.key, kv.key_at, kv.value});
           if (!names_env_or_algo(kv.key)) {
             auto_label.push_back(last_segment(kv.key) + "-" + scalar_text(kv.value));

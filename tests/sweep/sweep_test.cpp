@@ -194,6 +194,14 @@ sweep:
   }
   o.sets = {"algo.tau=0.01"};
   CHECK(sweep::load_sweep(axis, o).runs.size() == 2);
+  const auto section = dir.write("section.yaml", R"(sweep:
+  seeds: [0]
+  axes:
+    algo: [{tau: 0.01}, {tau: 0.02}]
+)");
+  CHECK_THAT(errors_of_sweep(section),
+             Catch::Contains(dir.path() + "/section.yaml:4:13: sweep.axes.algo[0].tau: a list of maps is a bundle "
+                             "axis, whose keys are full key paths: did you mean 'algo.tau'"));
   const auto r = dir.write("none.yaml", "env: {id: Ant-v4}\n");
   CHECK_THAT(errors_of_sweep(r), Catch::Contains("a sweep file needs a `sweep:` map"));
 }
