@@ -1,5 +1,6 @@
 // Composition: YAML files (with include:) and --set overrides into one located tree.
 #include <yaml-cpp/yaml.h>
+#include <algorithm>
 
 #include <cerrno>
 #include <cstdint>
@@ -249,6 +250,14 @@ class Composer {
   }
 
   Tree text_tree(const std::string& text, const std::string& name) {
+    // yaml-cpp's messages would carry the byte itself (and a terminal shows nothing)
+    if (const auto nul = text.find('\0'); nul != std::string::npos) {
+      const auto line = std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n');
+      const auto bol = text.rfind('\n', nul);
+      const auto col = static_cast<int>(bol == std::string::npos ? nul : nul - bol - 1);
+      d_.add(Source{name, static_cast<int>(line), col}, "", "a NUL byte: not a YAML text file");
+      return Tree::map(Source{name});
+    }
     std::vector<YAML::Node> docs;
     try {
       docs = YAML::LoadAll(text);

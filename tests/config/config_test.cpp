@@ -376,6 +376,7 @@ TEST_CASE("malformed YAML reports the line", "[unit][config]") {
         "t.yaml:3:2: YAML syntax error: end of map not found");
   CHECK(errors_of_text("seed: 1\nenv: {id: Hopper-v4]\n") ==
         "t.yaml:2:20: YAML syntax error: illegal flow end");
+  CHECK(errors_of_text(std::string("seed: 1\nenv: \"a\\") + '\0' + "\"\n") == "t.yaml:2:9: a NUL byte: not a YAML text file");
 }
 
 TEST_CASE("include problems name the file and the including line", "[unit][config]") {
