@@ -50,11 +50,16 @@ int main(int argc, char** argv) {
         names.push_back(sub->get_name());
       }
       if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
-        throw caerl::Error("unknown command '" + std::string(argv[1]) + "'; " +
-                           caerl::did_you_mean(argv[1], names));
+        std::fprintf(stderr, "caerl: error: unknown command '%s'; %s\n", argv[1],
+                     caerl::did_you_mean(argv[1], names).c_str());
+        return 2;
       }
     }
     app.parse(argc, argv);
+  } catch (const CLI::RuntimeError& e) {
+    // a subcommand's own exit status (caerl sweep: 1 when a run failed, 130 when interrupted),
+    // its reasons already printed
+    return e.get_exit_code();
   } catch (const CLI::ParseError& e) {
     // --help and --help-all (exit 0) as CLI11 prints them; a usage error as every other error,
     // with the command line's conventional exit status 2
