@@ -118,12 +118,15 @@ void sweep_status(const SweepArgs& a) {
     }
     done += st.back().state == "done";
     running += st.back().state == "running";
-    problem += st.back().state == "failed" || st.back().state == "stopped";
+    problem += st.back().state == "failed" || st.back().state == "stopped" || st.back().state == "unreadable";
   }
   std::printf("%s -> %s\n%s", s.file.c_str(), root.c_str(), sweep::format_status_table(s, st).c_str());
-  std::printf("%d/%zu done, %d running, %d failed or stopped, %zu not finished\n", done, s.runs.size(),
-              running, problem, s.runs.size() - static_cast<std::size_t>(done));
+  std::printf("%d/%zu done, %d running, %d failed, stopped or unreadable, %zu not finished\n", done,
+              s.runs.size(), running, problem, s.runs.size() - static_cast<std::size_t>(done));
   for (const auto& c : conflicts) std::printf("other config: %s\n", c.c_str());
+  for (const auto& x : st) {
+    if (x.state == "unreadable") std::printf("unreadable: %s\n", x.problem.c_str());
+  }
 }
 
 void add_common(CLI::App* cmd, SweepArgs& a) {

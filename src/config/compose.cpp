@@ -250,8 +250,11 @@ class Composer {
   }
 
   Tree text_tree(const std::string& text, const std::string& name) {
-    // yaml-cpp's messages would carry the byte itself (and a terminal shows nothing)
-    if (const auto nul = text.find('\0'); nul != std::string::npos) {
+    // yaml-cpp's messages would carry the byte itself (and a terminal shows nothing); UTF-16 and
+    // UTF-32 files (a byte-order mark first) are NUL-rich by nature and yaml-cpp reads them
+    const bool wide_bom = text.rfind("\xFF\xFE", 0) == 0 || text.rfind("\xFE\xFF", 0) == 0 ||
+                          text.rfind(std::string("\0\0\xFE\xFF", 4), 0) == 0;
+    if (const auto nul = text.find('\0'); nul != std::string::npos && !wide_bom) {
       const auto line = std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n');
       const auto bol = text.rfind('\n', nul);
       const auto col = static_cast<int>(bol == std::string::npos ? nul : nul - bol - 1);

@@ -88,6 +88,13 @@ bool overlaps(const std::string& a, const std::string& b) {
 // also picks the algorithm) it only changes how the runs are resourced; a clash that makes two
 // runs equal is caught after the expansion either way.
 void check_axis_keys(const std::vector<Axis>& axes, const std::vector<std::string>& sets, Diagnostics& d) {
+  // every run's seed comes from sweep.seeds (and is in its name): --set seed=N would misname them
+  for (const auto& set : sets) {
+    if (set.find('=') != std::string::npos && trim(set.substr(0, set.find('='))) == "seed") {
+      d.add(config::Source{"--set " + set}, "seed", "a sweep's seeds are sweep.seeds (each run's name ends in "
+            "its seed); list them there, or pick runs with --only '*__s1'");
+    }
+  }
   for (std::size_t a = 0; a < axes.size(); ++a) {
     std::set<std::string> reported;
     for (const auto& v : axes[a].values) {
@@ -108,6 +115,7 @@ void check_axis_keys(const std::vector<Axis>& axes, const std::vector<std::strin
           }
         }
         for (const auto& set : sets) {
+          if (set.find('=') == std::string::npos) continue;  // reported as malformed by the reader
           const std::string key = trim(set.substr(0, set.find('=')));
           if (named && overlaps(key, as.key)) {
             d.add(config::Source{"--set " + set}, key,
@@ -202,7 +210,9 @@ void parse_axes(const Tree& t, Diagnostics& d, std::vector<Axis>& axes) {
           }
           // `algo: [{tau: 0.01}, ...]` reads as a bundle of top-level keys: say what was meant
           static const std::set<std::string> kSections = {"env", "algo", "buffer", "train", "eval"};
-          if (kSections.count(e.key) && kv.key.find('.') == std::string::npos) {
+          static const std::set<std::string> kTopLevel = {"experiment", "include"};
+          if (kSections.count(e.key) && kv.key.find('.') == std::string::npos && !kSections.count(kv.key) &&
+              !kTopLevel.count(kv.key)) {
             d.add(kv.key_at, ipath + "." + kv.key,
                   "a list of maps is a bundle axis, whose keys are full key paths: did you mean '" + e.key +
                       "." + kv.key + "' (as `" + e.key + "." + kv.key + ": [...]`, or in a bundle)?");

@@ -20,7 +20,10 @@ function(expect_match text regex)
 endfunction()
 
 # a misspelled command and a usage error: one "caerl: error:" line each, exit status 2 for usage
-run(FALSE ${CAERL} trian)
+execute_process(COMMAND ${CAERL} trian RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 2)
+  message(FATAL_ERROR "a misspelled command should exit 2, got ${rc}: ${err}")
+endif()
 expect_match("${err}" "caerl: error: unknown command 'trian'; did you mean 'train'\\?")
 execute_process(COMMAND ${CAERL} eval --episodes 0 x RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
 if(NOT rc EQUAL 2)
@@ -92,6 +95,23 @@ run(FALSE ${CAERL} rollout --env Hopper-v4 --obs positon --policy zero --out "${
 expect_match("${err}" "did you mean 'position'")
 run(FALSE ${CAERL} rollout --env Hopper-v4 --out "${WORK}/x.csv")
 expect_match("${err}" "--actions FILE or --policy")
+
+# results are never trained over: a metrics.csv without its config.yaml, an unreadable status.yaml
+file(WRITE "${WORK}/t.yaml" "env: {id: Pendulum-v1}\ntrain: {total_steps: 50, batch_size: 8}\neval: {every: 50, episodes: 1}\n")
+file(MAKE_DIRECTORY "${WORK}/orphan")
+file(WRITE "${WORK}/orphan/metrics.csv" "step,eval/return_mean\n0,-1200\n")
+run(FALSE ${CAERL} train "${WORK}/t.yaml" --out "${WORK}/orphan")
+expect_match("${err}" "orphan/metrics.csv: results without a config.yaml beside them; refusing to overwrite them")
+run(TRUE ${CAERL} print-config "${WORK}/t.yaml" --no-docs)
+file(MAKE_DIRECTORY "${WORK}/runs/garbled")
+file(WRITE "${WORK}/runs/garbled/config.yaml" "${out}")
+file(WRITE "${WORK}/runs/garbled/metrics.csv" "step,eval/return_mean\n0,-1200\n50,-1100\n")
+file(WRITE "${WORK}/runs/garbled/status.yaml" "state: finishd\nstep: 50\n")
+run(FALSE ${CAERL} train "${WORK}/t.yaml" --out "${WORK}/runs/garbled")
+expect_match("${err}" "runs/garbled/status.yaml:1: state: expected running, finished, interrupted or failed, got 'finishd'; refusing")
+# ... and the report shows such a run as unreadable, saying where
+run(TRUE ${CAERL} report "${WORK}/runs" --out "${WORK}/garbled_report" --no-plots)
+expect_match("${err}" "runs/garbled/status.yaml:1: state: .*shown as unreadable, not scored")
 
 # bench env prints the overhead line
 run(TRUE ${CAERL} bench env --env InvertedPendulum-v4 --steps 2000 --rounds 1)

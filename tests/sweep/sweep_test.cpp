@@ -192,6 +192,8 @@ sweep:
   } catch (const config::ConfigError& err) {
     CHECK_THAT(err.what(), Catch::Contains("--set algo.history=5: algo.history: overrides the axis 'algo.history'"));
   }
+  o.sets = {"seed=1"};
+  CHECK_THROWS_WITH(sweep::load_sweep(axis, o), Catch::Contains("--set seed=1: seed: a sweep's seeds are sweep.seeds"));
   o.sets = {"algo.tau=0.01"};
   CHECK(sweep::load_sweep(axis, o).runs.size() == 2);
   const auto section = dir.write("section.yaml", R"(sweep:
