@@ -158,6 +158,15 @@ TEST_CASE("non-finite losses stop the run with a clear error and a checkpoint", 
                     Catch::Contains("non-finite loss at step 200"));
   CHECK(fs::exists("test_runs/nan/checkpoints/failed_step_200.ckpt"));
   CHECK(slurp("test_runs/nan/status.yaml").find("state: failed") != std::string::npos);
+  // the message points at the last good checkpoint only when there is one
+  auto early = cfg;
+  early.train.checkpoint_every = 100;
+  CHECK_THROWS_WITH(train::train(early, quiet("test_runs/nan_ckpt")),
+                    Catch::Contains("checkpoints/latest.ckpt is the last good one"));
+  auto late = cfg;
+  late.train.checkpoint_every = 1000;
+  CHECK_THROWS_WITH(train::train(late, quiet("test_runs/nan_late")),
+                    Catch::Contains("there is no earlier checkpoint"));
 }
 
 TEST_CASE("caerl eval evaluates a run's checkpoint", "[unit][train]") {
