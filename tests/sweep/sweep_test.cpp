@@ -186,12 +186,8 @@ sweep:
 )");
   sweep::ExpandOptions o;
   o.sets = {"algo.history=5"};
-  try {
-    sweep::load_sweep(axis, o);
-    FAIL("--set over an axis accepted");
-  } catch (const config::ConfigError& err) {
-    CHECK_THAT(err.what(), Catch::Contains("--set algo.history=5: algo.history: overrides the axis 'algo.history'"));
-  }
+  CHECK_THROWS_WITH(sweep::load_sweep(axis, o),
+                    Catch::Contains("--set algo.history=5: algo.history: overrides the axis 'algo.history'"));
   o.sets = {"seed=1"};
   CHECK_THROWS_WITH(sweep::load_sweep(axis, o), Catch::Contains("--set seed=1: seed: a sweep's seeds are sweep.seeds"));
   o.sets = {"algo.tau=0.01"};
