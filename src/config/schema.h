@@ -200,7 +200,7 @@ struct TrainConfig {
             "uniform-random steps before the policy acts (auto: 1000 for the pendulums, else 25000)",
             at_least(0));
     v.field("batch_size", batch_size, "minibatch size of each update", positive());
-    v.field("threads", threads, "torch intra-op threads (1 is fastest on small CPUs)", positive());
+    v.field("threads", threads, "torch intra-op threads (1 is fastest on small CPUs)", in_range(1.0, 1024.0));
     v.field("critic_threads", critic_threads,
             "1, or 2: the twin critics run concurrently on two threads (td3, fw_td3, cae_td3, "
             "cae_td3_fo; the same results bit for bit; the run then uses 2 x threads cores)",
