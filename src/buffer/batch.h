@@ -49,7 +49,7 @@ struct SequenceBatch {
   std::vector<float> obs;       // [B, L, obs_dim]
   std::vector<float> next_obs;  // [B, L, obs_dim]
   std::vector<float> act;       // [B, L, act_dim]
-  std::vector<float> prev_act;  // [B, L, act_dim]  a_{k-1}, zeros at the episode's first step
+  std::vector<float> prev_act;  // [B, L, act_dim]  a_{k-1}, zeros at the subsequence's first step
   std::vector<float> reward;    // [B, L]
   std::vector<float> prev_reward;  // [B, L]
   std::vector<float> done;      // [B, L]

@@ -179,13 +179,27 @@ void ReplayBuffer::sample_sequences(int batch, int length, Rng& rng, SequenceBat
   out.done.assign(B * L, 0.0f);
   out.mask.assign(B * L, 0.0f);
 
+  // the episode being collected starts at `current`: its last slot holds its current observation
+  const std::int64_t current = in_episode_ ? head_ - 1 - t_in_ep_[slot(head_ - 1)] : head_;
+  // sample only finished episodes, once there is one (a finished episode leaves a step before it)
+  const std::int64_t end = current - lo >= 2 ? current : head_ - 1;
+  const std::int64_t span = static_cast<std::int64_t>(length) - 1;
+  const auto valid_start = [&](std::int64_t g) {
+    const std::size_t s = slot(g);
+    if (!(flags_[s] & kHasStep)) return false;
+    if (t_in_ep_[s] == 0) return true;  // an episode's first step: always (pomdp-baselines' index 0)
+    // otherwise the whole window must lie inside the episode: its last step is a step of the same
+    // episode (positions count up by one within an episode, the final observation has no step)
+    const std::int64_t last = g + span;
+    return last < head_ - 1 && (flags_[slot(last)] & kHasStep) && t_in_ep_[slot(last)] == t_in_ep_[s] + span;
+  };
   long tries = 0;
   for (std::size_t b = 0; b < B; ++b) {
     std::int64_t g;
     do {
       CAERL_CHECK(++tries <= 1000L * batch + 100000, "replay buffer: no sampleable sequence start");
-      g = lo + static_cast<std::int64_t>(rng.below(static_cast<std::uint64_t>(n)));
-    } while (!(flags_[slot(g)] & kHasStep));
+      g = lo + static_cast<std::int64_t>(rng.below(static_cast<std::uint64_t>(end - lo)));
+    } while (!valid_start(g));
     for (std::size_t k = 0; k < L; ++k) {
       const std::int64_t gk = g + static_cast<std::int64_t>(k);
       const std::size_t s = slot(gk);
@@ -197,7 +211,7 @@ void ReplayBuffer::sample_sequences(int batch, int length, Rng& rng, SequenceBat
       out.reward[row] = reward_[s];
       out.done[row] = (flags_[s] & kTerminated) ? 1.0f : 0.0f;
       out.mask[row] = 1.0f;
-      if (t_in_ep_[s] > 0 && gk - 1 >= lo) {
+      if (k > 0) {  // the first step's previous action and reward stay zero
         const std::size_t p = slot(gk - 1);
         std::memcpy(&out.prev_act[row * ad], &act_[p * ad], sizeof(float) * ad);
         out.prev_reward[row] = reward_[p];

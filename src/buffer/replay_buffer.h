@@ -48,8 +48,13 @@ class ReplayBuffer {
 
   // uniform over the sampleable steps; N = history (window W = N + 1)
   void sample(int batch, int history, EpisodeStart mode, Rng& rng, Batch& out) const;
-  // B subsequences of `length` steps, each starting at a uniformly chosen step and never crossing
-  // an episode end (positions past the end are masked)
+  // B subsequences of `length` steps, as pomdp-baselines' sequence buffers sample them: the start
+  // is uniform over the valid starts of the finished episodes, i.e. the first
+  // max(1, T - length + 1) steps of an episode of T steps (a window fits inside its episode; an
+  // episode shorter than `length` is sampled from its first step and the positions past its end
+  // are masked). The episode still being collected is not sampled, unless no episode has
+  // finished yet. Each subsequence's first step gets a zero previous action and reward, as its
+  // hidden state starts at zero.
   void sample_sequences(int batch, int length, Rng& rng, SequenceBatch& out) const;
 
   std::int64_t head() const { return head_; }

@@ -3,6 +3,7 @@
 #include "buffer/replay_buffer.h"
 
 #include <catch2/catch.hpp>
+#include <map>
 #include <sstream>
 
 #include "buffer/history.h"
@@ -141,14 +142,15 @@ TEST_CASE("wrap-around: the oldest steps are overwritten and windows stop at the
 
 TEST_CASE("subsequences stay inside one episode and mask the rest", "[unit][buffer]") {
   ReplayBuffer b(1, 1, 1000);
-  add_episode(b, 1, 5, true);
-  add_episode(b, 2, 30, false);
+  add_episode(b, 1, 5, true);    // shorter than the subsequences: sampled from its first step only
+  add_episode(b, 2, 30, false);  // valid starts 0..22 (30 - 8 + 1 of them)
   Rng rng(5);
   buffer::SequenceBatch s;
   b.sample_sequences(50, 8, rng, s);
   for (int i = 0; i < 50; ++i) {
     const float first = s.obs[static_cast<std::size_t>(i * 8)];
     const int ep = static_cast<int>(first) / 100, t0 = static_cast<int>(first) % 100;
+    CHECK(t0 <= (ep == 1 ? 0 : 22));
     for (int k = 0; k < 8; ++k) {
       const auto row = static_cast<std::size_t>(i * 8 + k);
       const bool real = (ep == 1 ? t0 + k < 5 : t0 + k < 30);
@@ -156,11 +158,53 @@ TEST_CASE("subsequences stay inside one episode and mask the rest", "[unit][buff
       if (real) {
         CHECK(s.obs[row] == static_cast<float>(100 * ep + t0 + k));
         CHECK(s.next_obs[row] == static_cast<float>(100 * ep + t0 + k + 1));
-        CHECK(s.prev_act[row] == (t0 + k == 0 ? 0.0f : static_cast<float>(100 * ep + t0 + k - 1) + 0.5f));
+        // zero previous action and reward at the subsequence's first step, as pomdp-baselines does
+        CHECK(s.prev_act[row] == (k == 0 ? 0.0f : static_cast<float>(100 * ep + t0 + k - 1) + 0.5f));
+        CHECK(s.prev_reward[row] == (k == 0 ? 0.0f : static_cast<float>(t0 + k - 1)));
         CHECK(s.done[row] == ((ep == 1 && t0 + k == 4) ? 1.0f : 0.0f));
       }
     }
   }
+}
+
+TEST_CASE("subsequence starts are uniform over pomdp-baselines' valid starts of finished episodes", "[unit][buffer]") {
+  ReplayBuffer b(1, 1, 1000);
+  add_episode(b, 1, 5, true);
+  add_episode(b, 2, 30, false);
+  // an episode in progress: never sampled while a finished one exists
+  float o = 300.0f;
+  b.start_episode(&o);
+  for (int t = 0; t < 20; ++t) {
+    const float a = 0.5f, next = static_cast<float>(301 + t);
+    b.add_step(&a, 0.0f, false, false, &next);
+  }
+  Rng rng(9);
+  buffer::SequenceBatch s;
+  std::map<int, int> starts;  // 100 * episode + t0 -> count
+  const int batches = 600, B = 40;
+  for (int r = 0; r < batches; ++r) {
+    b.sample_sequences(B, 8, rng, s);
+    for (int i = 0; i < B; ++i) ++starts[static_cast<int>(s.obs[static_cast<std::size_t>(i * 8)])];
+  }
+  // exactly the 1 + 23 valid starts, each drawn ~1/24 of the time (1,000 of 24,000)
+  REQUIRE(starts.size() == 24);
+  CHECK(starts.begin()->first == 100);
+  CHECK(starts.rbegin()->first == 222);
+  for (const auto& [start, count] : starts) {
+    INFO("start " << start);
+    CHECK(count > 850);
+    CHECK(count < 1150);
+  }
+  // with no finished episode yet, the one in progress is sampled (from its first 20 - 8 + 1 steps)
+  ReplayBuffer c(1, 1, 1000);
+  o = 100.0f;
+  c.start_episode(&o);
+  for (int t = 0; t < 20; ++t) {
+    const float a = 0.5f, next = static_cast<float>(101 + t);
+    c.add_step(&a, 0.0f, false, false, &next);
+  }
+  c.sample_sequences(64, 8, rng, s);
+  for (int i = 0; i < 64; ++i) CHECK(s.obs[static_cast<std::size_t>(i * 8)] <= 112.0f);
 }
 
 TEST_CASE("save/load round-trips the ring and refuses truncated or mismatched data", "[unit][buffer]") {
