@@ -5,10 +5,17 @@
 namespace caerl::config {
 
 void resolve(RunConfig& c) {
-  // reference TD3 warm-up: 25,000 uniform-random steps, 1,000 on the short pendulum tasks
   if (!c.train.start_steps) {
-    const bool pendulum = c.env.id == "Pendulum-v1" || c.env.id == "InvertedPendulum-v4";
-    c.train.start_steps = pendulum ? 1'000 : 25'000;
+    if (c.algo.name == "rmf") {
+      // pomdp-baselines: 10 random-action rollouts' worth of steps at the time limit before the
+      // first update (num_init_rollouts_pool 10: 10 x 1000 on its MuJoCo tasks; Pendulum-v1's
+      // episodes are 200 steps)
+      c.train.start_steps = c.env.id == "Pendulum-v1" ? 2'000 : 10'000;
+    } else {
+      // reference TD3 warm-up: 25,000 uniform-random steps, 1,000 on the short pendulum tasks
+      const bool pendulum = c.env.id == "Pendulum-v1" || c.env.id == "InvertedPendulum-v4";
+      c.train.start_steps = pendulum ? 1'000 : 25'000;
+    }
   }
 }
 

@@ -197,7 +197,8 @@ struct TrainConfig {
   void visit(V& v) {
     v.field("total_steps", total_steps, "environment steps of training", positive());
     v.field("start_steps", start_steps,
-            "uniform-random steps before the policy acts (auto: 1000 for the pendulums, else 25000)",
+            "uniform-random steps before the policy acts (auto: 1000 for the pendulums, else 25000; "
+            "rmf: 10 episodes at the time limit, 2000 on Pendulum-v1, else 10000)",
             at_least(0));
     v.field("batch_size", batch_size, "minibatch size of each update", positive());
     v.field("threads", threads, "torch intra-op threads (1 is fastest on small CPUs)", in_range(1.0, 1024.0));

@@ -486,6 +486,10 @@ TEST_CASE("optional fields take null, ~ and auto as absent", "[unit][config]") {
   }
   CHECK(parse_run_config_string("train:\n  start_steps: 123\n", "t.yaml").train.start_steps ==
         123);
+  // rmf's auto warm-up is pomdp-baselines': ten episodes at the time limit
+  CHECK(parse_run_config_string("algo: {name: rmf}\nenv: {id: Pendulum-v1}\n", "t.yaml").train.start_steps == 2'000);
+  CHECK(parse_run_config_string("algo: {name: rmf}\nenv: {id: Hopper-v4}\n", "t.yaml").train.start_steps == 10'000);
+  CHECK(parse_run_config_string("algo: {name: td3}\nenv: {id: Hopper-v4}\n", "t.yaml").train.start_steps == 25'000);
   // a quoted "auto" is a string, not the keyword
   CHECK(errors_of_text("train:\n  start_steps: \"auto\"\n") ==
         "t.yaml:2:16: train.start_steps: expected an integer or auto, got \"auto\"");
