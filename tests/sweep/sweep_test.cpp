@@ -162,13 +162,14 @@ sweep:
 )");
   CHECK_THAT(errors_of_sweep(q), Catch::Contains("two runs get the name 'Ant-v4__td3__a__s0'"));
   // a key set twice (two axes, an axis and --set) and two runs with one config are refused
-  const auto twice = dir.write("twice.yaml", R"(env: {id: Pendulum-v1}
+  const std::string history_axis = R"(env: {id: Pendulum-v1}
 algo: {name: cae_td3}
 sweep:
   seeds: [0]
   axes:
     algo.history: [1, 3]
-    task:
+)";
+  const auto twice = dir.write("twice.yaml", history_axis + R"(    task:
       - {algo.history: 5, label: x}
     algo.tau: [0.01, 0.010]
 )");
@@ -177,13 +178,7 @@ sweep:
   CHECK_THAT(t, Catch::Contains(tf + ":8:10: sweep.axes.task: 'algo.history' is also set by the axis 'algo.history'"));
   CHECK_THAT(t, Catch::Contains("the runs 'Pendulum-v1__cae_td3__history-1__x__tau-0.01__s0' and "
                                 "'Pendulum-v1__cae_td3__history-1__x__tau-0.010__s0' resolve to the same config"));
-  const auto axis = dir.write("axis.yaml", R"(env: {id: Pendulum-v1}
-algo: {name: cae_td3}
-sweep:
-  seeds: [0]
-  axes:
-    algo.history: [1, 3]
-)");
+  const auto axis = dir.write("axis.yaml", history_axis);
   sweep::ExpandOptions o;
   o.sets = {"algo.history=5"};
   CHECK_THROWS_WITH(sweep::load_sweep(axis, o),
