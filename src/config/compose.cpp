@@ -1,7 +1,7 @@
 // Composition: YAML files (with include:) and --set overrides into one located tree.
 #include <yaml-cpp/yaml.h>
-#include <algorithm>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
@@ -382,6 +382,11 @@ bool set_value(Tree& root, const std::string& key, Tree value, const Source& whe
   return true;
 }
 
+std::string set_key(const std::string& set) {
+  const auto eq = set.find('=');
+  return eq == std::string::npos ? std::string() : trim(set.substr(0, eq));
+}
+
 void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d) {
   for (const std::string& set : sets) {
     const Source where{"--set " + set};
@@ -391,7 +396,7 @@ void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d
       d.add(where, "", "expected key=value, e.g. --set algo.tau=0.01");
       continue;
     }
-    const std::string key = trim(set.substr(0, eq));
+    const std::string key = set_key(set);
     YAML::Node node;
     try {
       node = YAML::Load(set.substr(eq + 1));

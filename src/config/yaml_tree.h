@@ -229,6 +229,8 @@ Tree compose_file(const std::string& path, Diagnostics& d);
 Tree compose_string(const std::string& yaml_text, const std::string& name, Diagnostics& d);
 // merges each "a.b.c=value" into `root`, in order
 void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d);
+// the key of a --set "a.b.c=value", trimmed; "" when it has no '=' (apply_sets reports that)
+std::string set_key(const std::string& set);
 // merges {a: {b: {c: value}}} for the key "a.b.c" into `root`; false (and a diagnostic at
 // `where`) for a malformed key or `include`
 bool set_value(Tree& root, const std::string& key, Tree value, const Source& where,

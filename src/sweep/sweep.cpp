@@ -88,9 +88,11 @@ bool overlaps(const std::string& a, const std::string& b) {
 // also picks the algorithm) it only changes how the runs are resourced; a clash that makes two
 // runs equal is caught after the expansion either way.
 void check_axis_keys(const std::vector<Axis>& axes, const std::vector<std::string>& sets, Diagnostics& d) {
-  // every run's seed comes from sweep.seeds (and is in its name): --set seed=N would misname them
+  std::vector<std::string> set_keys;  // "" for a --set without '=' (the reader reports it)
   for (const auto& set : sets) {
-    if (set.find('=') != std::string::npos && trim(set.substr(0, set.find('='))) == "seed") {
+    set_keys.push_back(config::detail::set_key(set));
+    // every run's seed comes from sweep.seeds (and is in its name): --set seed=N would misname them
+    if (set_keys.back() == "seed") {
       d.add(config::Source{"--set " + set}, "seed", "a sweep's seeds are sweep.seeds (each run's name ends in "
             "its seed); list them there, or pick runs with --only '*__s1'");
     }
@@ -114,11 +116,9 @@ void check_axis_keys(const std::vector<Axis>& axes, const std::vector<std::strin
                       "two on one bundle axis or drop one");
           }
         }
-        for (const auto& set : sets) {
-          if (set.find('=') == std::string::npos) continue;  // reported as malformed by the reader
-          const std::string key = trim(set.substr(0, set.find('=')));
-          if (named && overlaps(key, as.key)) {
-            d.add(config::Source{"--set " + set}, key,
+        for (std::size_t i = 0; i < sets.size(); ++i) {
+          if (named && !set_keys[i].empty() && overlaps(set_keys[i], as.key)) {
+            d.add(config::Source{"--set " + sets[i]}, set_keys[i],
                   "overrides the axis '" + axes[a].name + "' in every run (its run names would carry values "
                   "the runs do not have); drop the --set or the axis");
           }
