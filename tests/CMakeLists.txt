@@ -22,6 +22,7 @@ add_executable(caerl_tests
   algos/td3_core_test.cpp
   algos/rmf_test.cpp
   algos/lstm_td3_test.cpp
+  algos/registry_test.cpp
   train/trainer_test.cpp
   nets/cae_test.cpp
   algos/algorithms_behaviour_test.cpp

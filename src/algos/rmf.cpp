@@ -241,7 +241,7 @@ class RmfAgent final : public Algorithm {
   Td3State td3_state() const {
     // save_td3_state reads through these pointers; load_td3_state writes through them
     auto* self = const_cast<RmfAgent*>(this);
-    return {self->actor_.ptr().get(),      self->actor_target_.ptr().get(),
+    return {"rmf", self->actor_.ptr().get(), self->actor_target_.ptr().get(),
             self->critic_.ptr().get(),     self->critic_target_.ptr().get(),
             self->actor_opt_.get(),        self->critic_opt_.get(),
             &self->gen_,                   &self->updates_};

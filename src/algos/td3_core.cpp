@@ -315,7 +315,7 @@ class Td3Agent final : public Algorithm {
   Td3State state() const {
     // the archive functions read through these pointers; load() writes through them
     auto* self = const_cast<Td3Agent*>(this);
-    return {self->actor_.get(),      self->actor_target_.get(), self->critic_.get(),
+    return {name_, self->actor_.get(), self->actor_target_.get(), self->critic_.get(),
             self->critic_target_.get(), self->actor_opt_.get(),  self->critic_opt_.get(),
             &self->gen_,             &self->updates_};
   }
@@ -348,14 +348,43 @@ void save_module(torch::serialize::OutputArchive& ar, const std::string& key,
   m.save(sub);
   ar.write(key, sub);
 }
-void load_module(torch::serialize::InputArchive& ar, const std::string& key, torch::nn::Module& m) {
+
+std::string shape_text(c10::IntArrayRef shape) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
+  return s + "]";
+}
+
+// Module::load, refusing a checkpoint that does not fit: LibTorch reads a tensor by set_(), which
+// takes the checkpoint's shape, so td3's actor would load into fw_td3's (a wider input) unnoticed
+void load_module(torch::serialize::InputArchive& ar, const std::string& algo, const std::string& key,
+                 torch::nn::Module& m) {
+  std::vector<std::pair<std::string, std::vector<std::int64_t>>> shapes;
+  for (const auto& p : m.named_parameters(true)) shapes.emplace_back(p.key(), p.value().sizes().vec());
+  for (const auto& b : m.named_buffers(true)) shapes.emplace_back(b.key(), b.value().sizes().vec());
+  const std::string unfit = "checkpoint does not fit this " + algo + " agent: " + key;
   torch::serialize::InputArchive sub;
-  ar.read(key, sub);
-  m.load(sub);
+  try {
+    ar.read(key, sub);
+    m.load(sub);
+  } catch (const c10::Error& e) {
+    const std::string what = e.what_without_backtrace();
+    throw Error(unfit + ": " + what.substr(0, what.find('\n')));
+  }
+  const auto params = m.named_parameters(true);
+  const auto buffers = m.named_buffers(true);
+  for (const auto& [name, shape] : shapes) {
+    const torch::Tensor* t = params.find(name);
+    if (t == nullptr) t = buffers.find(name);
+    CAERL_CHECK(t != nullptr && t->sizes().vec() == shape, unfit, ".", name, " is ",
+                t != nullptr ? shape_text(t->sizes()) : std::string("missing"), " in the checkpoint, ",
+                shape_text(shape), " here");
+  }
 }
 }  // namespace
 
 void save_td3_state(torch::serialize::OutputArchive& ar, const Td3State& s) {
+  ar.write("algo", c10::IValue(s.algo));
   save_module(ar, "actor", *s.actor);
   save_module(ar, "actor_target", *s.actor_target);
   save_module(ar, "critic", *s.critic);
@@ -370,10 +399,15 @@ void save_td3_state(torch::serialize::OutputArchive& ar, const Td3State& s) {
 }
 
 void load_td3_state(torch::serialize::InputArchive& ar, const Td3State& s) {
-  load_module(ar, "actor", *s.actor);
-  load_module(ar, "actor_target", *s.actor_target);
-  load_module(ar, "critic", *s.critic);
-  load_module(ar, "critic_target", *s.critic_target);
+  c10::IValue algo;
+  if (ar.try_read("algo", algo)) {
+    CAERL_CHECK(algo.isString() && algo.toStringRef() == s.algo, "checkpoint of algorithm '",
+                algo.isString() ? algo.toStringRef() : std::string("?"), "' does not fit this ", s.algo, " agent");
+  }
+  load_module(ar, s.algo, "actor", *s.actor);
+  load_module(ar, s.algo, "actor_target", *s.actor_target);
+  load_module(ar, s.algo, "critic", *s.critic);
+  load_module(ar, s.algo, "critic_target", *s.critic_target);
   torch::serialize::InputArchive aopt, copt;
   ar.read("actor_opt", aopt);
   ar.read("critic_opt", copt);

@@ -48,8 +48,9 @@ std::unique_ptr<Algorithm> make_td3_agent(std::string name, int history, AlgoSpe
 
 // The state every TD3-family agent checkpoints: the four networks, both optimisers, the target
 // noise generator and the update counter, under fixed keys of one archive (agents add their own
-// keys beside them, e.g. RMF's acting hidden states).
+// keys beside them, e.g. RMF's acting hidden states), and the algorithm's id.
 struct Td3State {
+  std::string algo;  // written as "algo"; a checkpoint of another algorithm is refused
   torch::nn::Module* actor;
   torch::nn::Module* actor_target;
   torch::nn::Module* critic;
@@ -60,6 +61,9 @@ struct Td3State {
   std::int64_t* updates;
 };
 void save_td3_state(torch::serialize::OutputArchive& ar, const Td3State& s);
+// throws caerl::Error when the archive is another algorithm's (its "algo"; checkpoints before
+// session 11 have none) or does not fit these networks: a missing tensor, or one whose shape
+// differs (LibTorch's Module::load would silently take the checkpoint's shape)
 void load_td3_state(torch::serialize::InputArchive& ar, const Td3State& s);
 
 }  // namespace caerl::algos
