@@ -1,5 +1,5 @@
 // The one table of algorithms: {id, default history, factory}. algos/ids.cpp lists the same ids
-// for the torch-free config layer; a test checks that the two agree.
+// for the torch-free config layer; tests/algos/registry_test.cpp checks that the two agree.
 #include <functional>
 
 #include "algos/algorithm.h"
@@ -44,6 +44,12 @@ const Entry& lookup(const std::string& name) {
 }
 
 }  // namespace
+
+std::vector<std::string> registered_algorithms() {
+  std::vector<std::string> ids;
+  for (const auto& e : table()) ids.emplace_back(e.id);
+  return ids;
+}
 
 UpdateStats Algorithm::update_sequences(const buffer::SequenceBatch& /*batch*/) {
   throw Error(name() + ": trains on windows, not subsequences");

@@ -203,15 +203,15 @@ class RmfAgent final : public Algorithm {
   }
 
   void load(std::istream& is) override {
-    torch::serialize::InputArchive ar;
-    ar.load_from(is);
-    load_td3_state(ar, td3_state());
-    for (int c = 0; c < 2; ++c) {
-      nets::RnnState s = actor_->initial_state(1);
-      ar.read(state_key(c, "h"), s.h);
-      if (s.c.defined()) ar.read(state_key(c, "c"), s.c);
-      state_[c] = s;
-    }
+    read_agent_archive(is, "rmf", [this](torch::serialize::InputArchive& ar) {
+      load_td3_state(ar, td3_state());
+      for (int c = 0; c < 2; ++c) {
+        nets::RnnState s = actor_->initial_state(1);
+        ar.read(state_key(c, "h"), s.h);
+        if (s.c.defined()) ar.read(state_key(c, "c"), s.c);
+        state_[c] = s;
+      }
+    });
   }
 
   ParamCount params() const override {

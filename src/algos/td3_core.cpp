@@ -299,9 +299,7 @@ class Td3Agent final : public Algorithm {
   }
 
   void load(std::istream& is) override {
-    torch::serialize::InputArchive ar;
-    ar.load_from(is);
-    load_td3_state(ar, state());
+    read_agent_archive(is, name_, [this](torch::serialize::InputArchive& ar) { load_td3_state(ar, state()); });
   }
 
   ParamCount params() const override {
@@ -355,36 +353,41 @@ std::string shape_text(c10::IntArrayRef shape) {
   return s + "]";
 }
 
+std::string unfit(const std::string& algo) { return "checkpoint does not fit this " + algo + " agent: "; }
+
 // Module::load, refusing a checkpoint that does not fit: LibTorch reads a tensor by set_(), which
 // takes the checkpoint's shape, so td3's actor would load into fw_td3's (a wider input) unnoticed
 void load_module(torch::serialize::InputArchive& ar, const std::string& algo, const std::string& key,
                  torch::nn::Module& m) {
-  std::vector<std::pair<std::string, std::vector<std::int64_t>>> shapes;
-  for (const auto& p : m.named_parameters(true)) shapes.emplace_back(p.key(), p.value().sizes().vec());
-  for (const auto& b : m.named_buffers(true)) shapes.emplace_back(b.key(), b.value().sizes().vec());
-  const std::string unfit = "checkpoint does not fit this " + algo + " agent: " + key;
+  using Shapes = std::vector<std::pair<std::string, std::vector<std::int64_t>>>;
+  const auto shapes = [](const torch::OrderedDict<std::string, torch::Tensor>& tensors) {
+    Shapes v;
+    for (const auto& t : tensors) v.emplace_back(t.key(), t.value().sizes().vec());
+    return v;
+  };
+  const Shapes params = shapes(m.named_parameters(true)), buffers = shapes(m.named_buffers(true));
   torch::serialize::InputArchive sub;
   try {
     ar.read(key, sub);
-    m.load(sub);
+    m.load(sub);  // throws for a tensor the checkpoint lacks
   } catch (const c10::Error& e) {
     const std::string what = e.what_without_backtrace();
-    throw Error(unfit + ": " + what.substr(0, what.find('\n')));
+    throw Error(unfit(algo) + key + ": " + what.substr(0, what.find('\n')));
   }
-  const auto params = m.named_parameters(true);
-  const auto buffers = m.named_buffers(true);
-  for (const auto& [name, shape] : shapes) {
-    const torch::Tensor* t = params.find(name);
-    if (t == nullptr) t = buffers.find(name);
-    CAERL_CHECK(t != nullptr && t->sizes().vec() == shape, unfit, ".", name, " is ",
-                t != nullptr ? shape_text(t->sizes()) : std::string("missing"), " in the checkpoint, ",
-                shape_text(shape), " here");
-  }
+  const auto check = [&](const Shapes& before, const torch::OrderedDict<std::string, torch::Tensor>& after) {
+    for (const auto& [name, shape] : before) {
+      const auto loaded = after[name].sizes();
+      CAERL_CHECK(loaded.vec() == shape, unfit(algo), key, ".", name, " is ", shape_text(loaded),
+                  " in the checkpoint, ", shape_text(shape), " here");
+    }
+  };
+  check(params, m.named_parameters(true));
+  check(buffers, m.named_buffers(true));
 }
 }  // namespace
 
 void save_td3_state(torch::serialize::OutputArchive& ar, const Td3State& s) {
-  ar.write("algo", c10::IValue(s.algo));
+  if (!s.algo.empty()) ar.write("algo", c10::IValue(s.algo));
   save_module(ar, "actor", *s.actor);
   save_module(ar, "actor_target", *s.actor_target);
   save_module(ar, "critic", *s.critic);
@@ -401,8 +404,8 @@ void save_td3_state(torch::serialize::OutputArchive& ar, const Td3State& s) {
 void load_td3_state(torch::serialize::InputArchive& ar, const Td3State& s) {
   c10::IValue algo;
   if (ar.try_read("algo", algo)) {
-    CAERL_CHECK(algo.isString() && algo.toStringRef() == s.algo, "checkpoint of algorithm '",
-                algo.isString() ? algo.toStringRef() : std::string("?"), "' does not fit this ", s.algo, " agent");
+    const std::string id = algo.isString() ? algo.toStringRef() : std::string("?");
+    CAERL_CHECK(id == s.algo, "checkpoint of algorithm '", id, "' does not fit this ", s.algo, " agent");
   }
   load_module(ar, s.algo, "actor", *s.actor);
   load_module(ar, s.algo, "actor_target", *s.actor_target);
@@ -418,6 +421,18 @@ void load_td3_state(torch::serialize::InputArchive& ar, const Td3State& s) {
   s.noise_gen->set_state(rng);
   ar.read("updates", updates);
   *s.updates = updates.item<std::int64_t>();
+}
+
+void read_agent_archive(std::istream& is, const std::string& algo,
+                        const std::function<void(torch::serialize::InputArchive&)>& read) {
+  try {
+    torch::serialize::InputArchive ar;
+    ar.load_from(is);
+    read(ar);
+  } catch (const c10::Error& e) {
+    const std::string what = e.what_without_backtrace();
+    throw Error(unfit(algo) + what.substr(0, what.find('\n')));
+  }
 }
 
 }  // namespace caerl::algos

@@ -193,6 +193,15 @@ const Source* value_source(const detail::Tree& t, std::initializer_list<const ch
   return &cur->where;
 }
 
+// the algorithm ids for which `pred` holds, for messages: "td3, fw_td3, ..."
+std::string algos_where(bool (*pred)(const std::string&)) {
+  std::vector<std::string> ids;
+  for (const auto& id : algos::algo_ids()) {
+    if (pred(id)) ids.push_back(id);
+  }
+  return join(ids);
+}
+
 // checks that involve several fields (each field's own range is checked as it is read), at the
 // first of the fields the files or --set gave
 void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics& d) {
@@ -210,12 +219,12 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
   }
   if (c.train.critic_threads > 1 && !algos::has_independent_critics(c.algo.name)) {
     d.add(at({"train", "critic_threads"}, {"algo", "name"}), "train.critic_threads",
-          "2 needs two critics that share nothing (td3, fw_td3, cae_td3, cae_td3_fo); " + c.algo.name +
+          "2 needs two critics that share nothing (" + algos_where(algos::has_independent_critics) + "); " + c.algo.name +
               "'s do not, got " + std::to_string(c.train.critic_threads));
   }
   if (c.algo.policy_pre_activation_weight > 0.0 && !algos::uses_td3_core(c.algo.name)) {
     d.add(at({"algo", "policy_pre_activation_weight"}, {"algo", "name"}), "algo.policy_pre_activation_weight",
-          "applies to the TD3-core actors (td3, fw_td3, lstm_td3, cae_td3, cae_td3_fo), not to " + c.algo.name + ", got " +
+          "applies to the TD3-core actors (" + algos_where(algos::uses_td3_core) + "), not to " + c.algo.name + ", got " +
               format_double(c.algo.policy_pre_activation_weight));
   }
   // a window of N + 1 steps (a subsequence of seq_len) must fit in the buffer, or sampling fails

@@ -61,16 +61,17 @@ algos::UpdateStats update_once(algos::Algorithm& agent, const config::RunConfig&
   return agent.update(b);
 }
 
-// the actions of a short episode, acting from a fixed made-up history
-std::vector<float> act_episode(algos::Algorithm& agent) {
+// five steps of acting in `ctx` from a made-up history, continuing whatever episode the agent is in
+std::vector<float> act_steps(algos::Algorithm& agent, algos::ActContext ctx, float phase) {
   const int W = agent.history() + 1;
   std::vector<float> obs(static_cast<std::size_t>(W * kObs)), past(static_cast<std::size_t>((W - 1) * kAct)),
       mask(static_cast<std::size_t>(W), 1.0f), prev(kAct, 0.0f), out;
-  agent.begin_episode(algos::ActContext::kEval);
   for (int t = 0; t < 5; ++t) {
-    for (std::size_t i = 0; i < obs.size(); ++i) obs[i] = std::sin(0.37f * static_cast<float>(i) + 2.59f * static_cast<float>(t));
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      obs[i] = std::sin(0.37f * static_cast<float>(i) + 2.59f * static_cast<float>(t) + phase);
+    }
     float a[kAct];
-    agent.act({obs.data(), past.data(), mask.data(), prev.data(), -0.5f}, a, algos::ActContext::kEval);
+    agent.act({obs.data(), past.data(), mask.data(), prev.data(), -0.5f}, a, ctx);
     out.insert(out.end(), a, a + kAct);
     std::copy(a, a + kAct, prev.begin());
   }
@@ -78,6 +79,10 @@ std::vector<float> act_episode(algos::Algorithm& agent) {
 }
 
 }  // namespace
+
+TEST_CASE("the registry has a factory for exactly the ids the config layer accepts", "[unit][algos][registry]") {
+  CHECK(algos::registered_algorithms() == algos::algo_ids());
+}
 
 TEST_CASE("every registered algorithm builds, updates, and restores from its checkpoint exactly",
           "[unit][algos][registry]") {
@@ -100,13 +105,22 @@ TEST_CASE("every registered algorithm builds, updates, and restores from its che
       CHECK(std::isfinite(s.critic_loss));
     }
     CHECK(a->updates() == 3);
-    act_episode(*a);  // leaves recurrent acting state mid-episode: the checkpoint must hold it
+    // mid-episode in both contexts (recurrent agents' acting states): the checkpoint must hold them
+    for (const auto ctx : {algos::ActContext::kTrain, algos::ActContext::kEval}) {
+      a->begin_episode(ctx);
+      act_steps(*a, ctx, 0.0f);
+    }
 
     std::stringstream ckpt;
     a->save(ckpt);
-    auto b = algos::make_algorithm(cfg, {kObs, kAct});
+    auto other_seed = cfg;
+    other_seed.seed = cfg.seed + 1;  // so nothing matches unless the checkpoint restored it
+    auto b = algos::make_algorithm(other_seed, {kObs, kAct});
     b->load(ckpt);
     CHECK(b->updates() == 3);
+    for (const auto ctx : {algos::ActContext::kTrain, algos::ActContext::kEval}) {
+      CHECK(act_steps(*a, ctx, 1.0f) == act_steps(*b, ctx, 1.0f));  // the episodes continue
+    }
 
     Rng rng_a(9), rng_b(9);
     for (int i = 0; i < 3; ++i) {  // TD3-core agents update the actor on every 2nd of these
@@ -117,27 +131,40 @@ TEST_CASE("every registered algorithm builds, updates, and restores from its che
       CHECK(sa.actor_updated == sb.actor_updated);
       if (sa.actor_updated) CHECK(sa.actor_loss == sb.actor_loss);
     }
-    CHECK(act_episode(*a) == act_episode(*b));
+    a->begin_episode(algos::ActContext::kEval);
+    b->begin_episode(algos::ActContext::kEval);
+    CHECK(act_steps(*a, algos::ActContext::kEval, 2.0f) == act_steps(*b, algos::ActContext::kEval, 2.0f));
   }
 }
 
-TEST_CASE("an algorithm refuses another algorithm's checkpoint, or one of other network shapes", "[unit][algos][registry]") {
+TEST_CASE("an algorithm refuses another algorithm's checkpoint, or one of other network shapes",
+          "[unit][algos][registry]") {
+  const auto refuses = [](const config::RunConfig& from, const config::RunConfig& to, const std::string& what) {
+    std::stringstream ckpt;
+    algos::make_algorithm(from, {kObs, kAct})->save(ckpt);
+    auto b = algos::make_algorithm(to, {kObs, kAct});
+    CHECK_THROWS_WITH(b->load(ckpt), Catch::Contains(what));
+  };
   const auto& ids = algos::algo_ids();
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const auto& from = ids[i];
     const auto& to = ids[(i + 1) % ids.size()];
     INFO(from << " -> " << to);
-    std::stringstream ckpt;
-    algos::make_algorithm(small_config(from), {kObs, kAct})->save(ckpt);
-    auto b = algos::make_algorithm(small_config(to), {kObs, kAct});
-    CHECK_THROWS_WITH(b->load(ckpt), Catch::Contains("does not fit this " + to + " agent"));
+    refuses(small_config(from), small_config(to), "does not fit this " + to + " agent");
   }
+  // the id alone: networks of the same shapes under two algorithm ids
+  auto fw0 = small_config("fw_td3");
+  fw0.algo.history = 0;
+  refuses(small_config("td3"), fw0, "checkpoint of algorithm 'td3' does not fit this fw_td3 agent");
+  auto cae_obs_only = small_config("cae_td3");
+  cae_obs_only.algo.cae.action_history = false;
+  refuses(cae_obs_only, small_config("cae_td3_fo"), "checkpoint of algorithm 'cae_td3' does not fit this cae_td3_fo agent");
   // the same algorithm with other layer sizes: LibTorch alone would take the checkpoint's shapes
-  std::stringstream ckpt;
-  algos::make_algorithm(small_config("td3"), {kObs, kAct})->save(ckpt);
   auto wider = small_config("td3");
   wider.algo.hidden = {48, 32};
-  CHECK_THROWS_WITH(algos::make_algorithm(wider, {kObs, kAct})->load(ckpt),
-                    Catch::Contains("checkpoint does not fit this td3 agent: actor.mlp.") &&
-                        Catch::Contains(" is [32, 5] in the checkpoint, [48, 5] here"));
+  refuses(small_config("td3"), wider, "checkpoint does not fit this td3 agent: actor.mlp.fc0.weight is [32, 5] in the checkpoint, [48, 5] here");
+  // bytes that are no checkpoint at all
+  std::stringstream junk("not a checkpoint");
+  CHECK_THROWS_WITH(algos::make_algorithm(small_config("rmf"), {kObs, kAct})->load(junk),
+                    Catch::Contains("checkpoint does not fit this rmf agent: "));
 }

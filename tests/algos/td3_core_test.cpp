@@ -234,6 +234,42 @@ TEST_CASE("save/load restores networks, optimisers and the noise RNG exactly", "
 }
 
 namespace {
+// LinearActor's parameters with a third input: the same names, other shapes
+class WiderActor : public nets::ActorBase {
+ public:
+  WiderActor() { fc = register_module("fc", torch::nn::Linear(3, 1)); }
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&, const torch::Tensor&) override {
+    return squash(fc->forward(obs.reshape({obs.size(0), -1})));
+  }
+  torch::nn::Linear fc{nullptr};
+};
+}  // namespace
+
+TEST_CASE("a checkpoint without an algorithm id (before session 11) loads where its shapes fit",
+          "[unit][algos][td3]") {
+  algos::Td3Options o;
+  const auto agent = [&](const std::string& name, bool wider) {
+    algos::ActorFactory actor = [] { return std::make_shared<LinearActor>(); };
+    if (wider) actor = [] { return std::make_shared<WiderActor>(); };
+    return algos::make_td3_agent(name, 1, {1, 1}, actor, [] { return std::make_shared<LinearCritic>(); }, o, 7);
+  };
+  auto a = agent("", false);  // an agent without an id writes none, as every agent did before
+  for (int i = 0; i < 2; ++i) a->update(hand_batch());
+  std::stringstream ckpt;
+  a->save(ckpt);
+  const std::string bytes = ckpt.str();
+  std::stringstream in(bytes);
+  auto b = agent("test", false);
+  b->load(in);
+  CHECK(b->updates() == 2);
+  CHECK(a->update(hand_batch()).critic_loss == b->update(hand_batch()).critic_loss);
+  std::stringstream in2(bytes);
+  CHECK_THROWS_WITH(agent("test", true)->load(in2),
+                    Catch::Contains("checkpoint does not fit this test agent: actor.fc.weight is [1, 2] in the "
+                                    "checkpoint, [1, 3] here"));
+}
+
+namespace {
 // B = 16 windows of Hopper-v4 position-only (obs 5, act 3) with window W; the first `padded`
 // windows have their oldest positions masked (zero_pad episode starts), to take the masked path
 buffer::Batch random_batch(int W, int padded) {
@@ -392,9 +428,8 @@ TEST_CASE("critic_threads 2 is refused for critics that share parts", "[unit][al
   // the config check, a TD3-core agent with critics that share parts refuses two threads
   CHECK_FALSE(algos::uses_td3_core("rmf"));
   for (const auto& algo : algos::algo_ids()) {
-    if (algo == "rmf") continue;  // its own sequence update; refused by the config layer (above)
+    if (!algos::uses_td3_core(algo)) continue;  // its own update (rmf); refused by the config layer (above)
     INFO(algo);
-    REQUIRE(algos::uses_td3_core(algo));
     auto cfg = config::parse_run_config_string("", "t", {"algo.name=" + algo, "env.id=Hopper-v4",
                                                          "env.obs=position"});
     cfg.train.critic_threads = 2;
