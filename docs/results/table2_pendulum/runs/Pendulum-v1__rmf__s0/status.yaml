@@ -1,6 +1,6 @@
 state: interrupted
-step: 12709
+step: 36025
 total_steps: 100000
-steps_per_s: 4.80267
-last_eval_return: -145.948
-last_eval_step: 12000
+steps_per_s: 4.58436
+last_eval_return: -143.673
+last_eval_step: 36000
