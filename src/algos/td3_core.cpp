@@ -355,6 +355,12 @@ std::string shape_text(c10::IntArrayRef shape) {
 
 std::string unfit(const std::string& algo) { return "checkpoint does not fit this " + algo + " agent: "; }
 
+// a LibTorch error's message without its backtrace, first line only
+std::string first_line(const c10::Error& e) {
+  const std::string what = e.what_without_backtrace();
+  return what.substr(0, what.find('\n'));
+}
+
 // Module::load, refusing a checkpoint that does not fit: LibTorch reads a tensor by set_(), which
 // takes the checkpoint's shape, so td3's actor would load into fw_td3's (a wider input) unnoticed
 void load_module(torch::serialize::InputArchive& ar, const std::string& algo, const std::string& key,
@@ -371,8 +377,7 @@ void load_module(torch::serialize::InputArchive& ar, const std::string& algo, co
     ar.read(key, sub);
     m.load(sub);  // throws for a tensor the checkpoint lacks
   } catch (const c10::Error& e) {
-    const std::string what = e.what_without_backtrace();
-    throw Error(unfit(algo) + key + ": " + what.substr(0, what.find('\n')));
+    throw Error(unfit(algo) + key + ": " + first_line(e));
   }
   const auto check = [&](const Shapes& before, const torch::OrderedDict<std::string, torch::Tensor>& after) {
     for (const auto& [name, shape] : before) {
@@ -430,8 +435,7 @@ void read_agent_archive(std::istream& is, const std::string& algo,
     ar.load_from(is);
     read(ar);
   } catch (const c10::Error& e) {
-    const std::string what = e.what_without_backtrace();
-    throw Error(unfit(algo) + what.substr(0, what.find('\n')));
+    throw Error(unfit(algo) + first_line(e));
   }
 }
 
