@@ -61,9 +61,10 @@ struct CaeConfig {
             one_of({"learned", "none"}));
     v.field("pooling", pooling, "pooling over tokens to one vector", one_of({"mean", "max"}));
     v.field("feature_dim", feature_dim, "size of the history feature (Linear + LayerNorm after pooling)", positive());
-    v.field("action_history", action_history, "critics encode past actions (false: CAE-TD3-FO)");
-    v.field("variant", variant, "0: main design; 1: one shared obs-action encoder; 2: actor emits N+1 actions, "
-            "no action encoder; 3: variant 2 with the actor emitting a_t only", in_range(0.0, 3.0));
+    v.field("action_history", action_history, "critics encode past actions (false: CAE-TD3-FO); variant 0 only");
+    v.field("variant", variant, "0: main design; 1: one joint obs-action encoder in each network; 2: actor emits "
+            "N+1 actions, no action encoder; 3: as 2 with the actor emitting a_t only, critic without action history",
+            in_range(0.0, 3.0));
   }
 };
 

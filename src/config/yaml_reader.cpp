@@ -217,6 +217,15 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
           "must divide algo.cae.channels (" + std::to_string(cae.channels) + "), got " +
               std::to_string(cae.heads));
   }
+  if (algos::uses_cae_encoder(c.algo.name) && cae.variant != 0 && c.algo.name != "cae_td3") {
+    d.add(at({"algo", "cae", "variant"}, {"algo", "name"}), "algo.cae.variant",
+          "the appendix variants are cae_td3's; " + c.algo.name + " has variant 0, got " +
+              std::to_string(cae.variant));
+  } else if (c.algo.name == "cae_td3" && (cae.variant == 1 || cae.variant == 2) && !cae.action_history) {
+    d.add(at({"algo", "cae", "action_history"}, {"algo", "cae", "variant"}), "algo.cae.action_history",
+          "false applies to variant 0 (variant " + std::to_string(cae.variant) +
+              " fixes the critic's action inputs itself), got false");
+  }
   if (c.train.critic_threads > 1 && !algos::has_independent_critics(c.algo.name)) {
     d.add(at({"train", "critic_threads"}, {"algo", "name"}), "train.critic_threads",
           "2 needs two critics that share nothing (" + algos_where(algos::has_independent_critics) + "); " + c.algo.name +

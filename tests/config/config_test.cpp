@@ -310,6 +310,19 @@ TEST_CASE("checks across fields name the field the user wrote", "[unit][config]"
         "t.yaml:3:16: algo.cae.heads: must divide algo.cae.channels (32), got 3");
   CHECK(errors_of_text("algo: {name: cae_td3}\n", {"algo.cae.channels=30"}) ==
         "--set algo.cae.channels=30: algo.cae.heads: must divide algo.cae.channels (30), got 4");
+  CHECK(errors_of_text("algo:\n  name: cae_td3_fo\n  cae: {variant: 2}\n") ==
+        "t.yaml:3:18: algo.cae.variant: the appendix variants are cae_td3's; cae_td3_fo has variant 0, got 2");
+  CHECK(errors_of_text("algo:\n  name: cae_td3\n  cae: {variant: 1, action_history: false}\n") ==
+        "t.yaml:3:37: algo.cae.action_history: false applies to variant 0 (variant 1 fixes the critic's action "
+        "inputs itself), got false");
+  CHECK(errors_of_text("algo: {name: cae_td3, cae: {action_history: false}}\n", {"algo.cae.variant=2"}) ==
+        "t.yaml:1:45: algo.cae.action_history: false applies to variant 0 (variant 2 fixes the critic's action "
+        "inputs itself), got false");
+  // variant 3 never has action history, and variant 0 without it is CAE-TD3-FO's critic
+  CHECK(parse_run_config_string("algo: {name: cae_td3, cae: {variant: 3, action_history: false}}\n", "t.yaml", {})
+            .algo.cae.variant == 3);
+  CHECK_FALSE(parse_run_config_string("algo: {name: cae_td3, cae: {action_history: false}}\n", "t.yaml", {})
+                  .algo.cae.action_history);
   CHECK(errors_of_text("train: {batch_size: 512}\nbuffer: {capacity: 100}\n") ==
         "t.yaml:1:21: train.batch_size: larger than buffer.capacity (100), got 512");
   CHECK(errors_of_text("algo: {name: cae_td3, history: 100}\nbuffer: {capacity: 40}\ntrain: {batch_size: 8}\n") ==
