@@ -94,6 +94,11 @@ TEST_CASE("bad actions raise errors naming the env and the step", "[unit][envs]"
                     Catch::Contains("Walker2d-v4: step 1: action has 5 entries, expected 6"));
   CHECK_THROWS_WITH(agent.step(std::vector<double>(6, std::nan(""))),
                     Catch::Contains("Walker2d-v4: step 1: action[0] is not finite"));
+  // an infinite action is refused too, not clipped to a bound
+  std::vector<double> inf_action(6, 0.0);
+  inf_action[4] = -std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(agent.step(inf_action), Catch::Contains("Walker2d-v4: step 1: action[4] is not finite (-inf)"));
+  CHECK(agent.env().elapsed_steps() == 0);
 }
 
 TEST_CASE("same seed, same trajectory; different seed, different start", "[unit][envs]") {
