@@ -17,6 +17,7 @@ add_executable(caerl_tests
   envs/observation_test.cpp
   envs/registry_test.cpp
   envs/model_parity_test.cpp
+  envs/mujoco_env_test.cpp
   config/config_test.cpp
   buffer/replay_buffer_test.cpp
   algos/td3_core_test.cpp

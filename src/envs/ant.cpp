@@ -27,7 +27,7 @@ namespace {
 
 class Ant final : public MujocoEnv {
  public:
-  explicit Ant(const std::string& path) : MujocoEnv(ant_spec(), path, 5), torso_(body_id("torso")) {}
+  explicit Ant(const std::string& path) : MujocoEnv(ant_spec(), path, 5, 2), torso_(body_id("torso")) {}
 
  protected:
   static constexpr double kHealthyReward = 1.0;

@@ -25,7 +25,7 @@ namespace {
 
 class Hopper final : public PlanarWalkerEnv {
  public:
-  explicit Hopper(const std::string& path) : PlanarWalkerEnv(hopper_spec(), path, 4) {}
+  explicit Hopper(const std::string& path) : PlanarWalkerEnv(hopper_spec(), path, 4, 1) {}
 
  protected:
   bool is_healthy() const override {

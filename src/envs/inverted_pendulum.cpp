@@ -28,7 +28,7 @@ namespace {
 class InvertedPendulum final : public MujocoEnv {
  public:
   explicit InvertedPendulum(const std::string& path)
-      : MujocoEnv(inverted_pendulum_spec(), path, 2) {}
+      : MujocoEnv(inverted_pendulum_spec(), path, 2, 0) {}
 
  protected:
   static constexpr double kResetNoiseScale = 0.01;

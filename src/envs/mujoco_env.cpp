@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <mutex>
 
@@ -37,11 +38,27 @@ ModelPtr load_model(const std::string& path) {
   return m;
 }
 
-MujocoEnv::MujocoEnv(EnvSpec spec, const std::string& model_path, int frame_skip)
+MujocoEnv::MujocoEnv(EnvSpec spec, const std::string& model_path, int frame_skip, int qpos_unobserved)
     : Env(std::move(spec)), model_(load_model(model_path)), frame_skip_(frame_skip) {
   const mjModel* m = model_.get();
-  CAERL_CHECK(m->nu == this->spec().act_dim, id(), ": model '", model_path, "' has nu = ", m->nu,
-              ", expected ", this->spec().act_dim);
+  const EnvSpec& s = this->spec();
+  CAERL_CHECK(s.obs_dim == s.position.size + s.velocity.size, id(), ": spec's observation is not position + velocity");
+  CAERL_CHECK(m->nu == s.act_dim, id(), ": model '", model_path, "' has nu = ", m->nu, ", expected ", s.act_dim);
+  // the observation writers read nq - qpos_unobserved + nv values into obs_dim entries
+  CAERL_CHECK(m->nq - qpos_unobserved == s.position.size, id(), ": model '", model_path, "' has nq = ", m->nq,
+              ", expected ", s.position.size + qpos_unobserved, " (", s.position.size, " observed qpos entries)");
+  CAERL_CHECK(m->nv == s.velocity.size, id(), ": model '", model_path, "' has nv = ", m->nv, ", expected ",
+              s.velocity.size);
+  CAERL_CHECK(std::abs(dt() - s.dt) <= 1e-9 * s.dt, id(), ": model '", model_path, "' gives dt = timestep ",
+              m->opt.timestep, " x frame_skip ", frame_skip_, " = ", dt(), ", expected ", s.dt);
+  for (int i = 0; i < m->nu; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const double lo = m->actuator_ctrlrange[2 * i], hi = m->actuator_ctrlrange[2 * i + 1];
+    CAERL_CHECK(m->actuator_ctrllimited[i] && lo == s.act_low[k] && hi == s.act_high[k], id(), ": model '",
+                model_path, "' actuator ", i, " has ctrlrange [", lo, ", ", hi, "]",
+                m->actuator_ctrllimited[i] ? "" : " (not limited)", ", expected [", s.act_low[k], ", ",
+                s.act_high[k], "]");
+  }
   data_.reset(mj_makeData(m));
   // the initial state is read from a fresh mjData, as Gymnasium does (qpos0, zero velocities)
   init_qpos_.assign(data_->qpos, data_->qpos + m->nq);

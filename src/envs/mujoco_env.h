@@ -31,7 +31,11 @@ void install_mujoco_handlers();
 
 class MujocoEnv : public Env {
  public:
-  MujocoEnv(EnvSpec spec, const std::string& model_path, int frame_skip);
+  // qpos_unobserved: the leading qpos entries the observation leaves out (x, or x and y). The
+  // model must fit the spec: nu, nq - qpos_unobserved and nv the spec's action, position and
+  // velocity sizes, ctrlrange its action bounds, timestep x frame_skip its dt (a model given
+  // through env.assets / CAERL_ASSETS that does not is an error naming the mismatch)
+  MujocoEnv(EnvSpec spec, const std::string& model_path, int frame_skip, int qpos_unobserved);
   ~MujocoEnv() override;
 
   std::vector<double> state() const override;
@@ -52,7 +56,8 @@ class MujocoEnv : public Env {
 
   // Gymnasium's set_state: copy qpos/qvel, then mj_forward
   void set_state(const double* qpos, const double* qvel);
-  // Gymnasium's do_simulation: raw ctrl, frame_skip x mj_step, one mj_rnePostConstraint
+  // Gymnasium's do_simulation: raw ctrl, frame_skip x mj_step, then mj_rnePostConstraint if
+  // post_constraint_ is set
   void do_simulation(const double* ctrl);
 
   // dt as Gymnasium computes it: opt.timestep * frame_skip

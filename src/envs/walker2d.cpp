@@ -25,7 +25,7 @@ namespace {
 
 class Walker2d final : public PlanarWalkerEnv {
  public:
-  explicit Walker2d(const std::string& path) : PlanarWalkerEnv(walker2d_spec(), path, 4) {}
+  explicit Walker2d(const std::string& path) : PlanarWalkerEnv(walker2d_spec(), path, 4, 1) {}
 
  protected:
   bool is_healthy() const override { return rules::walker2d_healthy(data_->qpos); }
