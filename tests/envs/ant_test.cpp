@@ -65,6 +65,23 @@ TEST_CASE("Ant-v4 x velocity comes from the torso body position, not qpos", "[un
   for (std::size_t i = 0; i < 14; ++i) CHECK(o[13 + i] == s[15 + i]);
 }
 
+TEST_CASE("Ant-v4 pays the healthy reward on the terminating step", "[unit][envs][ant]") {
+  auto env = envs::make_env("Ant-v4");
+  std::vector<double> state(29, 0.0);
+  state[2] = 0.95;  // torso z, rising through the 1.0 bound
+  state[3] = 1.0;   // identity quaternion
+  state[17] = 10.0;
+  env->reset_to_state(state);
+  const auto* m = dynamic_cast<envs::MujocoEnv*>(env.get());
+  REQUIRE(m != nullptr);
+  const int torso = mj_name2id(m->model(), mjOBJ_BODY, "torso");
+  const double before = m->data()->xpos[3 * torso];
+  const auto r = env->step(std::vector<double>(8, 0.0));
+  REQUIRE(r.terminated);
+  CHECK(env->state()[2] > 1.0);
+  CHECK_THAT(r.reward, WithinAbs((m->data()->xpos[3 * torso] - before) / 0.05 + 1.0, 1e-12));
+}
+
 TEST_CASE("Ant-v4 reset noise: uniform qpos, Gaussian qvel, quaternion renormalised",
           "[unit][envs][ant]") {
   const auto samples = testing::reset_noise_samples("Ant-v4", 4000);

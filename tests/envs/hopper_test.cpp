@@ -35,13 +35,19 @@ TEST_CASE("Hopper-v4 health bounds are strict", "[unit][envs][hopper]") {
   CHECK_FALSE(envs::rules::hopper_healthy(qpos, 6, qvel, 6));
   qpos[2] = -0.2;
   CHECK_FALSE(envs::rules::hopper_healthy(qpos, 6, qvel, 6));
-  qpos[2] = 0.19999;
+  qpos[2] = std::nextafter(0.2, 0.0);
+  CHECK(envs::rules::hopper_healthy(qpos, 6, qvel, 6));
+  qpos[2] = std::nextafter(-0.2, 0.0);
   CHECK(envs::rules::hopper_healthy(qpos, 6, qvel, 6));
   qpos[2] = 0;
   // the raw (unclipped) velocities count, strictly inside (-100, 100); qpos[0] (x) does not
   qvel[0] = 100.0;
   CHECK_FALSE(envs::rules::hopper_healthy(qpos, 6, qvel, 6));
-  qvel[0] = 99.99;
+  qvel[0] = std::nextafter(100.0, 0.0);
+  CHECK(envs::rules::hopper_healthy(qpos, 6, qvel, 6));
+  qvel[0] = -100.0;
+  CHECK_FALSE(envs::rules::hopper_healthy(qpos, 6, qvel, 6));
+  qvel[0] = std::nextafter(-100.0, 0.0);
   CHECK(envs::rules::hopper_healthy(qpos, 6, qvel, 6));
   qpos[0] = 1e9;
   CHECK(envs::rules::hopper_healthy(qpos, 6, qvel, 6));

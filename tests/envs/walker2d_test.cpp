@@ -27,13 +27,30 @@ TEST_CASE("Walker2d-v4 health bounds are strict on both sides", "[unit][envs][wa
   }
   qpos[1] = std::nextafter(2.0, 0.0);
   CHECK(envs::rules::walker2d_healthy(qpos));
+  qpos[1] = std::nextafter(0.8, 2.0);
+  CHECK(envs::rules::walker2d_healthy(qpos));
   qpos[1] = 1.25;
   for (double a : {1.0, -1.0}) {
     qpos[2] = a;
     CHECK_FALSE(envs::rules::walker2d_healthy(qpos));
   }
-  qpos[2] = 0.999;
+  qpos[2] = std::nextafter(1.0, 0.0);
   CHECK(envs::rules::walker2d_healthy(qpos));
+  qpos[2] = std::nextafter(-1.0, 0.0);
+  CHECK(envs::rules::walker2d_healthy(qpos));
+}
+
+TEST_CASE("Walker2d-v4 pays the healthy reward on the terminating step", "[unit][envs][walker2d]") {
+  auto env = envs::make_env("Walker2d-v4");
+  std::vector<double> state(18, 0.0);
+  state[1] = 0.82;    // z, falling through the 0.8 bound
+  state[10] = -10.0;  // z velocity
+  env->reset_to_state(state);
+  const double x0 = env->state()[0];
+  const auto r = env->step(std::vector<double>(6, 0.0));
+  REQUIRE(r.terminated);
+  CHECK(env->state()[1] < 0.8);
+  CHECK_THAT(r.reward, WithinAbs((env->state()[0] - x0) / 0.008 + 1.0, 1e-12));
 }
 
 TEST_CASE("Walker2d-v4 observation layout and reset noise", "[unit][envs][walker2d]") {
