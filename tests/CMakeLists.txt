@@ -58,6 +58,11 @@ add_test(NAME cli_smoke
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_smoke.cmake)
 set_tests_properties(cli_smoke PROPERTIES LABELS "smoke")
 
+# the plotter's statistics and layout (Debian python3-matplotlib; skipped without it)
+add_test(NAME plot_curves
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/plot_curves_test.py)
+set_tests_properties(plot_curves PROPERTIES LABELS "unit;report" SKIP_RETURN_CODE 77)
+
 # kill -9 mid-run, resume, compare with an uninterrupted run
 add_test(NAME resume_after_kill
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train/resume_after_kill.sh $<TARGET_FILE:caerl>

@@ -7,11 +7,13 @@ Reads the tidy CSV written by the C++ side, with header
 
 (extra columns are ignored, the order of the columns is free), and draws one panel per `panel`
 (in order of first appearance), one line per `line` label (same colour for the same label in every
-panel; legend order = order of first appearance): the mean over seeds of the evaluation return at
-each step, with a translucent band of +-1 population standard deviation. At each step the mean and
-std are over the seeds that have an evaluation at that step, so runs that stopped early simply stop
-contributing; the shared legend says how many seeds each line has and how many of them are partial
-(`complete` = 0 on any of their rows), e.g. `cae_td3 (3 seeds + 2 partial)`. `nan` returns are
+panel; legend order = order of first appearance): the mean over the finished seeds (`complete` = 1
+on all their rows) of the evaluation return, with a translucent band of +-1 population standard
+deviation. Seeds evaluated at different steps are put on the union of their steps by linear
+interpolation, each within its own range (a seed does not count beyond its last evaluation).
+Unfinished seeds (`complete` = 0 on any row) are never averaged in: each is drawn alone as a thin
+dotted line of the same colour, ending where it stopped. The shared legend says how many seeds each
+line has and how many are unfinished, e.g. `cae_td3 (3 seeds + 2 unfinished)`. `nan` returns are
 skipped; the seed still counts.
 
     plot_curves.py CURVES_CSV --out FILE.png [--smooth K] [--title TEXT] [--columns C]
@@ -40,8 +42,11 @@ from matplotlib.ticker import (FixedLocator, FuncFormatter, MaxNLocator,  # noqa
 
 REQUIRED = ("panel", "line", "seed", "step", "return", "complete")
 
-PANEL_W_IN = 3.3   # width of one panel, inches
+PANEL_W_IN = 3.3   # width of one panel, inches (one column of a two-column paper)
 PANEL_H_IN = 2.6   # height of one panel, inches
+FIG_W_MAX_IN = 7.0  # a full-width figure of a two-column paper: more panels get narrower
+MIN_PANEL_W_IN = 2.2
+PARTIAL_W = 0.7    # unfinished seeds, points
 DPI = 200
 LINE_W = 1.2       # mean lines, points
 
@@ -184,26 +189,37 @@ def trailing_mean(x, k):
     return (c[i] - c[lo]) / (i - lo)
 
 
-def curve(per_seed, smooth):
-    """Mean and population std across seeds at each step (over the seeds evaluated there).
-    Returns (steps, mean, std, n) or None when no seed has a finite return."""
-    all_steps, all_vals = [], []
-    for run in per_seed.values():
-        if not run["steps"]:
-            continue
-        s = np.asarray(run["steps"], dtype=np.int64)
-        r = np.asarray(run["returns"], dtype=np.float64)
-        order = np.argsort(s, kind="stable")
-        all_steps.append(s[order])
-        all_vals.append(trailing_mean(r[order], smooth))
-    if not all_steps:
+def seed_curve(run, smooth):
+    """(steps, smoothed returns) of one seed in step order, or None without finite returns."""
+    if not run["steps"]:
         return None
-    s = np.concatenate(all_steps)
-    r = np.concatenate(all_vals)
-    steps, inv = np.unique(s, return_inverse=True)
-    n = np.bincount(inv, minlength=len(steps))
-    mean = np.bincount(inv, weights=r, minlength=len(steps)) / n
-    var = np.bincount(inv, weights=(r - mean[inv]) ** 2, minlength=len(steps)) / n
+    s = np.asarray(run["steps"], dtype=np.int64)
+    r = np.asarray(run["returns"], dtype=np.float64)
+    order = np.argsort(s, kind="stable")
+    return s[order], trailing_mean(r[order], smooth)
+
+
+def curve(per_seed, smooth):
+    """Mean and population std across the finished seeds, on the union of their evaluation
+    steps: each seed linearly interpolated between its own evaluations, counted only within
+    its own first..last step. Returns (steps, mean, std, n) or None when no finished seed has a
+    finite return."""
+    seeds = [seed_curve(run, smooth) for run in per_seed.values() if run["complete"]]
+    seeds = [c for c in seeds if c is not None]
+    if not seeds:
+        return None
+    steps = np.unique(np.concatenate([s for s, _ in seeds]))
+    total = np.zeros(len(steps))
+    total_sq = np.zeros(len(steps))
+    n = np.zeros(len(steps), dtype=np.int64)
+    for s, r in seeds:
+        inside = (steps >= s[0]) & (steps <= s[-1])
+        v = np.interp(steps[inside], s, r)
+        total[inside] += v
+        total_sq[inside] += v * v
+        n[inside] += 1
+    mean = total / n
+    var = np.maximum(total_sq / n - mean * mean, 0.0)
     return steps, mean, np.sqrt(var), n
 
 
@@ -229,9 +245,9 @@ def seed_label(line, panels, runs):
         return f"{line} ({rng(full)} {word})"
     if max(full) == 0:
         word = "seed" if max(part) == 1 else "seeds"
-        return f"{line} ({rng(part)} partial {word})"
+        return f"{line} ({rng(part)} unfinished {word})"
     word = "seed" if max(full) == 1 else "seeds"
-    return f"{line} ({rng(full)} {word} + {rng(part)} partial)"
+    return f"{line} ({rng(full)} {word} + {rng(part)} unfinished)"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -353,23 +369,34 @@ def layout(fig, axes, npan, handles, labels, title):
 def plot(panels, lines, runs, out_png, smooth, title, columns, ylabel):
     setup_rc()
     npan = len(panels)
-    ncol = max(1, min(columns if columns else min(npan, 4), npan))
+    ncol = max(1, min(columns if columns else min(npan, 3), npan))
     nrow = math.ceil(npan / ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(PANEL_W_IN * ncol, PANEL_H_IN * nrow),
+    # one panel: a column wide; more: at most a full two-column page wide, at 8 pt throughout
+    panel_w = max(MIN_PANEL_W_IN, min(PANEL_W_IN, FIG_W_MAX_IN / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(panel_w * ncol, PANEL_H_IN * nrow),
                              squeeze=False)
 
     for pi, panel in enumerate(panels):
         ax = axes[pi // ncol][pi % ncol]
-        drawn = []
+        drawn, partial = [], []
         for li, line in enumerate(lines):
             per_seed = runs.get((panel, line))
             if per_seed is None:
                 continue
+            for run in per_seed.values():
+                sc = None if run["complete"] else seed_curve(run, smooth)
+                if sc is not None:
+                    partial.append((li, sc[0], sc[1]))
             c = curve(per_seed, smooth)
             if c is None:
                 continue
             steps, mean, std, _n = c
             drawn.append((li, steps, mean, std))
+        # unfinished seeds: thin dotted lines under the means, each alone
+        for li, steps, vals in partial:
+            colour, _ = style_of(li)
+            ax.plot(steps, vals, color=colour, linestyle=":", linewidth=PARTIAL_W, alpha=0.9,
+                    zorder=2.5)
         # bands first, then every mean line on top of every band
         for li, steps, mean, std in drawn:
             colour, _ = style_of(li)
@@ -385,7 +412,7 @@ def plot(panels, lines, runs, out_png, smooth, title, columns, ylabel):
                         zorder=3)
             else:
                 ax.plot(steps, mean, color=colour, linestyle=dash, linewidth=LINE_W, zorder=3)
-        if not drawn:
+        if not drawn and not partial:
             ax.text(0.5, 0.5, "no finite returns", transform=ax.transAxes, ha="center",
                     va="center", color="0.4")
         ax.set_title(panel)
@@ -393,8 +420,8 @@ def plot(panels, lines, runs, out_png, smooth, title, columns, ylabel):
         ax.set_axisbelow(True)
         for side in ("top", "right"):
             ax.spines[side].set_visible(False)
-        lo = min((d[1][0] for d in drawn), default=0)
-        hi = max((d[1][-1] for d in drawn), default=0)
+        lo = min([d[1][0] for d in drawn] + [d[1][0] for d in partial], default=0)
+        hi = max([d[1][-1] for d in drawn] + [d[1][-1] for d in partial], default=0)
         xmin, xmax = min(0, lo), hi  # curves start at step 0 unless the data start earlier
         if hi > lo:
             ax.set_xlim(xmin, xmax)
@@ -422,6 +449,9 @@ def plot(panels, lines, runs, out_png, smooth, title, columns, ylabel):
         colour, dash = style_of(li)
         handles.append(Line2D([], [], color=colour, linestyle=dash, linewidth=LINE_W))
     labels = [seed_label(line, panels, runs) for line in lines]
+    if any(not r["complete"] for per_seed in runs.values() for r in per_seed.values()):
+        handles.append(Line2D([], [], color="0.35", linestyle=":", linewidth=PARTIAL_W))
+        labels.append("unfinished seed (not in the mean)")
 
     fig.align_ylabels([ax for row in axes for ax in row if ax.get_visible()])
     layout(fig, axes, npan, handles, labels, title)
@@ -456,7 +486,9 @@ def main(argv=None):
                          "averaging across seeds (1 = none; default 1)")
     ap.add_argument("--title", default=None, metavar="TEXT", help="figure title (default none)")
     ap.add_argument("--columns", type=int, default=None, metavar="C",
-                    help="panels per row (default min(#panels, 4))")
+                    help="panels per row (default min(#panels, 3); the figure is at most "
+                         f"{FIG_W_MAX_IN:g} in wide unless panels would get narrower than "
+                         f"{MIN_PANEL_W_IN:g} in)")
     ap.add_argument("--ylabel", default="average return", metavar="TEXT",
                     help="y-axis label (default 'average return')")
     args = ap.parse_args(argv)

@@ -26,4 +26,7 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
 // "12m05s" below an hour, "3h07m" above; "?" for negative or non-finite seconds
 std::string format_duration(double seconds);
 
+// one POSIX shell word: 'it'\''s' (single quotes, each ' written as '\'')
+std::string shell_quote(const std::string& s);
+
 }  // namespace caerl

@@ -178,12 +178,11 @@ void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vect
   if (bad == 0 && r.eval_steps.empty()) r.problem = path + ": no evaluations (a header only)";
 }
 
-// timing.yaml's steps_per_s and cpu_s / steps into r (each left 0, unknown, when the file lacks
-// it; a value that is not a finite number >= 0 is named on stderr and left unknown too)
+// timing.yaml's steps_per_s, steps, wall_s and cpu_s into r (each left 0, unknown, when the file
+// lacks it; a value that is not a finite number >= 0 is named on stderr and left unknown too)
 void read_timing(const std::string& path, RunRecord& r) {
   std::ifstream f(path);
   std::string line;
-  double steps = 0.0, cpu = 0.0;
   int lineno = 0;
   auto value = [&](const char* key, double& out) {
     const std::size_t n = std::strlen(key);
@@ -200,10 +199,12 @@ void read_timing(const std::string& path, RunRecord& r) {
   while (std::getline(f, line)) {
     ++lineno;
     value("steps_per_s", r.steps_per_s);
-    value("steps", steps);
-    value("cpu_s", cpu);
+    value("steps", r.timing_steps);
+    value("wall_s", r.timing_wall_s);
+    value("cpu_s", r.timing_cpu_s);
   }
-  if (steps > 0 && cpu > 0) r.cpu_s_per_step = cpu / steps;
+  // a file with a rate but without wall_s: the session's wall clock from the two
+  if (r.timing_wall_s <= 0 && r.timing_steps > 0 && r.steps_per_s > 0) r.timing_wall_s = r.timing_steps / r.steps_per_s;
 }
 
 // "Hopper-v4__cae_td3__history-5__s3" -> "cae_td3__history-5"; the algorithm when the name has
@@ -230,6 +231,7 @@ RunRecord from_config(const std::string& dir, const std::string& config_path) {
   r.algo = c.algo.name;
   r.seed = c.seed;
   r.total_steps = c.train.total_steps;
+  r.run_total_steps = c.train.total_steps;
   r.group = group_of(fs::path(dir).filename().string(), r.env, r.algo, r.seed);
   return r;
 }
@@ -247,10 +249,35 @@ std::string num(double v, int digits = 2) {
   return buf;
 }
 
+// 600, 36,025 -> "36.0k" is too coarse for a step count, so: exact below 10,000 ("4,321"),
+// then k with one decimal only where it is exact ("36k", "36.5k", else "36,025"), M likewise
 std::string steps_short(std::int64_t s) {
+  const auto commas = [](std::int64_t v) {
+    std::string t = std::to_string(v);
+    for (int i = static_cast<int>(t.size()) - 3; i > 0; i -= 3) t.insert(static_cast<std::size_t>(i), ",");
+    return t;
+  };
   if (s >= 1000000 && s % 100000 == 0) return num(static_cast<double>(s) / 1e6, s % 1000000 ? 1 : 0) + "M";
-  if (s >= 1000) return num(static_cast<double>(s) / 1e3, s % 1000 ? 1 : 0) + "k";
-  return std::to_string(s);
+  if (s >= 1000 && s % 100 == 0) return num(static_cast<double>(s) / 1e3, s % 1000 ? 1 : 0) + "k";
+  return commas(s);
+}
+
+// LaTeX text-mode escape of a name (algorithm groups, env ids, observation models)
+std::string tex_text(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    switch (ch) {
+      case '_': case '&': case '%': case '#': case '$': case '{': case '}':
+        out += '\\';
+        out += ch;
+        break;
+      case '~': out += "\\textasciitilde{}"; break;
+      case '^': out += "\\textasciicircum{}"; break;
+      case '\\': out += "\\textbackslash{}"; break;
+      default: out += ch;
+    }
+  }
+  return out;
 }
 
 struct Cell {
@@ -266,6 +293,17 @@ void finish_cell(Cell& c) {
   double v = 0.0;
   for (const auto* r : c.done) v += (r->final_score - c.mean) * (r->final_score - c.mean);
   c.std = std::sqrt(v / static_cast<double>(c.done.size()));
+}
+
+// "20k, 100k" when the cell's runs have different budgets ("" when they agree)
+std::string budget_note(const Cell& c) {
+  std::set<std::int64_t> budgets;
+  for (const auto* r : c.done) budgets.insert(r->total_steps);
+  for (const auto* r : c.partial) budgets.insert(r->total_steps);
+  if (budgets.size() < 2) return "";
+  std::vector<std::string> parts;
+  for (auto b : budgets) parts.push_back(steps_short(b));
+  return join(parts, ", ");
 }
 
 std::string partial_note(const Cell& c) {
@@ -315,6 +353,13 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
   std::vector<std::string> problems;  // every bad row of every run, thrown together
   for (const auto& d : dirs) {
     RunRecord r = from_config(d, d + "/config.yaml");
+    // in a sweep root the plan is configs/<run>.yaml: a run finished at an older, smaller budget
+    // is partial against a larger plan, as `caerl sweep status` says (a run trained beyond a
+    // smaller plan is scored on its own budget)
+    const fs::path plan = fs::path(d).parent_path() / "configs" / (fs::path(d).filename().string() + ".yaml");
+    if (fs::exists(plan)) {
+      r.total_steps = std::max(r.total_steps, config::load_saved_run_config(plan.string()).train.total_steps);
+    }
     const sweep::RunStatus st = sweep::read_status(d, r.total_steps);
     r.state = st.state;
     // a run not known to be finished may be mid-row: running (appending), stopped (killed),
@@ -348,6 +393,17 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
       r.problem = "no evaluation at step >= " + num(from, 0) + ", the final " + num(100.0 * final_fraction, 0) + "%";
     }
     runs.push_back(std::move(r));
+  }
+  // one run per cell and seed: a second (another sweep root below runs_dir, a copy) would be
+  // averaged in twice
+  std::map<std::tuple<std::string, std::string, std::string, std::int64_t>, std::string> first_of;
+  for (const auto& r : runs) {
+    const auto [it, fresh] = first_of.try_emplace({r.obs, r.env, r.group, r.seed}, r.dir);
+    if (!fresh) {
+      problems.push_back(r.dir + ": a second run of " + r.env + " / " + r.obs + " / " + r.group + " / seed " +
+                         std::to_string(r.seed) + " (the first: " + it->second +
+                         "); a cell takes one run per seed: point caerl report at one sweep root");
+    }
   }
   CAERL_CHECK(problems.empty(), join(problems, "\n"));
   // a sweep root lists every run it was asked for in configs/: those without a run directory
@@ -420,19 +476,28 @@ std::vector<std::string> write_report(const ReportOptions& o) {
 
   const std::string pct = num(100.0 * o.final_fraction, 0);
   std::ostringstream md, tex, txt;  // txt: results.txt, the plain summary `caerl report` prints
-  md << "# Results\n\nGenerated by `caerl report " << o.runs_dir << "` from " << runs.size() << " run directories.\n\n"
+  std::size_t not_started = 0;
+  for (const auto& r : runs) not_started += r.state == "not started" ? 1u : 0u;
+  md << "# Results\n\nGenerated by `caerl report " << o.runs_dir << "` from " << runs.size() - not_started
+     << " run directories" << (not_started ? " (and " + std::to_string(not_started) + " planned runs not started)" : "")
+     << ".\n\n"
      << "**Protocol.** For each run (one seed), the score is the mean of its deterministic evaluation returns "
      << "(each the mean over the run's `eval.episodes` episodes) at the evaluations in the final " << pct
      << "% of its configured training steps (step >= " << num(1.0 - o.final_fraction, 2)
      << " x `train.total_steps`). A cell is the mean +- standard deviation (population, over seeds) of those "
      << "scores, over the runs that finished; `n` is the number of seeds. Runs that have not finished are "
-     << "listed in the cell with their step count and are not averaged in. The paper's Table 2 value "
-     << "(mean +- std over the final 200,000 steps, 5 seeds) is given beside each cell it has; its "
-     << "\"Pendulum-v4\" is Pendulum-v1. **Bold**: the best mean in the column.\n\n";
+     << "listed in the cell with their step count and are not averaged in. The paper's Table 2 value is "
+     << "given beside each cell it has, for reference, whatever the budget of our runs; the paper states it as "
+     << "\"the mean +- one standard deviation, calculated over the final 200,000 training steps for each random "
+     << "seed\" of 1M-step runs (100k for its Pendulum, window not restated; the number of seeds is not given, "
+     << "and its std may be over evaluations rather than over seeds). Its \"Pendulum-v4\" is shown under "
+     << "Pendulum-v1 (docs/experiments.md). **Bold**: the best mean in the column (ties all bold).\n\n";
   tex << "% generated by caerl report " << o.runs_dir << "\n% protocol: mean +- population std over seeds of each seed's mean "
-      << "evaluation return over the final " << pct << "% of training steps; paper values in parentheses\n"
+      << "evaluation return over the final " << pct << "% of training steps; n = seeds; paper values in parentheses\n"
+      << "% needs \\usepackage{booktabs}\n"
       << "\\begin{table*}[t]\n\\centering\n\\begin{tabular}{l" << std::string(envs.size(), 'c') << "}\n\\toprule\n";
-  for (const auto& e : envs) tex << " & " << e;
+  for (const auto& e : envs) tex << " & " << tex_text(e);
+  bool any_budget_note = false;
   tex << " \\\\\n";
 
   for (const auto& obs : obs_models) {
@@ -448,27 +513,26 @@ std::vector<std::string> write_report(const ReportOptions& o) {
     std::stable_sort(rows.begin(), rows.end(), [&](const std::string& a, const std::string& b) {
       return std::find(groups.begin(), groups.end(), a) < std::find(groups.begin(), groups.end(), b);
     });
-    // the best per column
-    std::map<std::string, std::string> best;
+    // the best mean per column, as printed (two decimals): ties are all bold
+    std::map<std::string, double> best;
     for (const auto& e : cols) {
       double top = -INFINITY;
       for (const auto& g : rows) {
         auto it = cells.find({obs, e, g});
-        if (it != cells.end() && !it->second.done.empty() && it->second.mean > top) {
-          top = it->second.mean;
-          best[e] = g;
-        }
+        if (it != cells.end() && !it->second.done.empty()) top = std::max(top, std::stod(num(it->second.mean)));
       }
+      best[e] = top;
     }
     md << "## Observation: `" << obs << "`\n\n| algorithm |";
     for (const auto& e : cols) md << " " << e << " |";
     md << "\n|---|";
     for (std::size_t i = 0; i < cols.size(); ++i) md << "---|";
     md << "\n";
-    tex << "\\midrule\n\\multicolumn{" << envs.size() + 1 << "}{c}{Observation: " << obs << "} \\\\\n\\midrule\n";
+    tex << "\\midrule\n\\multicolumn{" << envs.size() + 1 << "}{c}{Observation: " << tex_text(obs)
+        << "} \\\\\n\\midrule\n";
     for (const auto& g : rows) {
       md << "| " << g << " |";
-      tex << g;
+      tex << tex_text(g);
       for (const auto& e : envs) {
         auto it = cells.find({obs, e, g});
         const bool shown = std::find(cols.begin(), cols.end(), e) != cols.end();
@@ -479,10 +543,11 @@ std::vector<std::string> write_report(const ReportOptions& o) {
           if (!c.done.empty()) {
             const std::string v = num(c.mean) + " ± " + num(c.std);
             line += v + " (" + std::to_string(c.done.size()) + (c.done.size() == 1 ? " seed)" : " seeds)");
-            const bool b = best[e] == g;
+            const bool b = std::stod(num(c.mean)) == best[e];
             m = (b ? "**" + v + "**" : v) + " (n=" + std::to_string(c.done.size()) + ")";
-            const std::string tv = num(c.mean) + " \\pm " + num(c.std);
-            t = b ? "$\\mathbf{" + tv + "}$" : "$" + tv + "$";
+            // \\boldmath bolds the minus and \\pm too (\\mathbf bolds the digits only)
+            const std::string tv = "$" + num(c.mean) + " \\pm " + num(c.std) + "$";
+            t = (b ? "{\\boldmath" + tv + "}" : tv) + " {\\scriptsize $n{=}" + std::to_string(c.done.size()) + "$}";
           } else {
             m = "—";
             t = "--";
@@ -494,6 +559,12 @@ std::vector<std::string> write_report(const ReportOptions& o) {
             m += "<br>paper: " + num(pm) + " ± " + num(ps);
             line += "   paper " + num(pm) + " ± " + num(ps);
             t += " ($" + num(pm) + " \\pm " + num(ps) + "$)";
+          }
+          if (const std::string b = budget_note(c); !b.empty()) {
+            any_budget_note = true;
+            m += "<br>budgets differ: " + b + " (each seed scored on its own final " + pct + "%)";
+            line += "   budgets differ: " + b;
+            t += "$^\\S$";
           }
           if (!c.partial.empty()) {
             m += "<br>not finished: " + partial_note(c);
@@ -516,23 +587,26 @@ std::vector<std::string> write_report(const ReportOptions& o) {
     md << "\n";
   }
   tex << "\\bottomrule\n\\end{tabular}\n\\caption{Average return (mean $\\pm$ std over seeds of the mean evaluation "
-      << "return over the final " << pct << "\\% of training steps); the paper's values in parentheses; "
-      << "$^\\dagger$: some runs of the cell had not finished and are not included.}\n\\end{table*}\n";
+      << "return over the final " << pct << "\\% of training steps; population std; $n$ seeds); the paper's values "
+      << "in parentheses; $^\\dagger$: some runs of the cell had not finished and are not included"
+      << (any_budget_note ? "; $^\\S$: the cell's runs have different training budgets" : "") << ".}\n\\end{table*}\n";
 
   // cost: per algorithm group x env x obs
   md << "## Cost\n\nParameters: the paper's Table 3 rule (actor + one critic with their encoders and "
      << "normalisation layers) and the total (actor + both critics, targets not counted), from the run's "
-     << "config. Steps/s: the mean over the finished runs' last training session (`timing.yaml`: wall "
-     << "clock, everything included: environment, updates, evaluation, checkpoints), on this machine, "
-     << "one run per core. Hours per 1M steps = 1,000,000 / steps/s / 3600. Wall-clock figures include "
-     << "any time a run waited for a core it shared; CPU-hours per 1M steps (the session's CPU time "
-     << "over its steps, `cpu_s` in `timing.yaml`, all threads) leave that out. The paper's hours are "
+     << "config. Steps/s: the finished runs' last training sessions (`timing.yaml`: wall clock, everything "
+     << "included: environment, updates, evaluation, checkpoints) pooled, their steps over their seconds, "
+     << "with the range of the runs' own rates when they differ; measured as the runs ran, so a run that "
+     << "shared a core with others, or ran while the machine did other work, counts slower. Hours per 1M "
+     << "steps = 1,000,000 / steps/s / 3600. CPU-hours per 1M steps (the sessions' CPU time over their "
+     << "steps, `cpu_s` in `timing.yaml`, all threads, pooled likewise) leave waiting for a core out. The "
+     << "paper's hours are "
      << "its Table 3 (Hopper-v4 position-only, 1M steps, one V100 GPU).\n\n"
      << "| env | obs | algorithm | params (paper rule) | params (total) | steps/s | hours per 1M steps | CPU-hours per 1M steps | paper hours (V100) | paper params |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::ofstream cost_csv(out / "cost.csv");
-  cost_csv << "env,obs,group,params_paper_rule,params_total,steps_per_s,hours_per_1m,cpu_hours_per_1m,paper_hours,"
-              "paper_params\n";
+  cost_csv << "env,obs,group,params_paper_rule,params_total,steps_per_s,steps_per_s_min,steps_per_s_max,hours_per_1m,"
+              "cpu_hours_per_1m,paper_hours,paper_params\n";
   for (const auto& obs : obs_models) {
     for (const auto& e : envs) {
       for (const auto& g : groups) {
@@ -545,21 +619,27 @@ std::vector<std::string> write_report(const ReportOptions& o) {
         const auto model = envs::ObsModel::parse(cfg.env.obs, spec);
         const auto algo = algos::make_algorithm(cfg, {model.dim(), spec.act_dim});
         const auto p = algo->params();
-        // the mean over the finished runs that have the figure (0 when none has it)
-        const auto mean_known = [&](double RunRecord::*field) {
-          double sum = 0.0;
-          int n = 0;
-          for (const auto* r : c.done) {
-            if (r->*field > 0) {
-              sum += r->*field;
-              ++n;
-            }
+        // pooled over the finished runs that have the figures: total steps over total seconds (a
+        // mean of rates would weigh a short session like a long one); 0 when none has them
+        double steps = 0.0, wall = 0.0, cpu_steps = 0.0, cpu_s = 0.0;
+        double lo = INFINITY, hi = 0.0;
+        for (const auto* r : c.done) {
+          if (r->timing_steps > 0 && r->timing_wall_s > 0) {
+            steps += r->timing_steps;
+            wall += r->timing_wall_s;
+            lo = std::min(lo, r->timing_steps / r->timing_wall_s);
+            hi = std::max(hi, r->timing_steps / r->timing_wall_s);
           }
-          return n > 0 ? sum / n : 0.0;
-        };
-        const double sps = mean_known(&RunRecord::steps_per_s);
-        const double cpu = mean_known(&RunRecord::cpu_s_per_step);
+          if (r->timing_steps > 0 && r->timing_cpu_s > 0) {
+            cpu_steps += r->timing_steps;
+            cpu_s += r->timing_cpu_s;
+          }
+        }
+        const double sps = wall > 0 ? steps / wall : 0.0;
+        const double cpu = cpu_steps > 0 ? cpu_s / cpu_steps : 0.0;
         const std::string cpu_hours = cpu > 0 ? num(cpu * 1e6 / 3600.0) : "-";
+        std::string sps_md = sps > 0 ? num(sps, 1) : "-";
+        if (sps > 0 && num(lo, 1) != num(hi, 1)) sps_md += " (" + num(lo, 1) + "–" + num(hi, 1) + ")";
         std::string paper_h = "-", paper_p = "-";
         if (e == "Hopper-v4" && obs == "position") {
           for (const auto& pc : kTable3) {
@@ -571,10 +651,13 @@ std::vector<std::string> write_report(const ReportOptions& o) {
         }
         const std::string hours = sps > 0 ? num(1e6 / sps / 3600.0) : "-";
         md << "| " << e << " | " << obs << " | " << g << " | " << p.paper_rule << " | " << p.total << " | "
-           << (sps > 0 ? num(sps, 1) : "-") << " | " << hours << " | " << cpu_hours << " | " << paper_h << " | "
-           << paper_p << " |\n";
-        cost_csv << e << "," << obs << "," << g << "," << p.paper_rule << "," << p.total << "," << num(sps, 3) << ","
-                 << hours << "," << cpu_hours << "," << paper_h << "," << paper_p << "\n";
+           << sps_md << " | " << hours << " | " << cpu_hours << " | " << paper_h << " | " << paper_p << " |\n";
+        // unknown figures are empty cells (not 0, not "-")
+        const auto csv = [](const std::string& v) { return v == "-" ? std::string() : v; };
+        cost_csv << e << "," << obs << "," << g << "," << p.paper_rule << "," << p.total << ","
+                 << (sps > 0 ? num(sps, 3) : "") << "," << (sps > 0 ? num(lo, 3) : "") << ","
+                 << (sps > 0 ? num(hi, 3) : "") << "," << csv(hours) << "," << csv(cpu_hours) << ","
+                 << csv(paper_h) << "," << csv(paper_p) << "\n";
       }
     }
   }
@@ -595,7 +678,8 @@ std::vector<std::string> write_report(const ReportOptions& o) {
     any_constant = any_constant || r.constant_final;
     runs_csv << rel << "," << r.env << "," << r.obs << "," << r.group << "," << r.algo << "," << r.seed << ","
              << r.state << "," << r.steps_done << "," << r.total_steps << ","
-             << (r.complete() ? num(r.final_score, 4) : "") << "," << r.final_evals << "," << num(r.steps_per_s, 3)
+             << (r.complete() ? num(r.final_score, 4) : "") << "," << r.final_evals << ","
+             << (r.steps_per_s > 0 ? num(r.steps_per_s, 3) : "")
              << "," << (r.constant_final ? 1 : 0) << "\n";
     auto [it, fresh] = curves.try_emplace(r.obs);
     if (fresh) {
@@ -628,8 +712,9 @@ std::vector<std::string> write_report(const ReportOptions& o) {
   for (const auto& obs : obs_models) {
     const std::string csv = (out / ("curves_" + obs + ".csv")).string();
     const std::string png = (out / ("curves_" + obs + ".png")).string();
-    const std::string cmd = o.python + " " + o.plot_script + " '" + csv + "' --out '" + png + "' --smooth " +
-                            std::to_string(o.smooth) + " --title 'Observation: " + obs + "' --ylabel 'average return (evaluation)'";
+    const std::string cmd = shell_quote(o.python) + " " + shell_quote(o.plot_script) + " " + shell_quote(csv) +
+                            " --out " + shell_quote(png) + " --smooth " + std::to_string(o.smooth) + " --title " +
+                            shell_quote("Observation: " + obs) + " --ylabel 'average return (evaluation)'";
     bool drawn = false;
     if (o.plots) {
       if (!fs::exists(o.python) || !fs::exists(o.plot_script)) {

@@ -32,7 +32,10 @@ struct RunRecord {
   std::string config_path;            // <dir>/config.yaml, or the sweep's configs/<run>.yaml
   std::string env, obs, algo, group;  // group: the line label ("cae_td3", "cae_td3__history-5")
   std::int64_t seed = 0;
+  // the budget: config.yaml's, or the sweep's configs/<run>.yaml's when that is larger (a sweep
+  // re-planned with more steps: the run is partial until resumed, as `caerl sweep status` says)
   std::int64_t total_steps = 0;
+  std::int64_t run_total_steps = 0;   // config.yaml's
   std::int64_t steps_done = 0;
   // as `caerl sweep status` (done, running, partial, ...), and two of its own for runs that say
   // they finished: incomplete (metrics.csv has no evaluations: empty or a header only) and
@@ -44,14 +47,18 @@ struct RunRecord {
   double final_score = 0.0;           // mean eval return over the final window (done runs)
   int final_evals = 0;                // evaluations in that window
   bool constant_final = false;        // >= 3 of them, all exactly equal: the policy did not change
-  double steps_per_s = 0.0;           // timing.yaml of the last session (0: unknown)
-  double cpu_s_per_step = 0.0;        // ... its cpu_s / steps (0: unknown, an older timing.yaml)
+  // timing.yaml of the last training session (0: unknown)
+  double steps_per_s = 0.0;
+  double timing_steps = 0.0, timing_wall_s = 0.0;
+  double timing_cpu_s = 0.0;          // 0 also for a timing.yaml from before cpu_s existed
   bool complete() const { return state == "done"; }
 };
 
 // every run directory (a directory holding config.yaml and metrics.csv) under `runs_dir`,
 // sorted by path, then the runs a sweep root lists in configs/ that have no run directory yet
-// (state "not started"); `final_fraction` (in (0, 1]) picks the scoring window. Every row of
+// (state "not started"); `final_fraction` (in (0, 1]) picks the scoring window. Two runs of the
+// same observation model, env, group and seed (e.g. two sweep roots below runs_dir) are an error
+// naming both. Every row of
 // metrics.csv must be one evaluation: the header's number of cells, an integer step after the
 // previous row's and within train.total_steps, finite numbers in the eval/* columns; the bad
 // rows of all runs are thrown together, one "DIR/metrics.csv:LINE: ..." per line.

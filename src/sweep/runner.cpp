@@ -416,15 +416,6 @@ int run_local(const Sweep& s, const LocalOptions& o) {
 
 namespace {
 
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') out += "'\\''";
-    else out += c;
-  }
-  return out + "'";
-}
-
 // "0-3,5,7-9"
 std::string index_ranges(const std::vector<std::size_t>& idx) {
   std::string out;

@@ -7,7 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -23,15 +25,16 @@ namespace {
 constexpr const char* kHeader = "step,eval/return_mean,eval/return_std\n";
 
 // a td3 run on Pendulum-v1 (300 steps) under <root>/<name>, with this metrics.csv and
-// status.yaml state; returns the run directory
+// status.yaml state (and further --set overrides); returns the run directory
 std::string make_run(const std::string& root, const std::string& name, const std::string& metrics,
-                     const std::string& state = "finished", int step = 300, int seed = 0) {
+                     const std::string& state = "finished", int step = 300, int seed = 0,
+                     const std::vector<std::string>& sets = {}) {
   const std::string d = root + "/" + name;
   std::filesystem::create_directories(d);
-  const auto cfg =
-      config::parse_run_config_string("", "t",
-                                      {"algo.name=td3", "env.id=Pendulum-v1", "env.obs=position",
-                                       "train.total_steps=300", "seed=" + std::to_string(seed)});
+  std::vector<std::string> all = {"algo.name=td3", "env.id=Pendulum-v1", "env.obs=position", "train.total_steps=300",
+                                  "seed=" + std::to_string(seed)};
+  all.insert(all.end(), sets.begin(), sets.end());
+  const auto cfg = config::parse_run_config_string("", "t", all);
   std::ofstream(d + "/config.yaml") << config::to_yaml(cfg);
   std::ofstream(d + "/metrics.csv") << metrics;
   std::ofstream(d + "/status.yaml") << "state: " << state << "\nstep: " << step << "\n";
@@ -138,8 +141,8 @@ TEST_CASE("report: the bad rows of every run are reported together", "[unit][rep
   TempDir dir("report_test");
   const std::string root = dir.path() + "/runs";
   const std::string a = make_run(root, "a", std::string(kHeader) + "0,x,1\n100,-1,1\n100,-1,1\n");
-  make_run(root, "b", good_rows());
-  const std::string c = make_run(root, "c", std::string(kHeader) + "0,nan,1\n");
+  make_run(root, "b", good_rows(), "finished", 300, 1);
+  const std::string c = make_run(root, "c", std::string(kHeader) + "0,nan,1\n", "finished", 300, 2);
   CHECK(collect_error(root) ==
         a + "/metrics.csv:2: column eval/return_mean: 'x' is not a number\n" + a +
             "/metrics.csv:4: step 100 repeats the step of line 3 (100): a duplicated or "
@@ -240,4 +243,108 @@ TEST_CASE("report: the final fraction must be a number in (0, 1]", "[unit][repor
   CHECK_THROWS_WITH(report::collect_runs(root, std::nan("")),
                     "final fraction: expected a number in (0, 1], got nan");
   CHECK(report::collect_runs(root, 1.0).size() == 1);
+}
+
+namespace {
+
+report::ReportOptions options_for(const TempDir& dir, const std::string& root) {
+  report::ReportOptions o;
+  o.runs_dir = root;
+  o.out_dir = dir.path() + "/report";
+  o.plots = false;
+  return o;
+}
+
+// the underscores of `tex` outside math ($...$) and comment lines that are not escaped
+std::vector<std::string> bare_underscores(const std::string& tex) {
+  std::vector<std::string> bad;
+  std::istringstream in(tex);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("%", 0) == 0) continue;
+    bool math = false;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      if (line[i] == '$' && (i == 0 || line[i - 1] != '\\')) math = !math;
+      if (line[i] == '_' && !math && (i == 0 || line[i - 1] != '\\')) bad.push_back(line);
+    }
+  }
+  return bad;
+}
+
+}  // namespace
+
+TEST_CASE("report: results.tex escapes names, bolds whole cells and every tie, and gives n", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  make_run(root, "Pendulum-v1__td3__s0", good_rows());
+  make_run(root, "Pendulum-v1__td3__s1", good_rows(), "finished", 300, 1);
+  make_run(root, "Pendulum-v1__fw_td3__s0", good_rows(), "finished", 300, 0, {"algo.name=fw_td3"});
+  const auto o = options_for(dir, root);
+  report::write_report(o);
+  const std::string tex = read_file(o.out_dir + "/results.tex");
+  CHECK_THAT(tex, Catch::Contains("fw\\_td3 & {\\boldmath$-900.00 \\pm 0.00$} {\\scriptsize $n{=}1$} ($-160.70 \\pm 10.44$)"));
+  CHECK_THAT(tex, Catch::Contains("td3 & {\\boldmath$-900.00 \\pm 0.00$} {\\scriptsize $n{=}2$}"));
+  CHECK_THAT(tex, Catch::Contains("\\usepackage{booktabs}"));
+  CHECK(bare_underscores(tex).empty());
+  const std::string md = read_file(o.out_dir + "/results.md");
+  CHECK_THAT(md, Catch::Contains("| fw_td3 | **-900.00 ± 0.00** (n=1)"));
+  CHECK_THAT(md, Catch::Contains("| td3 | **-900.00 ± 0.00** (n=2)"));
+}
+
+TEST_CASE("report: a run finished at a smaller budget than its sweep now plans is partial", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  make_run(root, "Pendulum-v1__td3__s0", good_rows());
+  std::filesystem::create_directories(root + "/configs");
+  std::ofstream(root + "/configs/Pendulum-v1__td3__s0.yaml")
+      << config::to_yaml(config::parse_run_config_string(
+             "", "t", {"algo.name=td3", "env.id=Pendulum-v1", "env.obs=position", "train.total_steps=600", "seed=0"}));
+  const auto runs = report::collect_runs(root, 0.2);
+  REQUIRE(runs.size() == 1);
+  CHECK(runs[0].state == "partial");
+  CHECK(runs[0].total_steps == 600);
+  CHECK(runs[0].run_total_steps == 300);
+  const auto o = options_for(dir, root);
+  report::write_report(o);
+  CHECK_THAT(read_file(o.out_dir + "/results.md"), Catch::Contains("not finished: s0 partial at 300/600"));
+}
+
+TEST_CASE("report: two runs of one cell and seed are an error naming both", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  const std::string a = make_run(root + "/sweep_a", "Pendulum-v1__td3__s0", good_rows());
+  const std::string b = make_run(root + "/sweep_b", "Pendulum-v1__td3__s0", good_rows());
+  CHECK(collect_error(root) == b + ": a second run of Pendulum-v1 / position / td3 / seed 0 (the first: " + a +
+                                   "); a cell takes one run per seed: point caerl report at one sweep root");
+}
+
+TEST_CASE("report: a cell of runs with different budgets says so", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  make_run(root, "Pendulum-v1__td3__s0", good_rows());
+  make_run(root, "Pendulum-v1__td3__s1", good_rows() + "400,-800,1\n500,-700,1\n600,-600,1\n", "finished", 600, 1,
+           {"train.total_steps=600"});
+  const auto runs = report::collect_runs(root, 0.2);
+  REQUIRE(runs.size() == 2);
+  CHECK(runs[1].final_score == Approx(-650.0));  // steps 500 and 600 (>= 480)
+  const auto o = options_for(dir, root);
+  report::write_report(o);
+  CHECK_THAT(read_file(o.out_dir + "/results.md"),
+             Catch::Contains("**-775.00 ± 125.00** (n=2)<br>budgets differ: 300, 600 "
+                             "(each seed scored on its own final 20%)"));
+  CHECK_THAT(read_file(o.out_dir + "/results.tex"), Catch::Contains("$^\\S$"));
+}
+
+TEST_CASE("report: steps/s pools the runs' sessions (steps over seconds) and shows their range", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  const std::string a = make_run(root, "Pendulum-v1__td3__s0", good_rows());
+  const std::string b = make_run(root, "Pendulum-v1__td3__s1", good_rows(), "finished", 300, 1);
+  std::ofstream(a + "/timing.yaml") << "steps: 1000\nwall_s: 10\nsteps_per_s: 100\ncpu_s: 9\n";
+  std::ofstream(b + "/timing.yaml") << "steps: 100\nwall_s: 2\nsteps_per_s: 50\ncpu_s: 2\n";
+  const auto o = options_for(dir, root);
+  report::write_report(o);
+  // 1100 steps in 12 s: 91.7 steps/s, 3.03 h per 1M steps (a mean of the rates would say 75.0,
+  // 3.70 h); CPU: 11 s over 1100 steps, 2.78 h
+  CHECK_THAT(read_file(o.out_dir + "/results.md"), Catch::Contains("| 91.7 (50.0–100.0) | 3.03 | 2.78 |"));
+  CHECK_THAT(read_file(o.out_dir + "/cost.csv"), Catch::Contains(",91.667,50.000,100.000,3.03,2.78,,\n"));
 }
