@@ -118,7 +118,7 @@ def main():
     p = bench_parser(batch=64, updates=5, rounds=3)
     p.add_argument("--seq-len", type=int, default=64)
     p.add_argument("--hidden", type=int, default=128)
-    p.add_argument("--warmup", type=int, default=2)
+    p.add_argument("--warmup", type=int, default=20)  # as the C++ side (and bench_common)
     a = p.parse_args()
     rng = seeded(a)
     od, ad, T, B = a.obs_dim, a.act_dim, a.seq_len, a.batch

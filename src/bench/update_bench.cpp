@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <iterator>
 #include <array>
 #include <charconv>
 #include <chrono>
@@ -38,9 +39,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// as Python's statistics.median (the mean of the two middle values of an even count)
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
+  const std::size_t k = v.size() / 2;
+  return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
 }
 
 // fills the buffer with random-policy steps of the real env
@@ -404,6 +407,18 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
   if (run_python && cae && !std::filesystem::exists(script)) {
     r.python_note = "python: no reference for " + o.algo + " yet (" + script + " not found): skipped";
     run_python = false;
+  }
+  // the references take their sizes from the command line below, nothing else: an override of
+  // anything else (a layer size, train.critic_threads) would be compared with the default
+  for (const auto& set : o.sets) {
+    static const char* const kMirrored[] = {"algo.history", "algo.rmf.seq_len", "algo.cae.action_history",
+                                            "train.batch_size"};
+    const std::string key = trim(set.substr(0, set.find('=')));
+    if (run_python && std::find(std::begin(kMirrored), std::end(kMirrored), key) == std::end(kMirrored)) {
+      r.python_note = "python: the reference has fixed sizes and one thread; --set " + key +
+                      " is not mirrored there: skipped (no ratio)";
+      run_python = false;
+    }
   }
   if (run_python && cae && cfg.algo.cae.variant != 0) {
     r.python_note = "python: the reference is the main design (variant 0), not algo.cae.variant " +

@@ -251,7 +251,9 @@ void add_bench_command(CLI::App& app) {
       ->check(one_of(envs::env_ids()));
   upd->add_option("--obs", u->obs, "Observation model")->capture_default_str()->check(observation_model());
   upd->add_option("--batch", u->batch, "Batch size (default: the algorithm's)")->check(positive_integer());
-  upd->add_option("--set", u->sets, "Config override for the algorithm, e.g. --set algo.cae.channels=16")
+  upd->add_option("--set", u->sets, "Config override for the algorithm, e.g. --set algo.cae.channels=16 (the Python reference "
+                  "mirrors only algo.history, algo.rmf.seq_len, algo.cae.action_history and train.batch_size; "
+                  "with any other key it is skipped)")
       ->allow_extra_args(false);
   upd->add_option("--updates", u->updates, "Updates per round")->capture_default_str()->check(positive_integer());
   upd->add_option("--rounds", u->rounds, "Rounds (median reported)")->capture_default_str()->check(positive_integer());

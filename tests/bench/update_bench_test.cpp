@@ -182,3 +182,20 @@ TEST_CASE("python reference: a failing command or a missing rate line is an erro
                     "bench: the Python reference printed no line 'python td3: <rate> updates/s' (a finite rate > 0): "
                     "echo 'python td3: 42junk updates/s'\npython td3: 42junk updates/s\n");
 }
+
+TEST_CASE("python reference: skipped, saying why, when --set changes what it does not mirror", "[unit][bench]") {
+  bench::UpdateBenchOptions o;
+  o.algo = "td3";
+  o.env = "Pendulum-v1";
+  o.updates = 1;
+  o.rounds = 1;
+  o.python = "/nonexistent/python3";  // would throw if it were run
+  o.script_dir = "/nonexistent";
+  o.sets = {"algo.hidden=[16, 16]", "train.batch_size=32"};
+  const auto r = bench::bench_update(o);
+  CHECK(r.python_updates_per_s == 0.0);
+  CHECK(r.python_note ==
+        "python: the reference has fixed sizes and one thread; --set algo.hidden is not mirrored there: skipped "
+        "(no ratio)");
+  CHECK(r.batch == 32);
+}
