@@ -443,9 +443,10 @@ TEST_CASE("lstm_td3 with the reference sizes: history 5 and the parameter counts
   const auto cfg_oa = config::parse_run_config_string(
       "", "test", {"algo.name=lstm_td3", "algo.lstm.critic_past_actions=true"});
   CHECK(algos::make_algorithm(cfg_oa, {5, 3})->params().total == 183'811 + 2 * 183'937);
-  // history 0 has no memory to read
-  const auto cfg0 =
-      config::parse_run_config_string("", "test", {"algo.name=lstm_td3", "algo.history=0"});
+  // history 0 has no memory to read: the config refuses it (tests/config), and so does the agent
+  // when a program builds the config itself
+  auto cfg0 = cfg;
+  cfg0.algo.history = 0;
   CHECK_THROWS_WITH(algos::make_algorithm(cfg0, {5, 3}),
                     Catch::Contains("lstm_td3 needs a history of at least 1 step"));
 }

@@ -323,6 +323,15 @@ TEST_CASE("checks across fields name the field the user wrote", "[unit][config]"
             .algo.cae.variant == 3);
   CHECK_FALSE(parse_run_config_string("algo: {name: cae_td3, cae: {action_history: false}}\n", "t.yaml", {})
                   .algo.cae.action_history);
+  CHECK(errors_of_text("algo: {name: td3, history: 3}\n") ==
+        "t.yaml:1:28: algo.history: td3 sees the current observation only (history 0); use fw_td3 for a window, "
+        "got 3");
+  CHECK(errors_of_text("algo: {name: rmf}\n", {"algo.history=4"}) ==
+        "--set algo.history=4: algo.history: rmf summarises the past in its RNN state (history 0; its training "
+        "subsequences are algo.rmf.seq_len steps), got 4");
+  CHECK(errors_of_text("algo:\n  name: lstm_td3\n  history: 0\n") ==
+        "t.yaml:3:12: algo.history: lstm_td3 needs a history of at least 1 step, got 0");
+  CHECK(parse_run_config_string("algo: {name: td3, history: 0}\n", "t.yaml", {}).algo.history == 0);
   CHECK(errors_of_text("train: {batch_size: 512}\nbuffer: {capacity: 100}\n") ==
         "t.yaml:1:21: train.batch_size: larger than buffer.capacity (100), got 512");
   CHECK(errors_of_text("algo: {name: cae_td3, history: 100}\nbuffer: {capacity: 40}\ntrain: {batch_size: 8}\n") ==
