@@ -163,7 +163,17 @@ class CsvFile {
  public:
   CsvFile(const std::string& path, const std::string& header, bool resume, std::int64_t offset)
       : path_(path) {
-    if (resume && fs::exists(path)) {
+    if (resume) {
+      // the checkpoint says how much of the file it covers: a file missing or shorter than that
+      // was truncated or replaced since (resize_file would pad it with NUL bytes, a fresh one
+      // would drop every earlier row): refuse rather than lose or invent rows
+      std::error_code ec;
+      const std::uintmax_t size = fs::file_size(path, ec);
+      CAERL_CHECK(!ec, path, ": missing, but the checkpoint covers ", offset,
+                  " bytes of it; restore the file or start the run afresh (remove the run directory)");
+      CAERL_CHECK(size >= static_cast<std::uintmax_t>(offset), path, ": ", size, " bytes, but the checkpoint covers ",
+                  offset, "; the file was truncated or replaced after the checkpoint; restore it or start the run "
+                  "afresh (remove the run directory)");
       fs::resize_file(path, static_cast<std::uintmax_t>(offset));
       f_ = std::fopen(path.c_str(), "a");
     } else {
@@ -375,6 +385,7 @@ class Run {
     std::vector<double> ad(action_.begin(), action_.end());
     const envs::StepResult r = env_->step(ad);
     to_float(env_->observation());
+    check_env_output(r);
     buffer_->add_step(action_.data(), static_cast<float>(r.reward), r.terminated, r.truncated, obs_f_.data());
     hist_->push(action_.data(), obs_f_.data());
     prev_action_ = action_;
@@ -395,6 +406,31 @@ class Run {
       last_ep_return_ = ep_return_;
       begin_episode();
     }
+  }
+
+  // a diverged simulation. Gymnasium's envs end the episode on a non-finite state (Ant-v4 and
+  // InvertedPendulum-v4 by their health rule, Hopper-v4 and Walker2d-v4 through their ranges), so
+  // its last observation may hold NaN or inf: a terminal next state is never bootstrapped, but
+  // the critic still evaluates it, so those entries are stored as 0 (logged). A non-finite reward,
+  // or a non-finite observation the episode goes on from, cannot be learned from: the run stops
+  // before storing it (checkpoints/latest.ckpt stays the last good state)
+  void check_env_output(const envs::StepResult& r) {
+    const long long t = static_cast<long long>(t_) + 1;
+    CAERL_CHECK(std::isfinite(r.reward), env_->env().id(), ": step ", t, ": the environment returned a non-finite reward (",
+                r.reward, "): the simulation diverged; stopped before storing it");
+    int bad = 0;
+    for (float& v : obs_f_) {
+      if (!std::isfinite(v)) {
+        ++bad;
+        v = 0.0f;
+      }
+    }
+    if (bad == 0) return;
+    CAERL_CHECK(r.terminated, env_->env().id(), ": step ", t, ": the environment returned ", bad,
+                " non-finite observation entries without ending the episode: the simulation diverged; stopped "
+                "before storing them");
+    log_->warn("step {}: the terminal observation had {} non-finite entries (the simulation diverged; the env "
+               "ended the episode); stored as 0, which a terminal transition never bootstraps from", t, bad);
   }
 
   void update() {

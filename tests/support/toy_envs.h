@@ -1,6 +1,9 @@
 // Tiny envs for behaviour tests, registered explicitly (register_toy_envs()):
 //   ToyBandit-v0  one-step contextual bandit: obs c ~ U(-1, 1), reward -(a - c)^2
-//   ToyNaN-v0     like the bandit but the reward is NaN: training must stop with a clear error
+//   ToyNaN-v0     like the bandit but the reward is NaN: training must stop at once, storing nothing
+//   ToyHuge-v0    like the bandit but the reward is 1e30: the critic's loss overflows (inf)
+//   ToyNaNObs-v0  like the bandit but the terminal observation is NaN (a diverged simulation that
+//                 ends the episode, as Ant-v4 does): stored as 0, training goes on
 #pragma once
 
 #include <cmath>
@@ -8,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "envs/env.h"
 #include "envs/registry.h"
@@ -30,7 +34,8 @@ class BanditEnv : public envs::Env {
     s.velocity = {1, 0};
     return s;
   }
-  explicit BanditEnv(const std::string& id, bool nan_reward) : Env(make_spec(id)), nan_(nan_reward) {}
+  enum class Mode { kPlain, kNanReward, kHugeReward, kNanFinalObs };
+  explicit BanditEnv(const std::string& id, Mode mode) : Env(make_spec(id)), mode_(mode) {}
   std::vector<double> state() const override { return {c_}; }
 
  protected:
@@ -44,9 +49,11 @@ class BanditEnv : public envs::Env {
   }
   envs::StepResult step_model(const double* a) override {
     envs::StepResult r;
-    r.reward = nan_ ? std::numeric_limits<double>::quiet_NaN() : -(a[0] - c_) * (a[0] - c_);
+    r.reward = mode_ == Mode::kNanReward    ? std::numeric_limits<double>::quiet_NaN()
+               : mode_ == Mode::kHugeReward ? 1e30
+                                            : -(a[0] - c_) * (a[0] - c_);
     r.terminated = true;
-    obs_[0] = 0.0;
+    obs_[0] = mode_ == Mode::kNanFinalObs ? std::numeric_limits<double>::quiet_NaN() : 0.0;
     return r;
   }
   std::string save_model_state() const override {
@@ -55,7 +62,7 @@ class BanditEnv : public envs::Env {
   void load_model_state(const std::string& b) override { std::memcpy(&c_, b.data(), sizeof c_); }
 
  private:
-  bool nan_;
+  Mode mode_;
   double c_ = 0.0;
 };
 
@@ -118,10 +125,15 @@ inline void register_toy_envs() {
   static bool done = false;
   if (done) return;
   done = true;
-  envs::register_env(BanditEnv::make_spec("ToyBandit-v0"),
-                     [](const std::string&) { return std::make_unique<BanditEnv>("ToyBandit-v0", false); });
-  envs::register_env(BanditEnv::make_spec("ToyNaN-v0"),
-                     [](const std::string&) { return std::make_unique<BanditEnv>("ToyNaN-v0", true); });
+  using Mode = BanditEnv::Mode;
+  for (const auto& [id, mode] : {std::pair{"ToyBandit-v0", Mode::kPlain}, std::pair{"ToyNaN-v0", Mode::kNanReward},
+                                 std::pair{"ToyHuge-v0", Mode::kHugeReward},
+                                 std::pair{"ToyNaNObs-v0", Mode::kNanFinalObs}}) {
+    const std::string name = id;
+    const Mode m = mode;
+    envs::register_env(BanditEnv::make_spec(name),
+                       [name, m](const std::string&) { return std::make_unique<BanditEnv>(name, m); });
+  }
   envs::register_env(CueEnv::make_spec(), [](const std::string&) { return std::make_unique<CueEnv>(); });
 }
 

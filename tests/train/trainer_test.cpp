@@ -153,7 +153,7 @@ TEST_CASE("checkpoints from another config or truncated files are refused", "[un
 }
 
 TEST_CASE("non-finite losses stop the run with a clear error and a checkpoint", "[unit][train]") {
-  const auto cfg = toy_config("ToyNaN-v0", 1000);
+  const auto cfg = toy_config("ToyHuge-v0", 1000);  // rewards of 1e30: the squared error overflows
   CHECK_THROWS_WITH(train::train(cfg, quiet("test_runs/nan")),
                     Catch::Contains("non-finite loss at step 200"));
   CHECK(fs::exists("test_runs/nan/checkpoints/failed_step_200.ckpt"));
@@ -167,6 +167,42 @@ TEST_CASE("non-finite losses stop the run with a clear error and a checkpoint", 
   late.train.checkpoint_every = 1000;
   CHECK_THROWS_WITH(train::train(late, quiet("test_runs/nan_late")),
                     Catch::Contains("there is no earlier checkpoint"));
+}
+
+TEST_CASE("a non-finite reward stops the run before it is stored; a non-finite terminal observation is stored as 0",
+          "[unit][train]") {
+  CHECK_THROWS_WITH(train::train(toy_config("ToyNaN-v0", 1000), quiet("test_runs/nan_reward")),
+                    Catch::Contains("ToyNaN-v0: step 1: the environment returned a non-finite reward (nan): the "
+                                    "simulation diverged; stopped before storing it"));
+  CHECK(slurp("test_runs/nan_reward/status.yaml").find("state: failed") != std::string::npos);
+  CHECK_FALSE(fs::exists("test_runs/nan_reward/checkpoints/latest.ckpt"));
+  // the episode ended on the diverged state: trained on, with finite losses, and logged
+  const auto r = train::train(toy_config("ToyNaNObs-v0", 400), quiet("test_runs/nan_obs"));
+  CHECK(r.completed);
+  CHECK(std::isfinite(r.last_eval_return));
+  CHECK_THAT(slurp("test_runs/nan_obs/log.txt"),
+             Catch::Contains("step 1: the terminal observation had 1 non-finite entries"));
+}
+
+TEST_CASE("resuming refuses a metrics.csv or episodes.csv that is missing or shorter than the checkpoint says",
+          "[unit][train]") {
+  auto cfg = toy_config("ToyBandit-v0", 400);
+  train::train(cfg, quiet("test_runs/csv_gone"));
+  auto longer = cfg;
+  longer.train.total_steps = 800;
+  train::TrainOptions o;
+  o.run_dir = "test_runs/csv_gone";
+  o.quiet = true;
+  o.resume = true;
+  const std::string metrics = slurp("test_runs/csv_gone/metrics.csv");
+  fs::remove("test_runs/csv_gone/metrics.csv");
+  CHECK_THROWS_WITH(train::train(longer, o), Catch::Contains("test_runs/csv_gone/metrics.csv: missing, but the "
+                                                             "checkpoint covers"));
+  { std::ofstream("test_runs/csv_gone/metrics.csv", std::ios::binary) << metrics.substr(0, metrics.size() / 2); }
+  CHECK_THROWS_WITH(train::train(longer, o),
+                    Catch::Contains("the file was truncated or replaced after the checkpoint"));
+  { std::ofstream("test_runs/csv_gone/metrics.csv", std::ios::binary) << metrics; }
+  CHECK(train::train(longer, o).steps == 800);
 }
 
 TEST_CASE("caerl eval evaluates a run's checkpoint", "[unit][train]") {
