@@ -209,23 +209,25 @@ def curve(per_seed, smooth):
     if not seeds:
         return None
     steps = np.unique(np.concatenate([s for s, _ in seeds]))
+    on_grid = []  # (where the seed counts, its values there)
     total = np.zeros(len(steps))
-    total_sq = np.zeros(len(steps))
     n = np.zeros(len(steps), dtype=np.int64)
     for s, r in seeds:
         inside = (steps >= s[0]) & (steps <= s[-1])
         v = np.interp(steps[inside], s, r)
+        on_grid.append((inside, v))
         total[inside] += v
-        total_sq[inside] += v * v
         n[inside] += 1
-    mean = total / n
-    var = np.maximum(total_sq / n - mean * mean, 0.0)
-    return steps, mean, np.sqrt(var), n
+    mean = total / n  # every step of the union lies in some seed's range: n >= 1
+    sq = np.zeros(len(steps))
+    for inside, v in on_grid:
+        sq[inside] += (v - mean[inside]) ** 2
+    return steps, mean, np.sqrt(sq / n), n
 
 
 def seed_label(line, panels, runs):
-    """`label (5 seeds)` / `label (3 seeds + 2 partial)`; when the panels differ, the range of
-    the per-panel counts, e.g. `label (3-5 seeds + 0-2 partial)`."""
+    """`label (5 seeds)` / `label (3 seeds + 2 unfinished)`; when the panels differ, the range of
+    the per-panel counts, e.g. `label (3-5 seeds + 0-2 unfinished)`."""
     counts = []
     for p in panels:
         per_seed = runs.get((p, line))
@@ -449,7 +451,7 @@ def plot(panels, lines, runs, out_png, smooth, title, columns, ylabel):
         colour, dash = style_of(li)
         handles.append(Line2D([], [], color=colour, linestyle=dash, linewidth=LINE_W))
     labels = [seed_label(line, panels, runs) for line in lines]
-    if any(not r["complete"] for per_seed in runs.values() for r in per_seed.values()):
+    if any(not r["complete"] and r["steps"] for per_seed in runs.values() for r in per_seed.values()):
         handles.append(Line2D([], [], color="0.35", linestyle=":", linewidth=PARTIAL_W))
         labels.append("unfinished seed (not in the mean)")
 

@@ -15,4 +15,14 @@ bool has_independent_critics(const std::string& algo) {
 
 bool uses_td3_core(const std::string& algo) { return has_independent_critics(algo) || algo == "lstm_td3"; }
 
+std::string history_problem(const std::string& algo, long long history) {
+  if (algo == "td3" && history > 0) return "td3 sees the current observation only (history 0); use fw_td3 for a window";
+  if (algo == "rmf" && history > 0) {
+    return "rmf summarises the past in its RNN state (history 0; its training subsequences are algo.rmf.seq_len "
+           "steps)";
+  }
+  if (algo == "lstm_td3" && history < 1) return "lstm_td3 needs a history of at least 1 step";
+  return "";
+}
+
 }  // namespace caerl::algos

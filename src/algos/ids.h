@@ -22,4 +22,9 @@ bool has_independent_critics(const std::string& algo);
 // algo.policy_pre_activation_weight applies); RMF has its own sequence update
 bool uses_td3_core(const std::string& algo);
 
+// why `algo` cannot run with algo.history = `history` (>= 0), "" when it can: td3 sees the current
+// observation only, rmf keeps the past in its RNN state, lstm_td3 needs at least one past step.
+// The config layer reports it at the key's file:line; the agents check it again when built
+std::string history_problem(const std::string& algo, long long history);
+
 }  // namespace caerl::algos

@@ -2,6 +2,7 @@
 // sized by algo.lstm.* (algo.hidden is not used).
 #include <memory>
 
+#include "algos/ids.h"
 #include "algos/td3_core.h"
 #include "config/schema.h"
 #include "core/error.h"
@@ -11,8 +12,8 @@ namespace caerl::algos {
 
 std::unique_ptr<Algorithm> make_lstm_td3(const config::RunConfig& cfg, const AlgoSpec& spec,
                                          int history) {
-  CAERL_CHECK(history >= 1, "algo.history: lstm_td3 needs a history of at least 1 step, got ",
-              history);
+  const std::string why = history_problem("lstm_td3", history);
+  CAERL_CHECK(why.empty(), "algo.history: ", why, ", got ", history);
   const config::LstmTd3Config& l = cfg.algo.lstm;
   nets::LstmTd3NetOptions actor;
   actor.obs_dim = spec.obs_dim;

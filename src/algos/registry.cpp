@@ -58,8 +58,8 @@ UpdateStats Algorithm::update_sequences(const buffer::SequenceBatch& /*batch*/) 
 int history_length(const config::RunConfig& cfg) {
   const Entry& e = lookup(cfg.algo.name);
   if (cfg.algo.history >= 0) {
-    CAERL_CHECK(cfg.algo.name != "td3" || cfg.algo.history == 0,
-                "algo.history: td3 sees the current observation only (history 0); use fw_td3 for a window");
+    const std::string why = history_problem(cfg.algo.name, cfg.algo.history);
+    CAERL_CHECK(why.empty(), "algo.history: ", why, ", got ", cfg.algo.history);
     return static_cast<int>(cfg.algo.history);
   }
   return e.default_history;

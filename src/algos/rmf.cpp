@@ -31,6 +31,7 @@
 #include <memory>
 #include <ostream>
 
+#include "algos/ids.h"
 #include "algos/td3_core.h"
 #include "config/schema.h"
 #include "core/error.h"
@@ -261,8 +262,8 @@ class RmfAgent final : public Algorithm {
 }  // namespace
 
 std::unique_ptr<Algorithm> make_rmf(const config::RunConfig& cfg, const AlgoSpec& spec, int history) {
-  CAERL_CHECK(history == 0, "algo.history: rmf summarises the past in its RNN state (history 0), got ",
-              history);
+  const std::string why = history_problem("rmf", history);
+  CAERL_CHECK(why.empty(), "algo.history: ", why, ", got ", history);
   Td3Options o = td3_options(cfg);
   o.actor_loss_min_q = cfg.algo.rmf.actor_loss_min_q;
   return std::make_unique<RmfAgent>(rmf_options(cfg, spec), o, static_cast<int>(cfg.algo.rmf.seq_len),

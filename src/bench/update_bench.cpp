@@ -428,7 +428,7 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
   if (run_python) {
     CAERL_CHECK(std::filesystem::exists(script), "bench: Python reference not found at ", script);
     // FW-TD3 is TD3 on the concatenated window: the same update with (N + 1) * obs_dim inputs
-    const std::string cmd = o.python + " " + script + " --obs-dim " +
+    const std::string cmd = shell_quote(o.python) + " " + shell_quote(script) + " --obs-dim " +
                             std::to_string((lstm || cae ? 1 : N + 1) * r.obs_dim) + " --act-dim " +
                             std::to_string(r.act_dim) + " --batch " + std::to_string(r.batch) +
                             (lstm || cae ? " --history " + std::to_string(N) : std::string()) +

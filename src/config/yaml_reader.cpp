@@ -227,17 +227,9 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
               " fixes the critic's action inputs itself), got false");
   }
   // what each algorithm's history can be (-1: its default); the agent checks it again when built
-  const std::int64_t h = c.algo.history;
-  const auto history_error = [&](const std::string& why) {
-    d.add(at({"algo", "history"}, {"algo", "name"}), "algo.history", why + ", got " + std::to_string(h));
-  };
-  if (h > 0 && c.algo.name == "td3") {
-    history_error("td3 sees the current observation only (history 0); use fw_td3 for a window");
-  } else if (h > 0 && c.algo.name == "rmf") {
-    history_error("rmf summarises the past in its RNN state (history 0; its training subsequences are "
-                  "algo.rmf.seq_len steps)");
-  } else if (h == 0 && c.algo.name == "lstm_td3") {
-    history_error("lstm_td3 needs a history of at least 1 step");
+  if (const std::string why = c.algo.history >= 0 ? algos::history_problem(c.algo.name, c.algo.history) : "";
+      !why.empty()) {
+    d.add(at({"algo", "history"}, {"algo", "name"}), "algo.history", why + ", got " + std::to_string(c.algo.history));
   }
   if (c.train.critic_threads > 1 && !algos::has_independent_critics(c.algo.name)) {
     d.add(at({"train", "critic_threads"}, {"algo", "name"}), "train.critic_threads",

@@ -115,4 +115,10 @@ std::string shell_quote(const std::string& s) {
   return out + "'";
 }
 
+std::string with_commas(long long v) {
+  std::string s = std::to_string(v);
+  for (int i = static_cast<int>(s.size()) - 3; i > (v < 0 ? 1 : 0); i -= 3) s.insert(static_cast<std::size_t>(i), ",");
+  return s;
+}
+
 }  // namespace caerl

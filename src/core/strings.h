@@ -26,6 +26,9 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
 // "12m05s" below an hour, "3h07m" above; "?" for negative or non-finite seconds
 std::string format_duration(double seconds);
 
+// 1234567 -> "1,234,567"
+std::string with_commas(long long v);
+
 // one POSIX shell word: 'it'\''s' (single quotes, each ' written as '\'')
 std::string shell_quote(const std::string& s);
 

@@ -42,7 +42,8 @@ MujocoEnv::MujocoEnv(EnvSpec spec, const std::string& model_path, int frame_skip
     : Env(std::move(spec)), model_(load_model(model_path)), frame_skip_(frame_skip) {
   const mjModel* m = model_.get();
   const EnvSpec& s = this->spec();
-  CAERL_CHECK(s.obs_dim == s.position.size + s.velocity.size, id(), ": spec's observation is not position + velocity");
+  CAERL_CHECK(s.obs_dim == s.position.size + s.velocity.size, id(), ": the spec's observation (", s.obs_dim,
+              ") is not its position (", s.position.size, ") + velocity (", s.velocity.size, ") parts");
   CAERL_CHECK(m->nu == s.act_dim, id(), ": model '", model_path, "' has nu = ", m->nu, ", expected ", s.act_dim);
   // the observation writers read nq - qpos_unobserved + nv values into obs_dim entries
   CAERL_CHECK(m->nq - qpos_unobserved == s.position.size, id(), ": model '", model_path, "' has nq = ", m->nq,

@@ -252,14 +252,9 @@ std::string num(double v, int digits = 2) {
 // 600, 36,025 -> "36.0k" is too coarse for a step count, so: exact below 10,000 ("4,321"),
 // then k with one decimal only where it is exact ("36k", "36.5k", else "36,025"), M likewise
 std::string steps_short(std::int64_t s) {
-  const auto commas = [](std::int64_t v) {
-    std::string t = std::to_string(v);
-    for (int i = static_cast<int>(t.size()) - 3; i > 0; i -= 3) t.insert(static_cast<std::size_t>(i), ",");
-    return t;
-  };
   if (s >= 1000000 && s % 100000 == 0) return num(static_cast<double>(s) / 1e6, s % 1000000 ? 1 : 0) + "M";
   if (s >= 1000 && s % 100 == 0) return num(static_cast<double>(s) / 1e3, s % 1000 ? 1 : 0) + "k";
-  return commas(s);
+  return with_commas(s);
 }
 
 // LaTeX text-mode escape of a name (algorithm groups, env ids, observation models)

@@ -133,12 +133,6 @@ std::string exit_text(int wstatus) {
                               : "exit " + std::to_string(WEXITSTATUS(wstatus));
 }
 
-std::string with_commas(std::int64_t v) {
-  std::string s = std::to_string(v);
-  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<std::size_t>(i), ",");
-  return s;
-}
-
 std::string fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);

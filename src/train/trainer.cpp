@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
@@ -169,7 +170,8 @@ class CsvFile {
       // would drop every earlier row): refuse rather than lose or invent rows
       std::error_code ec;
       const std::uintmax_t size = fs::file_size(path, ec);
-      CAERL_CHECK(!ec, path, ": missing, but the checkpoint covers ", offset,
+      CAERL_CHECK(!ec, path, ": ", ec == std::errc::no_such_file_or_directory ? "missing" : ec.message(),
+                  ", but the checkpoint covers ", offset,
                   " bytes of it; restore the file or start the run afresh (remove the run directory)");
       CAERL_CHECK(size >= static_cast<std::uintmax_t>(offset), path, ": ", size, " bytes, but the checkpoint covers ",
                   offset, "; the file was truncated or replaced after the checkpoint; restore it or start the run "
@@ -188,8 +190,11 @@ class CsvFile {
     if (f_) std::fclose(f_);
   }
   std::FILE* get() { return f_; }
+  // the offset a checkpoint records: flushed and synced first, so that a checkpoint (itself
+  // fsynced) never covers bytes a host crash could still lose
   std::int64_t flush_offset() {
     std::fflush(f_);
+    ::fsync(::fileno(f_));
     return static_cast<std::int64_t>(std::ftell(f_));
   }
 
@@ -265,9 +270,11 @@ class Run {
     // the resolved config, also on resume: a resume may extend train.total_steps or change
     // another setting the config hash leaves out, and config.yaml must say what the run is
     // trained for (reports read it); temp file + rename, so a kill never leaves half a config
-    write_file_atomically(dir_ + "/config.yaml", config::to_yaml(cfg_, true));
+    // (after the CSV files are checked against the checkpoint, so that a refused resume leaves
+    // config.yaml as it was)
     metrics_ = std::make_unique<CsvFile>(dir_ + "/metrics.csv", kMetricsHeader, resuming, metrics_off);
     episodes_ = std::make_unique<CsvFile>(dir_ + "/episodes.csv", kEpisodesHeader, resuming, episodes_off);
+    write_file_atomically(dir_ + "/config.yaml", config::to_yaml(cfg_, true));
 
     const auto p = algo_->params();
     log_->info("run {}: {} on {} (obs '{}', {} -> {} dims), seed {}, {} steps, history N = {}, "
@@ -408,10 +415,12 @@ class Run {
     }
   }
 
-  // a diverged simulation. Gymnasium's envs end the episode on a non-finite state (Ant-v4 and
-  // InvertedPendulum-v4 by their health rule, Hopper-v4 and Walker2d-v4 through their ranges), so
-  // its last observation may hold NaN or inf: a terminal next state is never bootstrapped, but
-  // the critic still evaluates it, so those entries are stored as 0 (logged). A non-finite reward,
+  // a diverged simulation (or an observation model whose noise overflows float). Gymnasium's envs
+  // end the episode on a non-finite state (Ant-v4 and InvertedPendulum-v4 by their health rule,
+  // Hopper-v4 and Walker2d-v4 through their ranges), so its last observation may hold NaN or inf
+  // (InvertedPendulum-v4's reward stays 1; Ant-v4's, from the torso's position, is NaN then and
+  // stops the run below): a terminal next state is never bootstrapped, but the critic still
+  // evaluates it, so those entries are stored as 0 (logged). A non-finite reward,
   // or a non-finite observation the episode goes on from, cannot be learned from: the run stops
   // before storing it (checkpoints/latest.ckpt stays the last good state)
   void check_env_output(const envs::StepResult& r) {
@@ -427,8 +436,8 @@ class Run {
     }
     if (bad == 0) return;
     CAERL_CHECK(r.terminated, env_->env().id(), ": step ", t, ": the environment returned ", bad,
-                " non-finite observation entries without ending the episode: the simulation diverged; stopped "
-                "before storing them");
+                " non-finite observation entries without ending the episode: the simulation diverged (or the "
+                "observation model's noise overflowed float); stopped before storing them");
     log_->warn("step {}: the terminal observation had {} non-finite entries (the simulation diverged; the env "
                "ended the episode); stored as 0, which a terminal transition never bootstraps from", t, bad);
   }

@@ -9,6 +9,7 @@
 #include "envs/assets.h"
 #include "envs/mujoco_env.h"
 #include "envs/registry.h"
+#include "support/temp_dir.h"
 
 using namespace caerl;
 
@@ -33,13 +34,14 @@ void write_model_variant(const std::string& path, const std::string& from, const
 }  // namespace
 
 TEST_CASE("a model that does not fit the env's spec is refused, naming the mismatch", "[unit][envs]") {
-  const std::string path = "model_variant_test.xml";
+  const caerl::test::TempDir dir("mujoco_env_test");
+  const std::string path = dir.path() + "/model_variant_test.xml";
   const std::string id = "InvertedPendulum-v4";
   // an extra joint: the observation would be written past its end
   write_model_variant(path, "<joint name=\"hinge\"",
                       "<joint name=\"extra\" type=\"hinge\" axis=\"1 0 0\" range=\"-90 90\"/>\n<joint name=\"hinge\"");
   CHECK_THROWS_WITH(envs::make_env_from_model(id, path),
-                    Catch::Contains("InvertedPendulum-v4: model 'model_variant_test.xml' has nq = 3, expected 2"));
+                    Catch::Contains("InvertedPendulum-v4: model '" + path + "' has nq = 3, expected 2"));
   write_model_variant(path, "timestep=\"0.02\"", "timestep=\"0.01\"");
   CHECK_THROWS_WITH(envs::make_env_from_model(id, path),
                     Catch::Contains("gives dt = timestep 0.01 x frame_skip 2 = 0.02, expected 0.04"));
@@ -49,7 +51,6 @@ TEST_CASE("a model that does not fit the env's spec is refused, naming the misma
   // the unmodified model loads
   write_model_variant(path, "ctrlrange=\"-3 3\"", "ctrlrange=\"-3 3\"");
   CHECK_NOTHROW(envs::make_env_from_model(id, path));
-  std::remove(path.c_str());
 }
 
 TEST_CASE("a MuJoCo run-time error throws caerl::Error instead of waiting for Enter", "[unit][envs]") {

@@ -49,6 +49,11 @@ check(list(steps) == [0, 100, 200, 400], f"union of grids: {list(steps)}")
 check(np.allclose(mean, [0, 15, 30, 80]), f"interpolated mean: {mean}")
 check(list(n) == [2, 2, 2, 1], f"a seed counts within its own range only: {list(n)}")
 
+# a seed with one evaluation counts at that step only; a zero-width band is fine
+steps, mean, std, n = pc.curve({0: run([100], [5.0]), 1: run([0, 100, 200], [1.0, 3.0, 5.0])}, 1)
+check(list(steps) == [0, 100, 200] and list(n) == [1, 2, 1], f"single-evaluation seed: {list(steps)} {list(n)}")
+check(np.allclose(mean, [1, 4, 5]) and np.allclose(std, [0, 1, 0]), f"single-evaluation seed: {mean} {std}")
+
 # the legend counts unfinished seeds
 runs = {("Pendulum-v1", "rmf"): {0: run([0], [1], False), 1: run([0], [1], False)},
         ("Pendulum-v1", "cae_td3"): {0: run([0], [1]), 1: run([0], [1]), 2: run([0], [1], False)}}
@@ -67,6 +72,8 @@ with tempfile.TemporaryDirectory() as d:
                     last = 1000 if complete else 600
                     for step in range(0, last + 1, 100):
                         f.write(f"{panel},{line},{seed},{step},{-1000 + step + 10 * seed},{complete}\n")
+        # a panel with unfinished seeds only, one of them with a NaN evaluation
+        f.write("Extra-v0,rmf,0,0,-5,0\nExtra-v0,rmf,0,100,nan,0\nExtra-v0,rmf,0,200,-3,0\n")
     png = os.path.join(d, "curves.png")
     rc = pc.main([csv_path, "--out", png, "--smooth", "2"])
     check(rc == 0, f"plot_curves exit code {rc}")
@@ -75,6 +82,14 @@ with tempfile.TemporaryDirectory() as d:
     h, w = image.imread(png).shape[:2]
     check(w / pc.DPI <= pc.FIG_W_MAX_IN + 0.01, f"figure {w / pc.DPI:.2f} in wide")
     check(h < w, f"figure {w}x{h} px: 3 columns x 2 rows plus legend")
+    # no unfinished seed with a finite point: no legend entry for the dotted lines
+    only_done = os.path.join(d, "done.csv")
+    with open(only_done, "w") as f:
+        f.write("panel,line,seed,step,return,complete\nP,a,0,0,1,1\nP,a,0,100,2,1\nP,b,0,0,nan,0\n")
+    panels, lines, runs = pc.read_curves(only_done)
+    check(not any(not r["complete"] and r["steps"] for per_seed in runs.values() for r in per_seed.values()),
+          "the NaN-only unfinished seed has no finite point")
+    check(pc.main([only_done, "--out", os.path.join(d, "done.png")]) == 0, "plot without drawable unfinished seeds")
 
 if failures:
     print(f"{len(failures)} check(s) failed")
