@@ -42,6 +42,15 @@ train::TrainOptions quiet(const std::string& dir) {
   return o;
 }
 
+// options that resume the run in `dir` (quietly)
+train::TrainOptions resume_in(const std::string& dir) {
+  train::TrainOptions o;
+  o.run_dir = dir;
+  o.quiet = true;
+  o.resume = true;
+  return o;
+}
+
 double last_eval(const std::string& metrics) {
   std::istringstream in(slurp(metrics));
   std::string line, last;
@@ -97,10 +106,7 @@ TEST_CASE("a resumed run continues exactly where the checkpoint left off", "[beh
   auto part = cfg;
   part.train.total_steps = 700;
   train::train(part, quiet("test_runs/resumed"));
-  train::TrainOptions o;
-  o.run_dir = "test_runs/resumed";
-  o.quiet = true;
-  o.resume = true;
+  const train::TrainOptions o = resume_in("test_runs/resumed");
   auto rest = cfg;
   rest.train.checkpoint_every = 300;
   rest.train.log_every = 100;
@@ -121,10 +127,7 @@ TEST_CASE("checkpoints from another config or truncated files are refused", "[un
 
   auto other = cfg;
   other.algo.tau = 0.01;
-  train::TrainOptions o;
-  o.run_dir = "test_runs/refuse";
-  o.quiet = true;
-  o.resume = true;
+  const train::TrainOptions o = resume_in("test_runs/refuse");
   CHECK_THROWS_WITH(train::train(other, o), Catch::Contains("different config (algo.tau: checkpoint 0.005, now 0.01)") &&
                                                  Catch::Contains("refusing to resume"));
 
@@ -190,10 +193,7 @@ TEST_CASE("resuming refuses a metrics.csv or episodes.csv that is missing or sho
   train::train(cfg, quiet("test_runs/csv_gone"));
   auto longer = cfg;
   longer.train.total_steps = 800;
-  train::TrainOptions o;
-  o.run_dir = "test_runs/csv_gone";
-  o.quiet = true;
-  o.resume = true;
+  const train::TrainOptions o = resume_in("test_runs/csv_gone");
   const std::string metrics = slurp("test_runs/csv_gone/metrics.csv");
   fs::remove("test_runs/csv_gone/metrics.csv");
   CHECK_THROWS_WITH(train::train(longer, o), Catch::Contains("test_runs/csv_gone/metrics.csv: missing, but the "
