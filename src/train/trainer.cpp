@@ -126,6 +126,10 @@ EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episo
         for (float v : a) std::fprintf(trajectory, ",%.9g", static_cast<double>(v));
         std::fprintf(trajectory, ",%.17g\n", r.reward);
       }
+      // a NaN return would reach metrics.csv as an empty cell, which no report can score
+      CAERL_CHECK(std::isfinite(r.reward), env.env().id(), ": evaluation episode ", k + 1, ", step ", len + 1,
+                  ": the environment returned a non-finite reward (", r.reward,
+                  "): the simulation diverged under the policy");
       hist.push(a.data(), env.observation().data());
       prev = a;
       prev_reward = static_cast<float>(r.reward);

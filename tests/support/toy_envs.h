@@ -1,6 +1,7 @@
 // Tiny envs for behaviour tests, registered explicitly (register_toy_envs()):
 //   ToyBandit-v0  one-step contextual bandit: obs c ~ U(-1, 1), reward -(a - c)^2
-//   ToyNaN-v0     like the bandit but the reward is NaN: training must stop at once, storing nothing
+//   ToyNaN-v0     like the bandit but from each instance's 50th step on the reward is NaN: training
+//                 (or an evaluation that gets there) must stop at once, storing nothing
 //   ToyHuge-v0    like the bandit but the reward is 1e30: the critic's loss overflows (inf)
 //   ToyNaNObs-v0  like the bandit but the terminal observation is NaN (a diverged simulation that
 //                 ends the episode, as Ant-v4 does): stored as 0, training goes on
@@ -49,7 +50,8 @@ class BanditEnv : public envs::Env {
   }
   envs::StepResult step_model(const double* a) override {
     envs::StepResult r;
-    r.reward = mode_ == Mode::kNanReward    ? std::numeric_limits<double>::quiet_NaN()
+    ++steps_;
+    r.reward = mode_ == Mode::kNanReward && steps_ >= 50 ? std::numeric_limits<double>::quiet_NaN()
                : mode_ == Mode::kHugeReward ? 1e30
                                             : -(a[0] - c_) * (a[0] - c_);
     r.terminated = true;
@@ -64,6 +66,7 @@ class BanditEnv : public envs::Env {
  private:
   Mode mode_;
   double c_ = 0.0;
+  long steps_ = 0;  // this instance's, for ToyNaN-v0 (not saved: the tests never resume it)
 };
 
 // ToyCue-v0, a POMDP: a cue c = +-1 is visible only in the first observation; the episode lasts 4

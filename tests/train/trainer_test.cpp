@@ -174,11 +174,19 @@ TEST_CASE("non-finite losses stop the run with a clear error and a checkpoint", 
 
 TEST_CASE("a non-finite reward stops the run before it is stored; a non-finite terminal observation is stored as 0",
           "[unit][train]") {
+  // (the step-0 evaluation's 20 one-step episodes run on their own env instance, before its 50th step)
   CHECK_THROWS_WITH(train::train(toy_config("ToyNaN-v0", 1000), quiet("test_runs/nan_reward")),
-                    Catch::Contains("ToyNaN-v0: step 1: the environment returned a non-finite reward (nan): the "
+                    Catch::Contains("ToyNaN-v0: step 50: the environment returned a non-finite reward (nan): the "
                                     "simulation diverged; stopped before storing it"));
   CHECK(slurp("test_runs/nan_reward/status.yaml").find("state: failed") != std::string::npos);
   CHECK_FALSE(fs::exists("test_runs/nan_reward/checkpoints/latest.ckpt"));
+  // an evaluation that meets one stops the run too (its return would be an empty cell in metrics.csv)
+  auto eval_nan = toy_config("ToyNaN-v0", 1000);
+  eval_nan.eval.episodes = 60;
+  CHECK_THROWS_WITH(train::train(eval_nan, quiet("test_runs/nan_eval")),
+                    Catch::Contains("ToyNaN-v0: evaluation episode 50, step 1: the environment returned a "
+                                    "non-finite reward (nan): the simulation diverged under the policy"));
+  CHECK(slurp("test_runs/nan_eval/status.yaml").find("state: failed") != std::string::npos);
   // the episode ended on the diverged state: trained on, with finite losses, and logged
   const auto r = train::train(toy_config("ToyNaNObs-v0", 400), quiet("test_runs/nan_obs"));
   CHECK(r.completed);
