@@ -362,7 +362,10 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
     read_metrics(d + "/metrics.csv", !st.finished(), r, problems);
     r.steps_done = std::max(st.step, r.eval_steps.empty() ? 0 : r.eval_steps.back());
     read_timing(d + "/timing.yaml", r);
-    const double from = (1.0 - final_fraction) * static_cast<double>(r.total_steps);
+    // the first step of the window; (1 - 0.7) * 1000 is 300.00000000000006 in doubles, so the
+    // comparison allows for rounding (an evaluation at step 300 is in the final 70%)
+    const double from = (1.0 - final_fraction) * static_cast<double>(r.total_steps) -
+                        1e-9 * static_cast<double>(std::max<std::int64_t>(r.total_steps, 1));
     double s = 0.0, first = 0.0;
     bool same = true;
     for (std::size_t i = 0; i < r.eval_steps.size(); ++i) {

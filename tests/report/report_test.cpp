@@ -231,6 +231,23 @@ TEST_CASE("report: the row a live or killed trainer is writing is skipped, not a
   CHECK(runs[0].final_score == Approx(-900.0));
 }
 
+TEST_CASE("report: an evaluation exactly at the window's first step counts, whatever the rounding",
+          "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  // evaluations every 100 of 1000 steps: the final 70% starts at step 300, (1 - 0.7) * 1000 =
+  // 300.00000000000006 in doubles; the final 20% at step 800
+  std::string rows = kHeader;
+  for (int t = 0; t <= 1000; t += 100) rows += std::to_string(t) + "," + std::to_string(-t) + ",1\n";
+  make_run(root, "r1", rows, "finished", 1000, 0, {"train.total_steps=1000"});
+  auto runs = report::collect_runs(root, 0.7);
+  REQUIRE(runs.size() == 1);
+  CHECK(runs[0].final_evals == 8);  // 300, 400, ..., 1000
+  CHECK(runs[0].final_score == Approx(-650.0));
+  runs = report::collect_runs(root, 0.2);
+  CHECK(runs[0].final_evals == 3);  // 800, 900, 1000: the boundary counts, the step before does not
+}
+
 TEST_CASE("report: the final fraction must be a number in (0, 1]", "[unit][report]") {
   TempDir dir("report_test");
   const std::string root = dir.path() + "/runs";

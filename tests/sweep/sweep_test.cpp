@@ -315,6 +315,7 @@ TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, p
   CHECK_THAT(md, Catch::Contains("| fw_td3 | **-200.00 ± 100.00** (n=2)<br>paper: -160.70 ± 10.44"
                                  "<br>not finished: s2 interrupted at 600/1k, s3 not started at 0/1k |"));
   CHECK_THAT(md, Catch::Contains("| Pendulum-v1 | position | fw_td3 |"));
+  CHECK_THAT(md, Catch::Contains("| td3 | -1414.41 ± 0.00 (n=1) |"));  // not the best: not bold
   CHECK_THAT(md, Catch::Contains("| 250.0 | 1.11 | 0.56 |"));  // steps/s, hours and CPU-hours per 1M steps
   CHECK_THAT(md, Catch::Contains("| Pendulum-v1__td3__s0 | done | 1000/1000 | -1414.41 (3) ‡ |"));
   CHECK_THAT(md, Catch::Contains("‡ Every evaluation in the final window returned exactly the same value"));
