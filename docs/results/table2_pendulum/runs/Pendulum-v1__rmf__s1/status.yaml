@@ -1,6 +1,6 @@
 state: interrupted
-step: 35369
+step: 51822
 total_steps: 100000
-steps_per_s: 4.1028
-last_eval_return: -157.987
-last_eval_step: 35000
+steps_per_s: 1.33828
+last_eval_return: -150.48
+last_eval_step: 51000
