@@ -63,12 +63,8 @@ void AgentEnv::load_state(const std::string& bytes) {
 StepResult AgentEnv::step(const double* action, std::size_t size) {
   const EnvSpec& spec = env_->spec();
   const int t = env_->elapsed_steps() + 1;
-  CAERL_CHECK(size == static_cast<std::size_t>(spec.act_dim), spec.id, ": step ", t,
-              ": action has ", size, " entries, expected ", spec.act_dim);
-  // checked before clipping, which would turn +-inf into a bound (NaN would reach Env::step)
-  for (std::size_t i = 0; i < size; ++i) {
-    CAERL_CHECK(std::isfinite(action[i]), spec.id, ": step ", t, ": action[", i, "] is not finite (", action[i], ")");
-  }
+  // checked before clipping, which would turn +-inf into a bound
+  check_action(spec, t, action, size);
   scale_action(spec, action, env_action_.data());
   const StepResult r = env_->step(env_action_.data(), env_action_.size());
   model_.apply(env_->observation(), obs_, obs_rng_);

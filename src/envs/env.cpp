@@ -83,17 +83,20 @@ void Env::load_state(const std::string& bytes) {
   load_model_state(bytes.substr(pos));
 }
 
+void check_action(const EnvSpec& spec, int t, const double* action, std::size_t size) {
+  CAERL_CHECK(size == static_cast<std::size_t>(spec.act_dim), spec.id, ": step ", t, ": action has ", size,
+              " entries, expected ", spec.act_dim);
+  for (std::size_t i = 0; i < size; ++i) {
+    CAERL_CHECK(std::isfinite(action[i]), spec.id, ": step ", t, ": action[", i, "] is not finite (", action[i], ")");
+  }
+}
+
 StepResult Env::step(const double* action, std::size_t size) {
   const int t = elapsed_ + 1;
   CAERL_CHECK(ever_reset_, spec_.id, ": step ", t, ": step() called before reset()");
   CAERL_CHECK(!done_, spec_.id, ": step ", t,
               ": step() called after the episode ended (terminated or truncated); call reset()");
-  CAERL_CHECK(size == static_cast<std::size_t>(spec_.act_dim), spec_.id, ": step ", t,
-              ": action has ", size, " entries, expected ", spec_.act_dim);
-  for (std::size_t i = 0; i < size; ++i) {
-    CAERL_CHECK(std::isfinite(action[i]), spec_.id, ": step ", t, ": action[", i,
-                "] is not finite (", action[i], ")");
-  }
+  check_action(spec_, t, action, size);
   StepResult r = step_model(action);
   elapsed_ = t;
   r.truncated = elapsed_ >= spec_.max_episode_steps;

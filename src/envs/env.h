@@ -38,6 +38,10 @@ struct StepResult {
   bool truncated = false;   // the time limit hit: bootstrap
 };
 
+// an action for step t of the env `spec`: act_dim entries, each finite; throws caerl::Error naming
+// the env, the step and the entry (Env::step in env units, AgentEnv::step before clipping)
+void check_action(const EnvSpec& spec, int t, const double* action, std::size_t size);
+
 class Env {
  public:
   explicit Env(EnvSpec spec);
@@ -57,7 +61,7 @@ class Env {
   const std::vector<double>& reset();
   // one env step with an action in the env's own units [act_dim] (not clipped, as in Gymnasium);
   // throws caerl::Error naming env and step for a wrong size or a non-finite entry
-  StepResult step(const double* action, std::size_t size);
+  StepResult step(const double* action, std::size_t size);  // check_action(), then the model
   StepResult step(const std::vector<double>& action) { return step(action.data(), action.size()); }
 
   const std::vector<double>& observation() const { return obs_; }
