@@ -24,7 +24,8 @@ bool uses_td3_core(const std::string& algo);
 
 // why `algo` cannot run with algo.history = `history` (>= 0), "" when it can: td3 sees the current
 // observation only, rmf keeps the past in its RNN state, lstm_td3 needs at least one past step.
-// The config layer reports it at the key's file:line; the agents check it again when built
+// The config layer reports it at the key's file:line; history_length() checks it again when an
+// agent is built
 std::string history_problem(const std::string& algo, long long history);
 
 }  // namespace caerl::algos

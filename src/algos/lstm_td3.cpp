@@ -2,7 +2,6 @@
 // sized by algo.lstm.* (algo.hidden is not used).
 #include <memory>
 
-#include "algos/ids.h"
 #include "algos/td3_core.h"
 #include "config/schema.h"
 #include "core/error.h"
@@ -12,8 +11,6 @@ namespace caerl::algos {
 
 std::unique_ptr<Algorithm> make_lstm_td3(const config::RunConfig& cfg, const AlgoSpec& spec,
                                          int history) {
-  const std::string why = history_problem("lstm_td3", history);
-  CAERL_CHECK(why.empty(), "algo.history: ", why, ", got ", history);
   const config::LstmTd3Config& l = cfg.algo.lstm;
   nets::LstmTd3NetOptions actor;
   actor.obs_dim = spec.obs_dim;

@@ -31,7 +31,6 @@
 #include <memory>
 #include <ostream>
 
-#include "algos/ids.h"
 #include "algos/td3_core.h"
 #include "config/schema.h"
 #include "core/error.h"
@@ -261,9 +260,8 @@ class RmfAgent final : public Algorithm {
 
 }  // namespace
 
-std::unique_ptr<Algorithm> make_rmf(const config::RunConfig& cfg, const AlgoSpec& spec, int history) {
-  const std::string why = history_problem("rmf", history);
-  CAERL_CHECK(why.empty(), "algo.history: ", why, ", got ", history);
+// the history is 0, checked by history_length() (algos::history_problem)
+std::unique_ptr<Algorithm> make_rmf(const config::RunConfig& cfg, const AlgoSpec& spec, int /*history*/) {
   Td3Options o = td3_options(cfg);
   o.actor_loss_min_q = cfg.algo.rmf.actor_loss_min_q;
   return std::make_unique<RmfAgent>(rmf_options(cfg, spec), o, static_cast<int>(cfg.algo.rmf.seq_len),
