@@ -378,6 +378,7 @@ def plot(panels, lines, runs, out_png, smooth, title, columns, ylabel):
     fig, axes = plt.subplots(nrow, ncol, figsize=(panel_w * ncol, PANEL_H_IN * nrow),
                              squeeze=False)
 
+    any_partial = False  # an unfinished seed drawn somewhere: the legend explains the dots
     for pi, panel in enumerate(panels):
         ax = axes[pi // ncol][pi % ncol]
         drawn, partial = [], []
@@ -395,6 +396,7 @@ def plot(panels, lines, runs, out_png, smooth, title, columns, ylabel):
             steps, mean, std, _n = c
             drawn.append((li, steps, mean, std))
         # unfinished seeds: thin dotted lines under the means, each alone
+        any_partial = any_partial or bool(partial)
         for li, steps, vals in partial:
             colour, _ = style_of(li)
             ax.plot(steps, vals, color=colour, linestyle=":", linewidth=PARTIAL_W, alpha=0.9,
@@ -451,7 +453,7 @@ def plot(panels, lines, runs, out_png, smooth, title, columns, ylabel):
         colour, dash = style_of(li)
         handles.append(Line2D([], [], color=colour, linestyle=dash, linewidth=LINE_W))
     labels = [seed_label(line, panels, runs) for line in lines]
-    if any(not r["complete"] and r["steps"] for per_seed in runs.values() for r in per_seed.values()):
+    if any_partial:
         handles.append(Line2D([], [], color="0.35", linestyle=":", linewidth=PARTIAL_W))
         labels.append("unfinished seed (not in the mean)")
 

@@ -278,6 +278,7 @@ std::string tex_text(const std::string& s) {
 struct Cell {
   std::vector<const RunRecord*> done, partial;
   double mean = 0.0, std = 0.0;
+  double shown_mean = 0.0;  // the mean as printed (two decimals), which the bold rule compares
 };
 
 void finish_cell(Cell& c) {
@@ -288,6 +289,7 @@ void finish_cell(Cell& c) {
   double v = 0.0;
   for (const auto* r : c.done) v += (r->final_score - c.mean) * (r->final_score - c.mean);
   c.std = std::sqrt(v / static_cast<double>(c.done.size()));
+  c.shown_mean = std::stod(num(c.mean));
 }
 
 // "20k, 100k" when the cell's runs have different budgets ("" when they agree)
@@ -517,7 +519,7 @@ std::vector<std::string> write_report(const ReportOptions& o) {
       double top = -INFINITY;
       for (const auto& g : rows) {
         auto it = cells.find({obs, e, g});
-        if (it != cells.end() && !it->second.done.empty()) top = std::max(top, std::stod(num(it->second.mean)));
+        if (it != cells.end() && !it->second.done.empty()) top = std::max(top, it->second.shown_mean);
       }
       best[e] = top;
     }
@@ -541,7 +543,7 @@ std::vector<std::string> write_report(const ReportOptions& o) {
           if (!c.done.empty()) {
             const std::string v = num(c.mean) + " ± " + num(c.std);
             line += v + " (" + std::to_string(c.done.size()) + (c.done.size() == 1 ? " seed)" : " seeds)");
-            const bool b = std::stod(num(c.mean)) == best[e];
+            const bool b = c.shown_mean == best[e];
             m = (b ? "**" + v + "**" : v) + " (n=" + std::to_string(c.done.size()) + ")";
             // \\boldmath bolds the minus and \\pm too (\\mathbf bolds the digits only)
             const std::string tv = "$" + num(c.mean) + " \\pm " + num(c.std) + "$";

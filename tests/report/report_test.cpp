@@ -55,6 +55,15 @@ std::string collect_error(const std::string& root) {
   return "";
 }
 
+// the report of `root` into <dir>/report, without plots
+report::ReportOptions options_for(const TempDir& dir, const std::string& root) {
+  report::ReportOptions o;
+  o.runs_dir = root;
+  o.out_dir = dir.path() + "/report";
+  o.plots = false;
+  return o;
+}
+
 std::string read_file(const std::string& path) {
   std::ifstream f(path);
   return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
@@ -180,10 +189,7 @@ TEST_CASE(
   CHECK(runs[2].state == "interrupted");
   CHECK(runs[2].problem.empty());
 
-  report::ReportOptions o;
-  o.runs_dir = root;
-  o.out_dir = dir.path() + "/report";
-  o.plots = false;
+  const auto o = options_for(dir, root);
   report::write_report(o);
   const std::string md = read_file(o.out_dir + "/results.md");
   CHECK_THAT(
@@ -263,14 +269,6 @@ TEST_CASE("report: the final fraction must be a number in (0, 1]", "[unit][repor
 }
 
 namespace {
-
-report::ReportOptions options_for(const TempDir& dir, const std::string& root) {
-  report::ReportOptions o;
-  o.runs_dir = root;
-  o.out_dir = dir.path() + "/report";
-  o.plots = false;
-  return o;
-}
 
 // the underscores of `tex` outside math ($...$) and comment lines that are not escaped
 std::vector<std::string> bare_underscores(const std::string& tex) {
