@@ -12,11 +12,13 @@
 #include <torch/serialize/input-archive.h>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iterator>
 #include <utility>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -76,17 +78,49 @@ double q1_fn(double o0, double o1, double a0, double a1) { return 1.0 * o0 + 0.5
 double q2_fn(double o0, double o1, double a0, double a1) { return -0.5 * o0 + 1.0 * o1 + 1.5 * a0 + 0.5 * a1 - 0.1; }
 
 buffer::Batch hand_batch() {
-  // B = 2, W = 2 (N = 1), obs_dim = act_dim = 1
+  // B = 3, W = 2 (N = 1), obs_dim = act_dim = 1. Sample 0's target takes Q1' (the smaller),
+  // sample 1's Q2', sample 2 is terminal: a target of Q1' alone, or of max(Q1', Q2'), or one
+  // that bootstraps through done gives another loss.
   buffer::Batch b;
-  b.resize(2, 2, 1, 1);
-  b.obs = {0.3f, -0.7f, 1.0f, 0.4f};
-  b.act = {0.2f, -0.6f, -0.1f, 0.9f};
-  b.mask = {1, 1, 1, 1};
-  b.next_obs = {-0.7f, 0.25f, 0.4f, -1.5f};
-  b.next_mask = {1, 1, 1, 1};
-  b.reward = {1.5f, -2.0f};
-  b.done = {0.0f, 1.0f};
+  b.resize(3, 2, 1, 1);
+  b.obs = {0.3f, -0.7f, 1.0f, 0.4f, 0.5f, 2.0f};
+  b.act = {0.2f, -0.6f, -0.1f, 0.9f, 0.3f, -0.2f};
+  b.mask = {1, 1, 1, 1, 1, 1};
+  b.next_obs = {-0.7f, 0.25f, 0.4f, -1.5f, 2.0f, 2.0f};
+  b.next_mask = {1, 1, 1, 1, 1, 1};
+  b.reward = {1.5f, -2.0f, 0.7f};
+  b.done = {0.0f, 0.0f, 1.0f};
   return b;
+}
+
+enum class Target { min, q1, max };
+
+// TD3's critic loss on hand_batch() by hand, with the target actor's action moved by eps[i] on
+// sample i (before the clamp to [-1, 1]), the target taking `t` of the two target critics, and
+// the networks at their initial parameters
+double hand_critic_loss(const buffer::Batch& b, double gamma, const std::vector<double>& eps,
+                        Target t = Target::min, bool use_done = true) {
+  double loss = 0.0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::size_t k = 2 * i;
+    // target: a' = pi'(next window) + eps; next action window = [a_t, a']
+    const double a_next = std::clamp(actor_fn(b.next_obs[k], b.next_obs[k + 1]) + eps[i], -1.0, 1.0);
+    const double q1n = q1_fn(b.next_obs[k], b.next_obs[k + 1], b.act[k + 1], a_next);
+    const double q2n = q2_fn(b.next_obs[k], b.next_obs[k + 1], b.act[k + 1], a_next);
+    const double qn = t == Target::min ? std::min(q1n, q2n) : t == Target::q1 ? q1n : std::max(q1n, q2n);
+    const double y = b.reward[i] + gamma * (use_done ? 1.0 - b.done[i] : 1.0) * qn;
+    const double q1 = q1_fn(b.obs[k], b.obs[k + 1], b.act[k], b.act[k + 1]);
+    const double q2 = q2_fn(b.obs[k], b.obs[k + 1], b.act[k], b.act[k + 1]);
+    loss += ((q1 - y) * (q1 - y) + (q2 - y) * (q2 - y)) / 3.0;  // mean over the batch of 3
+  }
+  return loss;
+}
+
+// the parameters of a module, detached copies in registration order
+std::vector<torch::Tensor> params_of(torch::nn::Module& m) {
+  std::vector<torch::Tensor> v;
+  for (const auto& p : m.parameters()) v.push_back(p.detach().clone());
+  return v;
 }
 
 }  // namespace
@@ -102,20 +136,13 @@ TEST_CASE("the TD3 critic target is r + gamma (1 - d) min(Q1', Q2') with shifted
       "test", 1, {1, 1}, [] { return std::make_shared<LinearActor>(); },
       [] { return std::make_shared<LinearCritic>(); }, o, 1);
   const auto b = hand_batch();
+  const std::vector<double> no_noise = {0, 0, 0};
+  const double loss = hand_critic_loss(b, o.gamma, no_noise);
+  // the batch tells the right target from the wrong ones
+  CHECK(std::abs(loss - hand_critic_loss(b, o.gamma, no_noise, Target::q1)) > 0.05);
+  CHECK(std::abs(loss - hand_critic_loss(b, o.gamma, no_noise, Target::max)) > 0.05);
+  CHECK(std::abs(loss - hand_critic_loss(b, o.gamma, no_noise, Target::min, false)) > 0.05);
 
-  double loss = 0.0;
-  for (int i = 0; i < 2; ++i) {
-    const auto k = static_cast<std::size_t>(2 * i);
-    // target: a' = pi'(next window); next action window = [a_t, a']
-    const double a_next = actor_fn(b.next_obs[k], b.next_obs[k + 1]);
-    const double q1n = q1_fn(b.next_obs[k], b.next_obs[k + 1], b.act[k + 1], a_next);
-    const double q2n = q2_fn(b.next_obs[k], b.next_obs[k + 1], b.act[k + 1], a_next);
-    const double y = b.reward[static_cast<std::size_t>(i)] +
-                     o.gamma * (1.0 - b.done[static_cast<std::size_t>(i)]) * std::min(q1n, q2n);
-    const double q1 = q1_fn(b.obs[k], b.obs[k + 1], b.act[k], b.act[k + 1]);
-    const double q2 = q2_fn(b.obs[k], b.obs[k + 1], b.act[k], b.act[k + 1]);
-    loss += 0.5 * ((q1 - y) * (q1 - y) + (q2 - y) * (q2 - y));  // mean over the batch of 2
-  }
   const auto s = agent->update(b);
   CHECK_THAT(s.critic_loss, WithinAbs(loss, 1e-5));
   CHECK_FALSE(s.actor_updated);  // policy_delay 2: first update is critic-only
@@ -124,6 +151,100 @@ TEST_CASE("the TD3 critic target is r + gamma (1 - d) min(Q1', Q2') with shifted
   CHECK(s2.actor_updated);
   CHECK(std::isfinite(s2.actor_loss));
   CHECK(agent->updates() == 2);
+}
+
+TEST_CASE("the actor loss is -mean Q1(s, [a_past, pi(s)]) on the just-updated critic; targets follow "
+          "by Polyak on actor updates only",
+          "[unit][algos][td3]") {
+  algos::Td3Options o;
+  o.gamma = 0.9;
+  o.tau = 0.25;  // large, so a wrong orientation (tau on the target) shows
+  o.policy_noise = 0.0;
+  o.actor_lr = 1e-2;
+  o.critic_lr = 1e-2;
+  std::vector<std::shared_ptr<LinearActor>> actors;  // [online, target]
+  std::vector<std::shared_ptr<LinearCritic>> critics;
+  auto agent = algos::make_td3_agent(
+      "test", 1, {1, 1},
+      [&] {
+        actors.push_back(std::make_shared<LinearActor>());
+        return actors.back();
+      },
+      [&] {
+        critics.push_back(std::make_shared<LinearCritic>());
+        return critics.back();
+      },
+      o, 1);
+  REQUIRE(actors.size() == 2);
+  REQUIRE(critics.size() == 2);
+  const auto b = hand_batch();
+  const auto actor0 = params_of(*actors[0]), critic0 = params_of(*critics[0]);
+  const auto same = [](const std::vector<torch::Tensor>& x, const std::vector<torch::Tensor>& y) {
+    bool eq = x.size() == y.size();
+    for (std::size_t i = 0; eq && i < x.size(); ++i) eq = x[i].equal(y[i]);
+    return eq;
+  };
+  // Polyak of `online` into `target_before`: tau * online + (1 - tau) * target_before
+  const auto polyak = [&](const std::vector<torch::Tensor>& online, const std::vector<torch::Tensor>& before) {
+    std::vector<torch::Tensor> v;
+    for (std::size_t i = 0; i < online.size(); ++i) v.push_back(online[i] * o.tau + before[i] * (1.0 - o.tau));
+    return v;
+  };
+  const auto close = [](const std::vector<torch::Tensor>& x, const std::vector<torch::Tensor>& y) {
+    bool eq = x.size() == y.size();
+    for (std::size_t i = 0; eq && i < x.size(); ++i) eq = x[i].allclose(y[i], 1e-6, 1e-7);
+    return eq;
+  };
+
+  // update 1: the critic moves, nothing else
+  agent->update(b);
+  CHECK_FALSE(same(params_of(*critics[0]), critic0));
+  CHECK(same(params_of(*actors[0]), actor0));
+  CHECK(same(params_of(*actors[1]), actor0));
+  CHECK(same(params_of(*critics[1]), critic0));
+
+  // update 2: the actor's loss on the critic after this update's critic step, the actor as it
+  // was (its first step), then both targets one Polyak step towards the online networks
+  const auto s2 = agent->update(b);
+  REQUIRE(s2.actor_updated);
+  const auto critic2 = params_of(*critics[0]);
+  double actor_loss = 0.0;
+  {
+    torch::NoGradGuard g;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::size_t k = 2 * i;
+      const double a_pi = actor_fn(b.obs[k], b.obs[k + 1]);
+      const auto x = at::tensor({b.obs[k], b.obs[k + 1], b.act[k], static_cast<float>(a_pi)}).view({1, 4});
+      actor_loss -= critics[0]->q1->forward(x).item<double>() / 3.0;
+    }
+  }
+  CHECK_THAT(s2.actor_loss, WithinAbs(actor_loss, 1e-5));
+  // -Q1, not -min(Q1, Q2): the two differ on this batch
+  double min_loss = 0.0;
+  {
+    torch::NoGradGuard g;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::size_t k = 2 * i;
+      const auto x = at::tensor({b.obs[k], b.obs[k + 1], b.act[k],
+                                 static_cast<float>(actor_fn(b.obs[k], b.obs[k + 1]))}).view({1, 4});
+      min_loss -= std::min(critics[0]->q1->forward(x).item<double>(), critics[0]->q2->forward(x).item<double>()) / 3.0;
+    }
+  }
+  CHECK(std::abs(actor_loss - min_loss) > 0.05);
+  const auto actor2 = params_of(*actors[0]);
+  CHECK_FALSE(same(actor2, actor0));
+  const auto actor_target2 = polyak(actor2, actor0), critic_target2 = polyak(critic2, critic0);
+  CHECK(close(params_of(*actors[1]), actor_target2));
+  CHECK(close(params_of(*critics[1]), critic_target2));
+
+  // update 3: critic only again, targets untouched; update 4: a second Polyak step
+  agent->update(b);
+  CHECK(same(params_of(*actors[0]), actor2));
+  CHECK(close(params_of(*actors[1]), actor_target2));
+  CHECK(close(params_of(*critics[1]), critic_target2));
+  REQUIRE(agent->update(b).actor_updated);
+  CHECK(close(params_of(*actors[1]), polyak(params_of(*actors[0]), actor_target2)));
+  CHECK(close(params_of(*critics[1]), polyak(params_of(*critics[0]), critic_target2)));
 }
 
 TEST_CASE("the actor's pre-activation penalty adds the gradient of w mean_b sum_k u^2",
@@ -174,18 +295,40 @@ TEST_CASE("a saturated actor gets no gradient, and the pre-activation penalty pu
   }
 }
 
-TEST_CASE("target smoothing noise is clipped", "[unit][algos][td3]") {
-  // with a huge noise std the clipped noise is +-noise_clip: the target action then saturates
-  // the clamp to [-1, 1] only through the clip; check the loss stays finite and bounded
+TEST_CASE("target smoothing noise is clipped to +-noise_clip before the action clamp", "[unit][algos][td3]") {
+  // with a noise std far above the clip every sample's noise is exactly +-noise_clip, so the
+  // critic loss is one of the 4 losses of eps = +-0.1 on the two bootstrapping samples (the third
+  // is terminal); without the clip the target actions would be clamped to +-1, other losses
   algos::Td3Options o;
+  o.gamma = 0.9;
   o.policy_noise = 1e6;
-  o.noise_clip = 0.5;
-  auto agent = algos::make_td3_agent(
-      "test", 1, {1, 1}, [] { return std::make_shared<LinearActor>(); },
-      [] { return std::make_shared<LinearCritic>(); }, o, 1);
-  const auto s = agent->update(hand_batch());
-  CHECK(std::isfinite(s.critic_loss));
-  CHECK(s.critic_loss < 100.0);
+  o.noise_clip = 0.1;
+  const auto b = hand_batch();
+  std::vector<double> clipped, unclipped;
+  for (const double e0 : {-1.0, 1.0}) {
+    for (const double e1 : {-1.0, 1.0}) {
+      clipped.push_back(hand_critic_loss(b, o.gamma, {e0 * o.noise_clip, e1 * o.noise_clip, 0}));
+      unclipped.push_back(hand_critic_loss(b, o.gamma, {e0 * 10, e1 * 10, 0}));
+    }
+  }
+  for (const double c : clipped) {
+    for (const double u : unclipped) REQUIRE(std::abs(c - u) > 1e-3);
+  }
+  std::set<std::size_t> seen;
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    auto agent = algos::make_td3_agent(
+        "test", 1, {1, 1}, [] { return std::make_shared<LinearActor>(); },
+        [] { return std::make_shared<LinearCritic>(); }, o, seed);
+    const double loss = agent->update(b).critic_loss;
+    CAPTURE(seed, loss);
+    std::size_t match = clipped.size();
+    for (std::size_t i = 0; i < clipped.size(); ++i) {
+      if (std::abs(loss - clipped[i]) < 1e-5) match = i;
+    }
+    CHECK(match < clipped.size());
+    seen.insert(match);
+  }
+  CHECK(seen.size() >= 3);  // the noise's sign is random per sample
 }
 
 TEST_CASE("polyak averages parameters and buffers; tau = 1 copies", "[unit][algos][td3]") {
