@@ -4,6 +4,8 @@
 #include "nets/rmf.h"
 
 #include <ATen/ops/abs.h>
+#include <ATen/ops/cat.h>
+#include <ATen/ops/from_blob.h>
 #include <ATen/ops/min.h>
 #include <ATen/ops/randn.h>
 #include <ATen/ops/stack.h>
@@ -15,6 +17,7 @@
 #include <torch/utils.h>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -46,12 +49,13 @@ nets::RmfOptions small_options(nets::RnnCell cell) {
   return o;
 }
 
-config::RunConfig rmf_config(const std::string& rnn = "gru", std::int64_t seed = 3) {
-  return config::parse_run_config_string(
-      "", "test",
-      {"algo.name=rmf", "env.id=Hopper-v4", "env.obs=position", "algo.rmf.rnn=" + rnn,
-       "algo.rmf.hidden=16", "algo.rmf.heads=[32, 32]", "algo.rmf.seq_len=6",
-       "seed=" + std::to_string(seed)});
+config::RunConfig rmf_config(const std::string& rnn = "gru", std::int64_t seed = 3,
+                             const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> sets = {"algo.name=rmf",       "env.id=Hopper-v4",        "env.obs=position",
+                                   "algo.rmf.rnn=" + rnn, "algo.rmf.hidden=16",      "algo.rmf.heads=[32, 32]",
+                                   "algo.rmf.seq_len=6",  "seed=" + std::to_string(seed)};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  return config::parse_run_config_string("", "test", sets);
 }
 
 // B subsequences of L steps; sequence b is valid for its first valid[b] positions (then zeros
@@ -127,16 +131,20 @@ buffer::SequenceBatch scramble_masked(buffer::SequenceBatch s, std::uint64_t see
 
 torch::Tensor rand_seq(std::int64_t B, std::int64_t L, std::int64_t F) { return at::randn({B, L, F}); }
 
-// the actor of an agent's checkpoint
-nets::RmfActor actor_of(const algos::Algorithm& agent, const nets::RmfOptions& o) {
+// one network ("actor", "critic_target", ...) of an agent's checkpoint
+template <class Net>
+Net net_of(const algos::Algorithm& agent, const std::string& key, const nets::RmfOptions& o) {
   std::stringstream ss;
   agent.save(ss);
   torch::serialize::InputArchive ar, sub;
   ar.load_from(ss);
-  ar.read("actor", sub);
-  nets::RmfActor actor(o);
-  actor->load(sub);
-  return actor;
+  ar.read(key, sub);
+  Net net(o);
+  net->load(sub);
+  return net;
+}
+nets::RmfActor actor_of(const algos::Algorithm& agent, const nets::RmfOptions& o) {
+  return net_of<nets::RmfActor>(agent, "actor", o);
 }
 
 nets::RmfOptions hopper_agent_options(const std::string& rnn) {
@@ -413,6 +421,83 @@ TEST_CASE("rmf: masked positions do not contribute to the losses", "[unit][algos
       CHECK(sa.q_mean == sb.q_mean);
       CHECK(sa.actor_updated);  // the rmf preset: policy_delay 1
     }
+  }
+}
+
+TEST_CASE("rmf: the update's losses and target steps equal TD3's, computed position by position",
+          "[unit][algos][rmf]") {
+  // each valid position k of each subsequence on its own: the networks run over the prefix that
+  // ends there (the RNNs are causal, so this is what the one pass over the subsequence must give)
+  for (const std::string rnn : {"gru", "lstm"}) {
+    INFO(rnn);
+    const auto cfg = rmf_config(rnn, 5, {"algo.policy_noise=0"});  // a deterministic target
+    const double gamma = cfg.algo.gamma, tau = cfg.algo.tau;
+    REQUIRE(cfg.algo.policy_delay == 1);
+    REQUIRE(cfg.algo.rmf.actor_loss_min_q);
+    auto agent = algos::make_algorithm(cfg, {5, 3});
+    const auto o = hopper_agent_options(rnn);
+    const std::int64_t B = 4, L = 6, D = 5, A = 3;
+    const auto batch = make_batch(B, L, D, A, {6, 3, 1, 5}, 41);
+    auto actor0 = net_of<nets::RmfActor>(*agent, "actor", o);
+    auto critic0 = net_of<nets::RmfCritic>(*agent, "critic", o);
+    auto actor_t0 = net_of<nets::RmfActor>(*agent, "actor_target", o);
+    auto critic_t0 = net_of<nets::RmfCritic>(*agent, "critic_target", o);
+    const auto s = agent->update_sequences(batch);
+    REQUIRE(s.actor_updated);
+    auto actor1 = net_of<nets::RmfActor>(*agent, "actor", o);
+    auto critic1 = net_of<nets::RmfCritic>(*agent, "critic", o);
+
+    torch::NoGradGuard g;
+    const auto field = [&](const std::vector<float>& v, std::int64_t F) {
+      return at::from_blob(const_cast<float*>(v.data()), {B, L, F}, at::kFloat);
+    };
+    const auto obs = field(batch.obs, D), next_obs = field(batch.next_obs, D), act = field(batch.act, A),
+               prev_act = field(batch.prev_act, A), rew = field(batch.reward, 1),
+               prev_rew = field(batch.prev_reward, 1);
+    double critic_loss = 0.0, actor_loss = 0.0, q_mean = 0.0;
+    int valid = 0;
+    for (std::int64_t b = 0; b < B; ++b) {
+      for (std::int64_t k = 0; k < L; ++k) {
+        const auto row = static_cast<std::size_t>(b * L + k);
+        if (batch.mask[row] == 0.0f) continue;
+        ++valid;
+        const auto upto = [&](const torch::Tensor& t) { return t.slice(0, b, b + 1).slice(1, 0, k + 1); };
+        // the target at o_{k+1}: o_0, o_1..o_{k+1} with a_{-1}, a_0..a_k and r_{-1}, r_0..r_k
+        const auto first = [&](const torch::Tensor& t) { return t.slice(0, b, b + 1).slice(1, 0, 1); };
+        const auto obs_ext = at::cat({first(obs), upto(next_obs)}, 1);
+        const auto act_ext = at::cat({first(prev_act), upto(act)}, 1);
+        const auto rew_ext = at::cat({first(prev_rew), upto(rew)}, 1);
+        const auto a_next = actor_t0->forward(obs_ext, act_ext, rew_ext, k + 1);  // [1, 1, A]
+        const auto [q1t, q2t] = critic_t0->forward(obs_ext, act_ext, rew_ext, a_next, k + 1);
+        const double y = batch.reward[row] + gamma * (1.0 - batch.done[row]) *
+                                                 std::min(q1t.item<double>(), q2t.item<double>());
+        const auto [q1, q2] =
+            critic0->forward(upto(obs), upto(prev_act), upto(prev_rew), upto(act).slice(1, k, k + 1), k);
+        const double e1 = q1.item<double>() - y, e2 = q2.item<double>() - y;
+        critic_loss += e1 * e1 + e2 * e2;
+        q_mean += q1.item<double>();
+        // the actor loss: the actor before its step, the critic after its step
+        const auto a_pi = actor0->forward(upto(obs), upto(prev_act), upto(prev_rew), k);
+        const auto [p1, p2] = critic1->forward(upto(obs), upto(prev_act), upto(prev_rew), a_pi, k);
+        actor_loss -= std::min(p1.item<double>(), p2.item<double>());
+      }
+    }
+    REQUIRE(valid == 6 + 3 + 1 + 5);
+    CHECK_THAT(s.critic_loss, Catch::Matchers::WithinAbs(critic_loss / valid, 1e-5));
+    CHECK_THAT(s.q_mean, Catch::Matchers::WithinAbs(q_mean / valid, 1e-5));
+    CHECK_THAT(s.actor_loss, Catch::Matchers::WithinAbs(actor_loss / valid, 1e-5));
+
+    // both targets one Polyak step from their initial values towards the updated networks
+    const auto check_polyak = [&](torch::nn::Module& online, torch::nn::Module& before, torch::nn::Module& after) {
+      const auto on = online.parameters(), b0 = before.parameters(), b1 = after.parameters();
+      REQUIRE(on.size() == b1.size());
+      for (std::size_t i = 0; i < on.size(); ++i) {
+        CHECK(b1[i].allclose(on[i] * tau + b0[i] * (1.0 - tau), 1e-6, 1e-7));
+      }
+    };
+    check_polyak(*actor1, *actor_t0, *net_of<nets::RmfActor>(*agent, "actor_target", o));
+    check_polyak(*critic1, *critic_t0, *net_of<nets::RmfCritic>(*agent, "critic_target", o));
+    CHECK_FALSE(actor1->parameters()[0].equal(actor0->parameters()[0]));
   }
 }
 
