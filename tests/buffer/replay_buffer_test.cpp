@@ -4,6 +4,9 @@
 
 #include <catch2/catch.hpp>
 #include <map>
+#include <set>
+#include <utility>
+#include <vector>
 #include <sstream>
 
 #include "buffer/history.h"
@@ -26,6 +29,10 @@ void add_episode(ReplayBuffer& b, int episode, int steps, bool terminate_at_end)
 }
 
 float at(const std::vector<float>& v, int b, int j, int W) { return v[static_cast<std::size_t>(b * W + j)]; }
+template <class T>
+T el(const std::vector<T>& v, int i) {
+  return v[static_cast<std::size_t>(i)];
+}
 }  // namespace
 
 TEST_CASE("windows never cross episode starts: zero_pad pads with zeros and mask 0", "[unit][buffer]") {
@@ -115,29 +122,42 @@ TEST_CASE("wrap-around: the oldest steps are overwritten and windows stop at the
           "[unit][buffer]") {
   ReplayBuffer b(1, 1, 64);  // 64 + 1 + 2 = 67 slots
   REQUIRE(b.slots() == 67);
-  add_episode(b, 1, 50, true);  // 51 slots
-  add_episode(b, 2, 50, true);  // wraps: overwrites most of episode 1
-  CHECK(b.size() <= 67);
+  add_episode(b, 1, 50, true);  // global slots 0..50
+  add_episode(b, 2, 50, true);  // 51..101: the ring now holds slots 35..101
+  CHECK(b.head() == 102);
+  const std::int64_t oldest = b.head() - b.slots();
+  REQUIRE(oldest == 35);
+  // episode 1's steps 35..49 (slot 50 is its final observation) and all 50 of episode 2
+  CHECK(b.size() == 15 + 50);
   CHECK(b.steps_added() == 100);
   Rng rng(4);
   buffer::Batch batch;
   const int N = 5, W = 6;
+  std::map<float, int> seen;  // current observation -> draws
   for (int rep = 0; rep < 30; ++rep) {
     b.sample(64, N, EpisodeStart::kZeroPad, rng, batch);
     for (int i = 0; i < 64; ++i) {
-      const int g = static_cast<int>(batch.index[static_cast<std::size_t>(i)]);
-      CHECK(g >= b.head() - b.slots());
+      const std::int64_t g = batch.index[static_cast<std::size_t>(i)];
+      CHECK(g >= oldest);
       const float cur = at(batch.obs, i, N, W);
+      ++seen[cur];
       const int ep = static_cast<int>(cur) / 100, t = static_cast<int>(cur) % 100;
+      CHECK(g == (ep == 1 ? t : 51 + t));
       for (int j = 0; j < W; ++j) {
-        if (at(batch.mask, i, j, W) == 1.0f) {
-          // real entries are consecutive steps of the same episode, inside the ring
-          CHECK(at(batch.obs, i, j, W) == static_cast<float>(100 * ep + t - (N - j)));
-          CHECK(g - (N - j) >= b.head() - b.slots());
-        }
+        // a position is real exactly when its step is in this episode and its slot in the ring
+        const bool real = t - (N - j) >= 0 && g - (N - j) >= oldest;
+        CAPTURE(ep, t, j);
+        CHECK(at(batch.mask, i, j, W) == (real ? 1.0f : 0.0f));
+        CHECK(at(batch.obs, i, j, W) == (real ? static_cast<float>(100 * ep + t - (N - j)) : 0.0f));
+        const bool next_real = t - (N - j) + 1 >= 0 && g - (N - j) + 1 >= oldest;
+        CHECK(at(batch.next_mask, i, j, W) == (next_real ? 1.0f : 0.0f));
       }
     }
   }
+  // every stored step is sampled, and only those
+  CHECK(seen.size() == 65);
+  CHECK(seen.begin()->first == 135.0f);
+  CHECK(seen.rbegin()->first == 249.0f);
 }
 
 TEST_CASE("subsequences stay inside one episode and mask the rest", "[unit][buffer]") {
@@ -207,30 +227,146 @@ TEST_CASE("subsequence starts are uniform over pomdp-baselines' valid starts of 
   for (int i = 0; i < 64; ++i) CHECK(s.obs[static_cast<std::size_t>(i * 8)] <= 112.0f);
 }
 
+namespace {
+// obs component d of o_t in episode e: 1000 d + 100 e + t; action component j of a_t:
+// -(1000 j + 100 e + t) - 0.5; r_t = 100 e + t + 0.25 (all exact in float)
+float obs_value(int e, int t, int d) { return static_cast<float>(1000 * d + 100 * e + t); }
+float act_value(int e, int t, int j) { return -static_cast<float>(1000 * j + 100 * e + t) - 0.5f; }
+void add_steps(ReplayBuffer& b, int episode, int from, int to, bool end_terminates, bool ends) {
+  std::vector<float> o(static_cast<std::size_t>(b.obs_dim())), a(static_cast<std::size_t>(b.act_dim()));
+  const auto fill_obs = [&](int t) {
+    for (int d = 0; d < b.obs_dim(); ++d) o[static_cast<std::size_t>(d)] = obs_value(episode, t, d);
+  };
+  if (from == 0) {
+    fill_obs(0);
+    b.start_episode(o.data());
+  }
+  for (int t = from; t < to; ++t) {
+    for (int j = 0; j < b.act_dim(); ++j) a[static_cast<std::size_t>(j)] = act_value(episode, t, j);
+    fill_obs(t + 1);
+    const bool last = ends && t == to - 1;
+    b.add_step(a.data(), static_cast<float>(100 * episode + t) + 0.25f, last && end_terminates,
+               last && !end_terminates, o.data());
+  }
+}
+// (episode, t) of the step whose o_t is `v` (component 0)
+std::pair<int, int> step_of(float v) { return {static_cast<int>(v) / 100, static_cast<int>(v) % 100}; }
+}  // namespace
+
+TEST_CASE("several observation and action components keep their places in windows and subsequences",
+          "[unit][buffer]") {
+  const int D = 3, A = 2;
+  ReplayBuffer b(D, A, 1000);
+  add_steps(b, 1, 0, 12, true, true);
+  add_steps(b, 2, 0, 7, false, true);
+  Rng rng(6);
+  buffer::Batch batch;
+  const int N = 2, W = N + 1;
+  for (int rep = 0; rep < 10; ++rep) {
+    b.sample(32, N, EpisodeStart::kZeroPad, rng, batch);
+    for (int i = 0; i < 32; ++i) {
+      const auto [ep, t] = step_of(el(batch.obs, (i * W + N) * D));
+      CAPTURE(ep, t);
+      for (int j = 0; j < W; ++j) {
+        const int pos = i * W + j, step = t - (N - j);
+        for (int d = 0; d < D; ++d) {
+          CHECK(el(batch.obs, pos * D + d) == (step >= 0 ? obs_value(ep, step, d) : 0.0f));
+          CHECK(el(batch.next_obs, pos * D + d) == (step + 1 >= 0 ? obs_value(ep, step + 1, d) : 0.0f));
+        }
+        for (int k = 0; k < A; ++k) CHECK(el(batch.act, pos * A + k) == (step >= 0 ? act_value(ep, step, k) : 0.0f));
+      }
+      CHECK(el(batch.reward, i) == static_cast<float>(100 * ep + t) + 0.25f);
+      CHECK(el(batch.done, i) == (ep == 1 && t == 11 ? 1.0f : 0.0f));
+      CHECK(el(batch.index, i) == (ep == 1 ? t : 13 + t));
+    }
+  }
+  buffer::SequenceBatch s;
+  const int L = 5;
+  b.sample_sequences(16, L, rng, s);
+  for (int i = 0; i < 16; ++i) {
+    const auto [ep, t0] = step_of(el(s.obs, i * L * D));
+    const int T = ep == 1 ? 12 : 7;
+    for (int k = 0; k < L && t0 + k < T; ++k) {
+      const int row = i * L + k;
+      for (int d = 0; d < D; ++d) {
+        CHECK(el(s.obs, row * D + d) == obs_value(ep, t0 + k, d));
+        CHECK(el(s.next_obs, row * D + d) == obs_value(ep, t0 + k + 1, d));
+      }
+      for (int j = 0; j < A; ++j) {
+        CHECK(el(s.act, row * A + j) == act_value(ep, t0 + k, j));
+        CHECK(el(s.prev_act, row * A + j) == (k == 0 ? 0.0f : act_value(ep, t0 + k - 1, j)));
+      }
+      CHECK(el(s.reward, row) == static_cast<float>(100 * ep + t0 + k) + 0.25f);
+    }
+  }
+}
+
+namespace {
+void check_same(const buffer::Batch& x, const buffer::Batch& y) {
+  CHECK(x.obs == y.obs);
+  CHECK(x.act == y.act);
+  CHECK(x.mask == y.mask);
+  CHECK(x.reward == y.reward);
+  CHECK(x.done == y.done);
+  CHECK(x.next_obs == y.next_obs);
+  CHECK(x.next_mask == y.next_mask);
+  CHECK(x.index == y.index);
+}
+void check_same(const buffer::SequenceBatch& x, const buffer::SequenceBatch& y) {
+  CHECK(x.obs == y.obs);
+  CHECK(x.next_obs == y.next_obs);
+  CHECK(x.act == y.act);
+  CHECK(x.prev_act == y.prev_act);
+  CHECK(x.reward == y.reward);
+  CHECK(x.prev_reward == y.prev_reward);
+  CHECK(x.done == y.done);
+  CHECK(x.mask == y.mask);
+}
+}  // namespace
+
 TEST_CASE("save/load round-trips the ring and refuses truncated or mismatched data", "[unit][buffer]") {
-  ReplayBuffer a(1, 1, 64);
-  add_episode(a, 1, 50, true);
-  add_episode(a, 2, 30, false);
+  // a wrapped ring (64 steps of capacity, 115 added) of 3-dim observations and 2-dim actions,
+  // saved in the middle of an episode
+  ReplayBuffer a(3, 2, 64);
+  add_steps(a, 1, 0, 50, true, true);
+  add_steps(a, 2, 0, 30, false, true);
+  add_steps(a, 3, 0, 35, false, false);
   std::stringstream ss;
   a.save(ss);
   const std::string bytes = ss.str();
-  ReplayBuffer b(1, 1, 64);
+  ReplayBuffer b(3, 2, 64);
   std::istringstream in(bytes);
   b.load(in);
-  Rng r1(9), r2(9);
-  buffer::Batch x, y;
-  a.sample(32, 3, EpisodeStart::kZeroPad, r1, x);
-  b.sample(32, 3, EpisodeStart::kZeroPad, r2, y);
-  CHECK(x.obs == y.obs);
-  CHECK(x.act == y.act);
-  CHECK(x.next_obs == y.next_obs);
-  CHECK(x.done == y.done);
-  ReplayBuffer c(1, 1, 64);
+  CHECK(b.size() == a.size());
+  CHECK(b.head() == a.head());
+  CHECK(b.steps_added() == a.steps_added());
+  const auto same_samples = [&] {
+    Rng r1(9), r2(9);
+    buffer::Batch x, y;
+    for (const auto mode : {EpisodeStart::kZeroPad, EpisodeStart::kRandomPrefix}) {
+      a.sample(32, 3, mode, r1, x);
+      b.sample(32, 3, mode, r2, y);
+      check_same(x, y);
+    }
+    buffer::SequenceBatch sx, sy;
+    a.sample_sequences(16, 8, r1, sx);
+    b.sample_sequences(16, 8, r2, sy);
+    check_same(sx, sy);
+  };
+  same_samples();
+  // both go on with the episode in progress, end it, and start another alike
+  for (auto* buf : {&a, &b}) {
+    add_steps(*buf, 3, 35, 40, true, true);
+    add_steps(*buf, 4, 0, 3, false, false);
+  }
+  same_samples();
+
+  ReplayBuffer c(3, 2, 64);
   std::istringstream trunc(bytes.substr(0, bytes.size() / 2));
   CHECK_THROWS_WITH(c.load(trunc), Catch::Contains("truncated"));
-  ReplayBuffer d(2, 1, 64);
+  ReplayBuffer d(2, 2, 64);
   std::istringstream other(bytes);
-  CHECK_THROWS_WITH(d.load(other), Catch::Contains("obs_dim 1"));
+  CHECK_THROWS_WITH(d.load(other), Catch::Contains("obs_dim 3"));
 }
 
 TEST_CASE("1,000,000 Ant-v4 steps fit in 200 MB", "[unit][buffer]") {
@@ -238,22 +374,54 @@ TEST_CASE("1,000,000 Ant-v4 steps fit in 200 MB", "[unit][buffer]") {
   CHECK(b.bytes() <= 200u * 1000u * 1000u);
 }
 
-TEST_CASE("the acting window matches the sampled window", "[unit][buffer]") {
-  ReplayBuffer b(1, 1, 100);
-  buffer::HistoryWindow h(2, 1, 1);
-  float o = 100;
-  b.start_episode(&o);
-  h.reset(&o);
-  for (int t = 0; t < 3; ++t) {
-    const float a = static_cast<float>(100 + t) + 0.5f, next = static_cast<float>(100 + t + 1);
-    b.add_step(&a, 0, false, false, &next);
-    h.push(&a, &next);
+TEST_CASE("the acting window matches the sampled window at every step, across episode resets",
+          "[unit][buffer]") {
+  // what the policy sees when it acts at step t is the row the buffer samples for step t: the
+  // observation window, its mask, and the past actions (the action window without a_t)
+  const int D = 3, A = 2, N = 3, W = N + 1;
+  ReplayBuffer b(D, A, 1000);
+  buffer::HistoryWindow h(N, D, A);
+  std::map<std::pair<int, int>, std::vector<float>> acting;  // (episode, t) -> obs | mask | past act
+  for (int ep = 1; ep <= 2; ++ep) {
+    std::vector<float> o(D), a(A);
+    for (int d = 0; d < D; ++d) o[static_cast<std::size_t>(d)] = obs_value(ep, 0, d);
+    b.start_episode(o.data());
+    h.reset(o.data());  // the second episode's window holds nothing of the first
+    for (int t = 0; t < 6; ++t) {
+      auto& seen = acting[{ep, t}];
+      seen.assign(h.obs(), h.obs() + W * D);
+      seen.insert(seen.end(), h.mask(), h.mask() + W);
+      seen.insert(seen.end(), h.past_act(), h.past_act() + N * A);
+      for (int j = 0; j < A; ++j) a[static_cast<std::size_t>(j)] = act_value(ep, t, j);
+      for (int d = 0; d < D; ++d) o[static_cast<std::size_t>(d)] = obs_value(ep, t + 1, d);
+      b.add_step(a.data(), 0.0f, false, t == 5, o.data());
+      h.push(a.data(), o.data());
+    }
   }
-  // window at t = 3: o_1, o_2, o_3; past actions a_1, a_2
-  CHECK(std::vector<float>(h.obs(), h.obs() + 3) == std::vector<float>{101, 102, 103});
-  CHECK(std::vector<float>(h.past_act(), h.past_act() + 2) == std::vector<float>{101.5f, 102.5f});
-  CHECK(std::vector<float>(h.mask(), h.mask() + 3) == std::vector<float>{1, 1, 1});
+  Rng rng(8);
+  buffer::Batch batch;
+  std::set<std::pair<int, int>> matched;
+  const auto slice = [](const std::vector<float>& v, int from, int to) {
+    return std::vector<float>(v.begin() + from, v.begin() + to);
+  };
+  for (int rep = 0; rep < 20; ++rep) {
+    b.sample(16, N, EpisodeStart::kZeroPad, rng, batch);
+    for (int i = 0; i < 16; ++i) {
+      const auto key = step_of(el(batch.obs, (i * W + N) * D));
+      CAPTURE(key.first, key.second);
+      auto sampled = slice(batch.obs, i * W * D, (i + 1) * W * D);
+      const auto m = slice(batch.mask, i * W, (i + 1) * W), past = slice(batch.act, i * W * A, (i * W + N) * A);
+      sampled.insert(sampled.end(), m.begin(), m.end());
+      sampled.insert(sampled.end(), past.begin(), past.end());
+      REQUIRE(acting.count(key) == 1);
+      CHECK(sampled == acting[key]);
+      matched.insert(key);
+    }
+  }
+  CHECK(matched.size() == 12);
+  // a fresh window: only the current observation is real
   buffer::HistoryWindow fresh(2, 1, 1);
+  const float o = 100;
   fresh.reset(&o);
   CHECK(std::vector<float>(fresh.mask(), fresh.mask() + 3) == std::vector<float>{0, 0, 1});
 }
