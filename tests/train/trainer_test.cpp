@@ -93,28 +93,44 @@ TEST_CASE("same config and seed give a bit-identical metrics.csv", "[behaviour][
 }
 
 TEST_CASE("a resumed run continues exactly where the checkpoint left off", "[behaviour][train]") {
-  auto cfg = toy_config("Pendulum-v1", 1200);
-  cfg.train.start_steps = 300;
-  cfg.train.checkpoint_every = 500;  // mid-episode (episodes are 200 steps)
-  cfg.eval.every = 300;
-  cfg.eval.episodes = 1;
-  train::train(cfg, quiet("test_runs/full"));
+  // td3 (random actions only before start_steps) and fw_td3 with random_prefix windows (random
+  // actions for the first 3 steps of every episode, so the random-action RNG is drawn from
+  // after the resume too: episodes start at steps 800 and 1000)
+  for (const bool prefix : {false, true}) {
+    INFO((prefix ? "fw_td3, random_prefix" : "td3"));
+    auto cfg = toy_config("Pendulum-v1", 1200);
+    if (prefix) {
+      cfg = config::parse_run_config_string(
+          "env: {id: Pendulum-v1}\n"
+          "algo: {name: fw_td3, hidden: [32, 32], history: 3}\n"
+          "buffer: {episode_start: random_prefix}\n"
+          "train: {total_steps: 1200, batch_size: 32, log_every: 1000000}\n",
+          "toy.yaml");
+    }
+    cfg.train.start_steps = 300;
+    cfg.train.checkpoint_every = 500;  // mid-episode (episodes are 200 steps)
+    cfg.eval.every = 300;
+    cfg.eval.episodes = 1;
+    const std::string full = prefix ? "test_runs/full_prefix" : "test_runs/full";
+    const std::string resumed = prefix ? "test_runs/resumed_prefix" : "test_runs/resumed";
+    train::train(cfg, quiet(full));
 
-  // a run that stops at step 700 (mid-episode: the final checkpoint is there), then the same
-  // run resumed with the full budget, checkpointing and logging at other intervals (none of
-  // the three is part of the config hash, and none changes what the run computes)
-  auto part = cfg;
-  part.train.total_steps = 700;
-  train::train(part, quiet("test_runs/resumed"));
-  const train::TrainOptions o = resume_in("test_runs/resumed");
-  auto rest = cfg;
-  rest.train.checkpoint_every = 300;
-  rest.train.log_every = 100;
-  const auto r = train::train(rest, o);
-  CHECK(r.completed);
-  CHECK(r.steps == 1200);
-  CHECK(slurp("test_runs/resumed/metrics.csv") == slurp("test_runs/full/metrics.csv"));
-  CHECK(slurp("test_runs/resumed/episodes.csv") == slurp("test_runs/full/episodes.csv"));
+    // a run that stops at step 700 (mid-episode: the final checkpoint is there), then the same
+    // run resumed with the full budget, checkpointing and logging at other intervals (none of
+    // the three is part of the config hash, and none changes what the run computes)
+    auto part = cfg;
+    part.train.total_steps = 700;
+    train::train(part, quiet(resumed));
+    const train::TrainOptions o = resume_in(resumed);
+    auto rest = cfg;
+    rest.train.checkpoint_every = 300;
+    rest.train.log_every = 100;
+    const auto r = train::train(rest, o);
+    CHECK(r.completed);
+    CHECK(r.steps == 1200);
+    CHECK(slurp(resumed + "/metrics.csv") == slurp(full + "/metrics.csv"));
+    CHECK(slurp(resumed + "/episodes.csv") == slurp(full + "/episodes.csv"));
+  }
 }
 
 TEST_CASE("checkpoints from another config or truncated files are refused", "[unit][train]") {
