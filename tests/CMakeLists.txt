@@ -26,6 +26,7 @@ add_executable(caerl_tests
   algos/registry_test.cpp
   train/trainer_test.cpp
   nets/cae_test.cpp
+  nets/flat_test.cpp
   algos/algorithms_behaviour_test.cpp
   sweep/sweep_test.cpp
   bench/update_bench_test.cpp
