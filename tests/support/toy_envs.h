@@ -5,6 +5,8 @@
 //   ToyHuge-v0    like the bandit but the reward is 1e30: the critic's loss overflows (inf)
 //   ToyNaNObs-v0  like the bandit but the terminal observation is NaN (a diverged simulation that
 //                 ends the episode, as Ant-v4 does): stored as 0, training goes on
+//   ToyCue-v0     a memory POMDP (below)
+//   ToyDelay-v0   fully observed, but the reward for the first action comes 3 steps later (below)
 #pragma once
 
 #include <cmath>
@@ -124,6 +126,68 @@ class CueEnv : public envs::Env {
   int t_ = 0;
 };
 
+// ToyDelay-v0, a delayed reward: a goal g = +-1 is observed throughout; the first action sets
+// x = a_0 (observed from then on), the next three actions do nothing, and only the fourth step
+// pays -(x - g)^2. obs = [x (0 before it is set), g, t / 4]. The state is fully observed, but
+// the only action that matters is paid 3 steps later: its value reaches Q(s_0, a_0) through
+// three bootstrapped targets and nowhere else (with gamma 0 no action gets any signal).
+class DelayEnv : public envs::Env {
+ public:
+  static envs::EnvSpec make_spec() {
+    envs::EnvSpec s = BanditEnv::make_spec("ToyDelay-v0");
+    s.obs_dim = 3;
+    s.max_episode_steps = 4;
+    s.position = {0, 3};
+    s.velocity = {3, 0};
+    return s;
+  }
+  DelayEnv() : Env(make_spec()) {}
+  std::vector<double> state() const override { return {x_, goal_, static_cast<double>(t_)}; }
+
+ protected:
+  void reset_model(Rng& rng, bool noise) override {
+    goal_ = (!noise || rng.bernoulli(0.5)) ? 1.0 : -1.0;
+    x_ = 0.0;
+    t_ = 0;
+    write();
+  }
+  void set_model_state(const std::vector<double>& s) override {
+    x_ = s[0];
+    goal_ = s[1];
+    t_ = static_cast<int>(s[2]);
+    write();
+  }
+  envs::StepResult step_model(const double* a) override {
+    envs::StepResult r;
+    if (t_ == 0) x_ = a[0];
+    ++t_;
+    r.reward = t_ == 4 ? -(x_ - goal_) * (x_ - goal_) : 0.0;
+    r.terminated = t_ == 4;
+    write();
+    return r;
+  }
+  std::string save_model_state() const override {
+    const double v[3] = {x_, goal_, static_cast<double>(t_)};
+    return std::string(reinterpret_cast<const char*>(v), sizeof v);
+  }
+  void load_model_state(const std::string& b) override {
+    double v[3];
+    std::memcpy(v, b.data(), sizeof v);
+    x_ = v[0];
+    goal_ = v[1];
+    t_ = static_cast<int>(v[2]);
+  }
+
+ private:
+  void write() {
+    obs_[0] = x_;
+    obs_[1] = goal_;
+    obs_[2] = t_ / 4.0;
+  }
+  double x_ = 0.0, goal_ = 1.0;
+  int t_ = 0;
+};
+
 inline void register_toy_envs() {
   static bool done = false;
   if (done) return;
@@ -138,6 +202,7 @@ inline void register_toy_envs() {
                        [name, m](const std::string&) { return std::make_unique<BanditEnv>(name, m); });
   }
   envs::register_env(CueEnv::make_spec(), [](const std::string&) { return std::make_unique<CueEnv>(); });
+  envs::register_env(DelayEnv::make_spec(), [](const std::string&) { return std::make_unique<DelayEnv>(); });
 }
 
 }  // namespace caerl::testing

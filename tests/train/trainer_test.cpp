@@ -77,6 +77,25 @@ TEST_CASE("TD3 learns the contextual bandit", "[behaviour][train]") {
   CHECK(header.rfind("step,eval/return_mean", 0) == 0);
 }
 
+TEST_CASE("TD3 learns a reward paid 3 steps after the action, by bootstrapping", "[behaviour][train]") {
+  // ToyDelay-v0: only the first action matters, paid -(a_0 - g)^2 at the fourth step, so
+  // Q(s_0, a_0) learns it through three bootstrapped targets (a random first action scores
+  // -(1 + 1/3) on average). Measured with gamma 0 instead (no bootstrapping, the actor gets no
+  // signal but the critic's generalisation): seeds 0-3 scored -1.39, -1.16, -1.93 and, once by
+  // luck, -0.0001, so the control is not checked; with gamma 0.99 seeds 0-3 scored -0.005,
+  // -0.0006, -0.002, -0.015.
+  for (const std::int64_t seed : {0, 1}) {
+    CAPTURE(seed);
+    auto cfg = toy_config("ToyDelay-v0", 4000);
+    cfg.seed = seed;
+    cfg.eval.every = 1000;
+    const auto r = train::train(cfg, quiet("test_runs/delay"));
+    CHECK(r.completed);
+    INFO("final eval return " << r.last_eval_return);
+    CHECK(r.last_eval_return > -0.1);
+  }
+}
+
 TEST_CASE("same config and seed give a bit-identical metrics.csv", "[behaviour][train]") {
   auto cfg = toy_config("Pendulum-v1", 1200);
   cfg.train.start_steps = 300;
