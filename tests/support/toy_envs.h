@@ -23,18 +23,19 @@ namespace caerl::testing {
 
 class BanditEnv : public envs::Env {
  public:
-  static envs::EnvSpec make_spec(const std::string& id) {
+  // a toy's spec: one action in [-1, 1], every observation entry a "position"
+  static envs::EnvSpec make_spec(const std::string& id, int obs_dim = 1, int episode_steps = 1) {
     envs::EnvSpec s;
     s.id = id;
     s.replicates = "caerl test toy";
-    s.obs_dim = 1;
+    s.obs_dim = obs_dim;
     s.act_dim = 1;
     s.act_low = {-1.0};
     s.act_high = {1.0};
     s.dt = 1.0;
-    s.max_episode_steps = 1;
-    s.position = {0, 1};
-    s.velocity = {1, 0};
+    s.max_episode_steps = episode_steps;
+    s.position = {0, obs_dim};
+    s.velocity = {obs_dim, 0};
     return s;
   }
   enum class Mode { kPlain, kNanReward, kHugeReward, kNanFinalObs };
@@ -76,14 +77,7 @@ class BanditEnv : public envs::Env {
 // know c at step 3); one that remembers scores up to 1. obs = [cue or 0, t / 4].
 class CueEnv : public envs::Env {
  public:
-  static envs::EnvSpec make_spec() {
-    envs::EnvSpec s = BanditEnv::make_spec("ToyCue-v0");
-    s.obs_dim = 2;
-    s.max_episode_steps = 4;
-    s.position = {0, 2};
-    s.velocity = {2, 0};
-    return s;
-  }
+  static envs::EnvSpec make_spec() { return BanditEnv::make_spec("ToyCue-v0", 2, 4); }
   CueEnv() : Env(make_spec()) {}
   std::vector<double> state() const override { return {cue_, static_cast<double>(t_)}; }
 
@@ -130,17 +124,10 @@ class CueEnv : public envs::Env {
 // x = a_0 (observed from then on), the next three actions do nothing, and only the fourth step
 // pays -(x - g)^2. obs = [x (0 before it is set), g, t / 4]. The state is fully observed, but
 // the only action that matters is paid 3 steps later: its value reaches Q(s_0, a_0) through
-// three bootstrapped targets and nowhere else (with gamma 0 no action gets any signal).
+// three bootstrapped targets (with gamma 0 only the critic's generalisation can carry it).
 class DelayEnv : public envs::Env {
  public:
-  static envs::EnvSpec make_spec() {
-    envs::EnvSpec s = BanditEnv::make_spec("ToyDelay-v0");
-    s.obs_dim = 3;
-    s.max_episode_steps = 4;
-    s.position = {0, 3};
-    s.velocity = {3, 0};
-    return s;
-  }
+  static envs::EnvSpec make_spec() { return BanditEnv::make_spec("ToyDelay-v0", 3, 4); }
   DelayEnv() : Env(make_spec()) {}
   std::vector<double> state() const override { return {x_, goal_, static_cast<double>(t_)}; }
 
