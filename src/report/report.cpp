@@ -233,6 +233,10 @@ RunRecord from_config(const std::string& dir, const std::string& config_path) {
   r.total_steps = c.train.total_steps;
   r.run_total_steps = c.train.total_steps;
   r.group = group_of(fs::path(dir).filename().string(), r.env, r.algo, r.seed);
+  config::RunConfig same = c;
+  same.seed = 0;
+  same.experiment.clear();
+  r.cell_hash = config::config_hash(same);
   return r;
 }
 
@@ -404,6 +408,22 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
                          std::to_string(r.seed) + " (the first: " + it->second +
                          "); a cell takes one run per seed: point caerl report at one sweep root");
     }
+  }
+  // ... and the seeds of one setting: runs whose configs differ (a hand-copied run, a sweep
+  // re-planned with other settings under the same names) would be averaged as one
+  std::map<std::tuple<std::string, std::string, std::string>, const RunRecord*> first_in_cell;
+  for (const auto& r : runs) {
+    const auto [it, fresh] = first_in_cell.try_emplace({r.obs, r.env, r.group}, &r);
+    if (fresh || it->second->cell_hash == r.cell_hash) continue;
+    config::RunConfig a = config::load_saved_run_config(it->second->config_path),
+                      b = config::load_saved_run_config(r.config_path);
+    a.seed = b.seed = 0;
+    a.experiment = b.experiment = "";
+    const std::string diff = config::first_difference(a, b, "first", "this");
+    problems.push_back(r.config_path + ": another config than " + it->second->config_path + " (" + diff +
+                       ") in one table cell (" + r.env + " / " + r.obs + " / " + r.group +
+                       "): a cell averages the seeds of one setting; give the other setting its own "
+                       "group (a sweep axis names it) or report the two apart");
   }
   CAERL_CHECK(problems.empty(), join(problems, "\n"));
   // a sweep root lists every run it was asked for in configs/: those without a run directory

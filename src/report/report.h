@@ -32,6 +32,9 @@ struct RunRecord {
   std::string config_path;            // <dir>/config.yaml, or the sweep's configs/<run>.yaml
   std::string env, obs, algo, group;  // group: the line label ("cae_td3", "cae_td3__history-5")
   std::int64_t seed = 0;
+  // config::config_hash with the seed and the experiment name set to 0 / "": the runs of one
+  // cell must agree on it (the budget and checkpoint intervals are not hashed)
+  std::uint64_t cell_hash = 0;
   // the budget: config.yaml's, or the sweep's configs/<run>.yaml's when that is larger (a sweep
   // re-planned with more steps: the run is partial until resumed, as `caerl sweep status` says)
   std::int64_t total_steps = 0;
@@ -58,7 +61,8 @@ struct RunRecord {
 // sorted by path, then the runs a sweep root lists in configs/ that have no run directory yet
 // (state "not started"); `final_fraction` (in (0, 1]) picks the scoring window. Two runs of the
 // same observation model, env, group and seed (e.g. two sweep roots below runs_dir) are an error
-// naming both. Every row of
+// naming both, and so are two runs of one cell whose configs differ in more than the seed, the
+// experiment name and the budget (they would be averaged as seeds of one setting). Every row of
 // metrics.csv must be one evaluation: the header's number of cells, an integer step after the
 // previous row's and within train.total_steps, finite numbers in the eval/* columns; the bad
 // rows of all runs are thrown together, one "DIR/metrics.csv:LINE: ..." per line.

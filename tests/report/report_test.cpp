@@ -332,6 +332,25 @@ TEST_CASE("report: two runs of one cell and seed are an error naming both", "[un
                                    "); a cell takes one run per seed: point caerl report at one sweep root");
 }
 
+TEST_CASE("report: runs of one cell with different configs are an error naming the setting", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  make_run(root + "/a", "Pendulum-v1__td3__s0", good_rows());
+  // another seed, experiment name, budget and checkpoint interval: still seeds of one setting
+  make_run(root + "/b", "Pendulum-v1__td3__s1", good_rows() + "400,-800,1\n", "finished", 400, 1,
+           {"experiment=other", "train.total_steps=400", "train.checkpoint_every=100"});
+  CHECK(collect_error(root).empty());
+  const std::string c = make_run(root + "/c", "Pendulum-v1__td3__s2", good_rows(), "finished", 300, 2, {"algo.tau=0.5"});
+  CHECK(collect_error(root) == c + "/config.yaml: another config than " + root +
+                                   "/a/Pendulum-v1__td3__s0/config.yaml (algo.tau: first 0.005, this 0.5) in one table "
+                                   "cell (Pendulum-v1 / position / td3): a cell averages the seeds of one setting; give "
+                                   "the other setting its own group (a sweep axis names it) or report the two apart");
+  // an unfinished run counts too: it is listed in the cell
+  std::filesystem::remove_all(root + "/c");
+  make_run(root + "/c", "Pendulum-v1__td3__s2", good_rows(), "running", 200, 2, {"algo.hidden=[64, 64]"});
+  CHECK_THAT(collect_error(root), Catch::Contains("(algo.hidden: first [256, 256], this [64, 64])"));
+}
+
 TEST_CASE("report: a cell of runs with different budgets says so", "[unit][report]") {
   TempDir dir("report_test");
   const std::string root = dir.path() + "/runs";
