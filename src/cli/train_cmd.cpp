@@ -17,6 +17,7 @@
 #include "core/error.h"
 #include "core/stop_signal.h"
 #include "sweep/runner.h"
+#include "train/run_lock.h"
 #include "train/trainer.h"
 
 namespace caerl::cli {
@@ -53,6 +54,7 @@ void run_train(const TrainArgs& a) {
               "train: give CONFIG.yaml, or --resume RUN_DIR");
   config::RunConfig cfg;
   train::TrainOptions opts;
+  train::RunDirLock run_lock;  // held from the checks below to the end of training
   if (!a.resume.empty()) {
     const std::string cfg_path = train::run_config_path(a.resume);
     CAERL_CHECK(a.config.empty() || a.config == cfg_path,
@@ -66,6 +68,14 @@ void run_train(const TrainArgs& a) {
     namespace fs = std::filesystem;
     CAERL_CHECK(!fs::exists(opts.run_dir) || fs::is_directory(opts.run_dir), opts.run_dir,
                 ": exists and is not a directory; --out names the run directory");
+    // the run directory's lock first, then the look at what it holds: another process (a second
+    // sweep, a duplicate Slurm task) could otherwise finish or start this run in between, and
+    // this one would start over on the results it just wrote
+    std::error_code ec;
+    fs::create_directories(opts.run_dir, ec);
+    CAERL_CHECK(!ec, opts.run_dir, ": cannot create the run directory (", ec.message(), ")");
+    run_lock = train::RunDirLock(opts.run_dir);
+    opts.lock_held = true;
     // re-running into an existing run directory continues it (sweeps rely on this)
     opts.resume = fs::exists(train::latest_checkpoint_path(opts.run_dir));
     if (!opts.resume) {
@@ -76,7 +86,6 @@ void run_train(const TrainArgs& a) {
       CAERL_CHECK(conflict.empty(), opts.run_dir, ": holds a run of a different config and no checkpoint; "
                   "refusing to overwrite it: choose another --out (", conflict, ")");
       // ... nor over results whose config.yaml is gone ...
-      std::error_code ec;
       const fs::path metrics = fs::path(opts.run_dir) / "metrics.csv";
       CAERL_CHECK(fs::exists(fs::path(opts.run_dir) / "config.yaml") || !fs::exists(metrics) ||
                       fs::file_size(metrics, ec) == 0,
@@ -84,7 +93,7 @@ void run_train(const TrainArgs& a) {
                   "them: choose another --out");
       // ... and never over a finished run whose checkpoints were removed, or one whose
       // status.yaml cannot be read
-      const sweep::RunStatus st = sweep::read_status(opts.run_dir, cfg.train.total_steps);
+      const sweep::RunStatus st = sweep::read_status(opts.run_dir, cfg.train.total_steps, true);
       CAERL_CHECK(st.problem.empty(), st.problem, "; refusing to train over this run directory: "
                   "fix or remove status.yaml, or choose another --out");
       CAERL_CHECK(!st.finished(), opts.run_dir,

@@ -36,7 +36,7 @@ std::string self_executable() {
   return p.string();
 }
 
-RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps) {
+RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps, bool lock_is_ours) {
   RunStatus s;
   s.total_steps = configured_total_steps;
   const std::string path = run_dir + "/status.yaml";
@@ -77,7 +77,7 @@ RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_
       }
     }
   }
-  if (train::run_dir_locked(run_dir)) {
+  if (!lock_is_ours && train::run_dir_locked(run_dir)) {
     s.state = "running";
   } else if (!s.problem.empty()) {
     s.state = "unreadable";

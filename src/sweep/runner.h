@@ -29,7 +29,9 @@ struct RunStatus {
   // the trainer wrote "finished" (done or partial)
   bool finished() const { return state == "done" || state == "partial"; }
 };
-RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps);
+// lock_is_ours: the caller holds the run directory's lock (train::RunDirLock), so the lock says
+// nothing of another process
+RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps, bool lock_is_ours = false);
 // "" when run_dir holds no run yet or a run of cfg (train.total_steps aside); else why not,
 // naming run_dir/config.yaml and the first differing setting; `who` names where cfg comes from
 // ("sweep": "... than the sweep's (run: 'tau: 0.005', sweep: 'tau: 0.01')")

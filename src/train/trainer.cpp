@@ -249,7 +249,8 @@ class Run {
     std::error_code ec;
     fs::create_directories(fs::path(dir_) / "checkpoints", ec);
     CAERL_CHECK(!ec, dir_, ": cannot create the run directory (", ec.message(), ")");
-    lock_ = RunDirLock(dir_);  // before anything is written: one process per run directory
+    // before anything is written: one process per run directory
+    if (!opts_.lock_held) lock_ = RunDirLock(dir_);
     log_ = make_logger(dir_, opts_.quiet);
     const std::string ckpt_path = latest_checkpoint_path(dir_);
     // resuming needs the checkpoint: without it the run would start over and overwrite its results

@@ -14,6 +14,7 @@ struct TrainOptions {
   std::string run_dir;        // where everything goes (created)
   bool resume = false;        // continue from run_dir/checkpoints/latest.ckpt if present
   bool quiet = false;         // no progress lines on stdout (still in log.txt)
+  bool lock_held = false;     // the caller holds run_dir's RunDirLock (train/run_lock.h)
   // polled every step; when set, the trainer writes a checkpoint and returns (Ctrl-C, SIGTERM)
   const std::atomic<bool>* stop = nullptr;
 };
