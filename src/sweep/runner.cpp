@@ -369,6 +369,10 @@ int run_local(const Sweep& s, const LocalOptions& o) {
               " before writing its interrupt checkpoint; it resumes from its previous one. Last lines of " +
               log_path(o.root, s.runs[i]) + ":\n" + tail(log_path(o.root, s.runs[i]), 12));
         }
+      } else if (st[i].state == "running") {
+        // another process took the run directory between the look at its status and the start
+        // (a second sweep, a hand-started resume): the run is theirs, not a failure
+        label[i] = "busy (other process)";
       } else {
         ++failed;
         const std::string why = exit_text(wstatus);

@@ -27,8 +27,16 @@ RunDirLock::RunDirLock(const std::string& run_dir) {
   const std::string p = lock_path(run_dir);
   fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   CAERL_CHECK(fd_ >= 0, p, ": cannot open the run lock: ", std::strerror(errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
+  // a status probe (run_dir_locked) holds a shared lock for a moment: try again for ~0.2 s
+  // before calling the directory busy
+  int rc = -1, err = 0;
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    rc = ::flock(fd_, LOCK_EX | LOCK_NB);
+    err = errno;
+    if (rc == 0 || err != EWOULDBLOCK) break;
+    ::usleep(10000);
+  }
+  if (rc != 0) {
     const long pid = read_pid(fd_);
     ::close(fd_);
     fd_ = -1;
