@@ -114,7 +114,7 @@ struct RmfConfig {
     v.field("reward_embed", reward_embed, "previous-reward embedding size (0: not an input)", at_least(0));
     v.field("shortcut", shortcut, "actor's current-observation shortcut size", positive());
     v.field("heads", heads, "hidden sizes of the policy and Q heads", each_positive());
-    v.field("seq_len", seq_len, "length of the sampled training subsequences", positive());
+    v.field("seq_len", seq_len, "length of the sampled training subsequences", in_range(1.0, 1e5));
     v.field("actor_loss_min_q", actor_loss_min_q, "actor loss -min(Q1, Q2) (pomdp-baselines) instead of -Q1");
   }
 };
@@ -147,7 +147,7 @@ struct AlgoConfig {
     v.field("hidden", hidden, "hidden layer sizes of the actor and critic MLPs", each_positive());
     v.field("history", history,
             "history length N (the agent sees the last N+1 observations); -1: algorithm default",
-            at_least(-1));
+            in_range(-1.0, 10000.0));
     v.field("gamma", gamma, "discount factor", in_range(0.0, 1.0, Bounds::kClosed));
     v.field("tau", tau, "Polyak averaging rate of the target networks",
             in_range(0.0, 1.0, Bounds::kLeftOpen));
@@ -155,7 +155,7 @@ struct AlgoConfig {
     v.field("critic_lr", critic_lr, "Adam learning rate of the critics", positive());
     v.field("policy_noise", policy_noise, "std of the target policy smoothing noise", at_least(0.0));
     v.field("noise_clip", noise_clip, "clip of the target policy smoothing noise", at_least(0.0));
-    v.field("policy_delay", policy_delay, "critic updates per actor and target update", at_least(1));
+    v.field("policy_delay", policy_delay, "critic updates per actor and target update", in_range(1.0, 1e6));
     v.field("exploration_noise", exploration_noise, "std of the Gaussian exploration noise",
             at_least(0.0));
     v.field("policy_pre_activation_weight", policy_pre_activation_weight,
@@ -201,7 +201,7 @@ struct TrainConfig {
             "uniform-random steps before the policy acts (auto: 1000 for the pendulums, else 25000; "
             "rmf: 10 episodes at the time limit, 2000 on Pendulum-v1, else 10000)",
             at_least(0));
-    v.field("batch_size", batch_size, "minibatch size of each update", positive());
+    v.field("batch_size", batch_size, "minibatch size of each update", in_range(1.0, 1e6));
     v.field("threads", threads, "torch intra-op threads (1 is fastest on small CPUs)", in_range(1.0, 1024.0));
     v.field("critic_threads", critic_threads,
             "1, or 2: the twin critics run concurrently on two threads (td3, fw_td3, cae_td3, "
@@ -220,7 +220,7 @@ struct EvalConfig {
   template <class V>
   void visit(V& v) {
     v.field("every", every, "environment steps between deterministic evaluations", positive());
-    v.field("episodes", episodes, "episodes per evaluation", positive());
+    v.field("episodes", episodes, "episodes per evaluation", in_range(1.0, 1e6));
   }
 };
 

@@ -360,9 +360,21 @@ TEST_CASE("range and choice checks", "[unit][config]") {
   CHECK(errors_of_text("algo:\n  tau: 1e-999\n") ==
         "t.yaml:2:8: algo.tau: expected a number, got 1e-999 (too small for a double: it would read as 0)");
   CHECK(errors_of_text("algo:\n  history: -2\n") ==
-        "t.yaml:2:12: algo.history: expected an integer >= -1, got -2");
+        "t.yaml:2:12: algo.history: expected an integer in [-1, 10000], got -2");
   CHECK(errors_of_text("train:\n  batch_size: 0\n") ==
-        "t.yaml:2:15: train.batch_size: expected a positive integer, got 0");
+        "t.yaml:2:15: train.batch_size: expected an integer in [1, 1000000], got 0");
+  // the fields the code holds as int are bounded well inside it: 2^32 + 1 was a delay of 1, 2^32
+  // a division by zero, and 2^32 evaluation episodes none at all
+  CHECK(errors_of_text("algo:\n  policy_delay: 4294967296\n") ==
+        "t.yaml:2:17: algo.policy_delay: expected an integer in [1, 1000000], got 4294967296");
+  CHECK(errors_of_text("eval:\n  episodes: 4294967296\n") ==
+        "t.yaml:2:13: eval.episodes: expected an integer in [1, 1000000], got 4294967296");
+  CHECK(errors_of_text("algo:\n  history: 4294967297\n") ==
+        "t.yaml:2:12: algo.history: expected an integer in [-1, 10000], got 4294967297");
+  CHECK(errors_of_text("train:\n  batch_size: 4294967296\n") ==
+        "t.yaml:2:15: train.batch_size: expected an integer in [1, 1000000], got 4294967296");
+  CHECK(errors_of_text("algo:\n  rmf:\n    seq_len: 4294967296\n") ==
+        "t.yaml:3:14: algo.rmf.seq_len: expected an integer in [1, 100000], got 4294967296");
   CHECK(errors_of_text("train:\n  start_steps: -1\n") ==
         "t.yaml:2:16: train.start_steps: expected an integer >= 0, got -1");
   CHECK(errors_of_text("algo:\n  hidden: [64, 0]\n") ==
@@ -465,7 +477,7 @@ TEST_CASE("all errors of all files are reported together, sorted by file and lin
     load_run_config(main, {"algo.gamma=2", "algo.tua=0.1", "nokey"});
   });
   const std::string known_envs = join(envs::env_ids());
-  CHECK(what == d + "/exp.yaml:3:13: eval.episodes: expected a positive integer, got 0\n" +
+  CHECK(what == d + "/exp.yaml:3:13: eval.episodes: expected an integer in [1, 1000000], got 0\n" +
                     d + "/exp.yaml:4:3: eval.evry: unknown key 'evry'; did you mean 'every'? "
                         "known: every, episodes\n" +
                     d + "/exp.yaml:5:7: seed: expected an integer >= 0, got -1\n" + d +
