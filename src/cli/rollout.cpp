@@ -105,6 +105,9 @@ void run_rollout(const RolloutArgs& a) {
               a.actions_file, ": --steps ", steps, " but the file has only ",
               file_actions.size(), " action rows");
 
+  std::error_code same_ec;
+  CAERL_CHECK(a.actions_file.empty() || !std::filesystem::equivalent(a.actions_file, a.out, same_ec), a.out,
+              ": is the --actions file; give --out another file");
   std::FILE* out = std::fopen(a.out.c_str(), "w");
   CAERL_CHECK(out, a.out, ": cannot open for writing");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> guard(out, std::fclose);

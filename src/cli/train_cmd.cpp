@@ -146,7 +146,8 @@ void add_train_commands(CLI::App& app) {
       ->check(positive_integer());
   ev->add_option("--checkpoint", e->checkpoint, "Checkpoint file (default: checkpoints/latest.ckpt)");
   ev->add_option("--trajectory", e->trajectory,
-                 "Write every step (episode,t,obs_*,action_*,reward) to this CSV file");
+                 "Write every step (episode,t,obs_*,action_*,reward) to this CSV file (a new file, or one "
+                 "outside the run directory)");
   ev->callback([e] { run_eval(*e); });
 }
 

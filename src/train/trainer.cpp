@@ -703,6 +703,16 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
   algo->load(is);
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> traj(nullptr, std::fclose);
   if (!trajectory.empty()) {
+    // a new file, or one outside the run directory: never the run's own results or checkpoints
+    std::error_code ec;
+    CAERL_CHECK(!fs::equivalent(trajectory, ckpt_path, ec), trajectory,
+                ": is the checkpoint being evaluated; give --trajectory a new file");
+    if (fs::exists(trajectory, ec)) {
+      const fs::path t = fs::weakly_canonical(trajectory, ec), d = fs::weakly_canonical(run_dir, ec);
+      const auto rel = t.lexically_relative(d);
+      CAERL_CHECK(rel.empty() || *rel.begin() == "..", trajectory, ": an existing file of the run directory ",
+                  run_dir, " (--trajectory would overwrite it); give a new file, or one outside the run directory");
+    }
     traj.reset(std::fopen(trajectory.c_str(), "w"));
     CAERL_CHECK(traj != nullptr, trajectory, ": cannot write the trajectory file (", std::strerror(errno), ")");
   }

@@ -256,6 +256,14 @@ TEST_CASE("caerl eval evaluates a run's checkpoint", "[unit][train]") {
   CHECK(e.checkpoint_step == 800);
   CHECK(e.return_mean <= 0.0);
   CHECK_THROWS_WITH(train::evaluate_run("test_runs/nonexistent", 1, ""), Catch::Contains("test_runs/nonexistent: does not exist"));
+  // --trajectory never overwrites the run's own files
+  const std::string metrics = slurp("test_runs/evalrun/metrics.csv"), ckpt = slurp("test_runs/evalrun/checkpoints/latest.ckpt");
+  CHECK_THROWS_WITH(train::evaluate_run("test_runs/evalrun", 1, "", "test_runs/evalrun/checkpoints/latest.ckpt"),
+                    Catch::Contains("test_runs/evalrun/checkpoints/latest.ckpt: is the checkpoint being evaluated"));
+  CHECK_THROWS_WITH(train::evaluate_run("test_runs/evalrun", 1, "", "test_runs/evalrun/./metrics.csv"),
+                    Catch::Contains("test_runs/evalrun/./metrics.csv: an existing file of the run directory test_runs/evalrun"));
+  CHECK(slurp("test_runs/evalrun/metrics.csv") == metrics);
+  CHECK(slurp("test_runs/evalrun/checkpoints/latest.ckpt") == ckpt);
 
   SECTION("--trajectory writes every step of the same episodes") {
     const auto t = train::evaluate_run("test_runs/evalrun", 7, "", "test_runs/evalrun_traj.csv");
