@@ -75,6 +75,33 @@ Source source_of(const YAML::Mark& m, const std::string& file) {
   return Source{file, m.line, m.column};
 }
 
+// the values a node expands to, counted up to `limit` (then limit + 1). yaml-cpp keeps an alias
+// as a second reference to its anchor's node, so nested aliases ("billion laughs") make a few
+// hundred bytes expand to billions of values: every walk over the tree is bounded by this first
+constexpr std::size_t kMaxYamlValues = 100'000;
+std::size_t count_values(const YAML::Node& n, std::size_t limit) {
+  std::size_t count = 1;
+  const auto add = [&](const YAML::Node& child) {
+    if (count <= limit) count += count_values(child, limit - count);
+  };
+  if (n.IsSequence()) {
+    for (const auto& item : n) add(item);
+  } else if (n.IsMap()) {
+    for (const auto& kv : n) {
+      add(kv.first);
+      add(kv.second);
+    }
+  }
+  return std::min(count, limit + 1);
+}
+bool too_large(const YAML::Node& n, const std::string& file, Diagnostics& d) {
+  if (count_values(n, kMaxYamlValues) <= kMaxYamlValues) return false;
+  d.add(source_of(n.Mark(), file), "",
+        "the YAML expands to more than " + std::to_string(kMaxYamlValues) +
+            " values (nested aliases?); a config is far smaller");
+  return true;
+}
+
 // the located copy of a yaml-cpp node; `path` names it in messages
 Tree convert(const YAML::Node& n, const std::string& file, const std::string& path,
              Diagnostics& d) {
@@ -284,7 +311,7 @@ class Composer {
                  " (a second '---'?)");
     }
     const YAML::Node node = docs.empty() ? YAML::Node() : docs[0];
-    if (check_quotes(node, text, name, d_)) return Tree::map(Source{name});
+    if (too_large(node, name, d_) || check_quotes(node, text, name, d_)) return Tree::map(Source{name});
     Tree t = convert(node, name, "", d_);
     if (t.kind == Tree::Kind::kNull) return Tree::map(Source{name});  // an empty file
     if (t.kind != Tree::Kind::kMap) {
@@ -404,6 +431,7 @@ void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d
       d.add(where, key, "YAML syntax error in the value: " + e.msg);
       continue;
     }
+    if (too_large(node, where.file, d)) continue;
     Tree value = convert(node, where.file, key, d);
     restamp(value, where);
     set_value(root, key, std::move(value), where, d);

@@ -413,6 +413,32 @@ TEST_CASE("malformed YAML reports the line", "[unit][config]") {
   CHECK(errors_of_text(std::string("seed: 1\nenv: \"a\\") + '\0' + "\"\n") == "t.yaml:2:9: a NUL byte: not a YAML text file");
 }
 
+TEST_CASE("nested YAML aliases that expand to millions of values are refused at once", "[unit][config]") {
+  // 10^7 values in ~300 bytes: expanding them took gigabytes before
+  std::string bomb = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
+  for (char c = 'b'; c <= 'g'; ++c) {
+    bomb += std::string(1, c) + ": &" + c + " [";
+    for (int i = 0; i < 10; ++i) bomb += std::string(i ? ", " : "") + "*" + static_cast<char>(c - 1);
+    bomb += "]\n";
+  }
+  CHECK(errors_of_text(bomb) == "t.yaml:1:1: the YAML expands to more than 100000 values (nested aliases?); a config "
+                                "is far smaller");
+  // ... and so in a --set value: [&a [1 x 10], &b [*a x 10], ...]
+  std::string flow = "[&a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]";
+  for (char c = 'b'; c <= 'g'; ++c) {
+    flow += std::string(", &") + c + " [";
+    for (int i = 0; i < 10; ++i) flow += std::string(i ? ", " : "") + "*" + static_cast<char>(c - 1);
+    flow += "]";
+  }
+  flow += "]";
+  CHECK_THAT(errors_of_text("", {"algo.hidden=" + flow}),
+             Catch::Matchers::EndsWith(": the YAML expands to more than 100000 values (nested aliases?); a config "
+                                       "is far smaller"));
+  // an alias used as YAML intends is fine
+  const auto c = parse_run_config_string("algo:\n  hidden: &h [64, 64]\n  lstm:\n    current: *h\n", "t.yaml");
+  CHECK(c.algo.lstm.current == std::vector<std::int64_t>{64, 64});
+}
+
 TEST_CASE("include problems name the file and the including line", "[unit][config]") {
   caerl::test::TempDir dir("config_test");
   const std::string& d = dir.path();
