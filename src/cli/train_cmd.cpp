@@ -50,15 +50,16 @@ void run_train(const TrainArgs& a) {
   // thread of their own, first thing (before torch starts any thread, and so that a signal during
   // the set-up already means "stop"), so no handler interrupts the computation
   const StopSignal stop_signal(&g_stop);
-  CAERL_CHECK(!a.config.empty() || !a.resume.empty(),
-              "train: give CONFIG.yaml, or --resume RUN_DIR");
+  // usage errors (exit 2, as CLI11's own)
+  if (a.config.empty() && a.resume.empty()) throw CLI::ValidationError("train", "give CONFIG.yaml, or --resume RUN_DIR");
   config::RunConfig cfg;
   train::TrainOptions opts;
   train::RunDirLock run_lock;  // held from the checks below to the end of training
   if (!a.resume.empty()) {
     const std::string cfg_path = train::run_config_path(a.resume);
-    CAERL_CHECK(a.config.empty() || a.config == cfg_path,
-                "train: --resume uses the run's own config.yaml; do not pass CONFIG.yaml too");
+    if (!a.config.empty() && a.config != cfg_path) {
+      throw CLI::ValidationError("train", "--resume uses the run's own config.yaml; do not pass CONFIG.yaml too");
+    }
     cfg = config::load_saved_run_config(cfg_path, a.sets);
     opts.run_dir = a.resume;
     opts.resume = true;
@@ -134,8 +135,9 @@ void add_train_commands(CLI::App& app) {
   cmd->add_option("config", a->config, "Experiment config (YAML)");
   cmd->add_option("--set", a->sets, "Override a config key: --set train.total_steps=20000 (repeatable)")
       ->allow_extra_args(false);  // one value per --set: a later CONFIG.yaml stays positional
-  cmd->add_option("--out", a->out, "Run directory (default: runs/<experiment>/<env>__<algo>__s<seed>)");
-  cmd->add_option("--resume", a->resume, "Continue the run in RUN_DIR from its last checkpoint");
+  auto* out = cmd->add_option("--out", a->out, "Run directory (default: runs/<experiment>/<env>__<algo>__s<seed>)");
+  cmd->add_option("--resume", a->resume, "Continue the run in RUN_DIR from its last checkpoint (in RUN_DIR)")
+      ->excludes(out);
   cmd->add_flag("--quiet", a->quiet, "Progress to log.txt only");
   cmd->callback([a] { run_train(*a); });
 

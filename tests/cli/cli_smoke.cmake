@@ -30,6 +30,13 @@ if(NOT rc EQUAL 2)
   message(FATAL_ERROR "a usage error should exit 2, got ${rc}: ${err}")
 endif()
 expect_match("${err}" "^caerl: error: .*--episodes")
+foreach(args "train" "train;--resume;${WORK}/r;--out;${WORK}/o")
+  execute_process(COMMAND ${CAERL} ${args} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+  if(NOT rc EQUAL 2)
+    message(FATAL_ERROR "caerl ${args}: a usage error should exit 2, got ${rc}: ${err}")
+  endif()
+endforeach()
+expect_match("${err}" "^caerl: error: --out excludes --resume")
 
 # envs table
 run(TRUE ${CAERL} envs)
