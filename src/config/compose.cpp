@@ -228,12 +228,18 @@ bool read_text(const std::string& path, bool regular_only, std::string& out, std
   constexpr std::size_t kMaxBytes = 16u << 20;
   std::string text;
   char buf[1 << 16];
+  errno = 0;
   while (in.read(buf, sizeof buf) || in.gcount() > 0) {
     text.append(buf, static_cast<std::size_t>(in.gcount()));
     if (text.size() > kMaxBytes) {
       why = "larger than 16 MiB: not a config file";
       return false;
     }
+  }
+  // a read error is not the end of the file (e.g. EIO): the text would be cut short
+  if (in.bad()) {
+    why = std::string("read error: ") + (errno != 0 ? std::strerror(errno) : "unknown");
+    return false;
   }
   out = std::move(text);
   return true;
