@@ -206,10 +206,19 @@ std::string algos_where(bool (*pred)(const std::string&)) {
 // first of the fields the files or --set gave
 void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics& d) {
   using Path = std::initializer_list<const char*>;
+  // a value the algorithm's preset set is not where the user can fix it: the other field is
+  const auto from_preset = [](const Source* s) { return s != nullptr && s->file.rfind("<preset of ", 0) == 0; };
   auto at = [&](Path a, Path b) {
-    if (const Source* s = value_source(t, a)) return *s;
-    if (const Source* s = value_source(t, b)) return *s;
+    const Source *sa = value_source(t, a), *sb = value_source(t, b);
+    if (sa && !from_preset(sa)) return *sa;
+    if (sb && !from_preset(sb)) return *sb;
+    if (sa) return *sa;
+    if (sb) return *sb;
     return t.where;
+  };
+  // " (the lstm_td3 preset's value)" when the preset set `a`
+  auto preset_note = [&](Path a) {
+    return from_preset(value_source(t, a)) ? " (the " + c.algo.name + " preset's value)" : std::string();
   };
   const auto& cae = c.algo.cae;
   if (algos::uses_cae_encoder(c.algo.name) && cae.heads > 0 && cae.channels % cae.heads != 0) {
@@ -246,7 +255,7 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
   if (c.algo.history >= c.buffer.capacity) {
     d.add(at({"algo", "history"}, {"buffer", "capacity"}), "algo.history",
           "a window of history + 1 steps does not fit in buffer.capacity (" + std::to_string(c.buffer.capacity) +
-              "), got " + std::to_string(c.algo.history));
+              "), got " + std::to_string(c.algo.history) + preset_note({"algo", "history"}));
   }
   if (c.algo.name == "rmf" && c.algo.rmf.seq_len > c.buffer.capacity) {
     d.add(at({"algo", "rmf", "seq_len"}, {"buffer", "capacity"}), "algo.rmf.seq_len",
@@ -256,7 +265,7 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
   if (c.train.batch_size > c.buffer.capacity) {
     d.add(at({"train", "batch_size"}, {"buffer", "capacity"}), "train.batch_size",
           "larger than buffer.capacity (" + std::to_string(c.buffer.capacity) + "), got " +
-              std::to_string(c.train.batch_size));
+              std::to_string(c.train.batch_size) + preset_note({"train", "batch_size"}));
   }
 }
 

@@ -306,6 +306,12 @@ TEST_CASE("a syntax error from tab indentation says so", "[unit][config]") {
 }
 
 TEST_CASE("checks across fields name the field the user wrote", "[unit][config]") {
+  // a value from the algorithm's preset is pointed at through the field the user set
+  CHECK(errors_of_text("algo: {name: lstm_td3}\nbuffer: {capacity: 50}\n") ==
+        "t.yaml:2:20: train.batch_size: larger than buffer.capacity (50), got 100 (the lstm_td3 preset's value)");
+  CHECK(errors_of_text("algo: {name: cae_td3}\ntrain: {batch_size: 2}\nbuffer: {capacity: 2}\n") ==
+        "t.yaml:3:20: algo.history: a window of history + 1 steps does not fit in buffer.capacity (2), got 3 (the "
+        "cae_td3 preset's value)");
   CHECK(errors_of_text("algo:\n  name: cae_td3\n  cae: {heads: 3}\n") ==
         "t.yaml:3:16: algo.cae.heads: must divide algo.cae.channels (32), got 3");
   CHECK(errors_of_text("algo: {name: cae_td3}\n", {"algo.cae.channels=30"}) ==
