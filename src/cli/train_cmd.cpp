@@ -43,6 +43,7 @@ struct TrainArgs {
   std::string out;
   std::string resume;
   bool quiet = false;
+  std::string plan;  // --plan: sweep::plan_id the config must have
 };
 
 void run_train(const TrainArgs& a) {
@@ -65,6 +66,10 @@ void run_train(const TrainArgs& a) {
     opts.resume = true;
   } else {
     cfg = config::load_run_config(a.config, a.sets);
+    CAERL_CHECK(a.plan.empty() || sweep::plan_id(cfg) == a.plan, a.config,
+                ": no longer holds the settings its sweep planned (another `caerl sweep` invocation rewrote it "
+                "while this run was queued or its Slurm task pending); not started: the invocation that rewrote "
+                "it runs it (or re-run the sweep command whose settings you want)");
     opts.run_dir = a.out.empty() ? train::default_run_dir(cfg) : a.out;
     namespace fs = std::filesystem;
     CAERL_CHECK(!fs::exists(opts.run_dir) || fs::is_directory(opts.run_dir), opts.run_dir,
@@ -139,6 +144,8 @@ void add_train_commands(CLI::App& app) {
   cmd->add_option("--resume", a->resume, "Continue the run in RUN_DIR from its last checkpoint (in RUN_DIR)")
       ->excludes(out);
   cmd->add_flag("--quiet", a->quiet, "Progress to log.txt only");
+  cmd->add_option("--plan", a->plan,
+                  "For caerl sweep: start only if CONFIG still holds the settings with this plan id");
   cmd->callback([a] { run_train(*a); });
 
   auto e = std::make_shared<EvalArgs>();

@@ -339,7 +339,7 @@ int run_local(const Sweep& s, const LocalOptions& o) {
       const std::size_t i = queue[k];
       queue.erase(queue.begin() + static_cast<std::ptrdiff_t>(k));
       const Run& r = s.runs[i];
-      child[i].pid = spawn(o.caerl, {"train", config_path(o.root, r), "--out", run_dir(o.root, r), "--quiet"},
+      child[i].pid = spawn(o.caerl, {"train", config_path(o.root, r), "--out", run_dir(o.root, r), "--quiet", "--plan", plan_id(r.config)},
                            log_path(o.root, r));
       label[i] = "";
       ++running;
@@ -488,12 +488,17 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
     if (!so.partition.empty()) f << "#SBATCH --partition=" << so.partition << "\n";
     if (!so.account.empty()) f << "#SBATCH --account=" << so.account << "\n";
     for (const auto& e : so.extra) f << "#SBATCH " << e << "\n";
+    // each task's run and the plan it was submitted with (caerl train --plan refuses a config
+    // that another sweep invocation rewrote while the task was pending)
     f << "set -euo pipefail\nruns=(\n";
     for (const Run& r : s.runs) f << "  " << shell_quote(r.name) << "\n";
+    f << ")\nplans=(\n";
+    for (const Run& r : s.runs) f << "  " << plan_id(r.config) << "\n";
     f << ")\nroot=" << shell_quote(root.string()) << "\n"
       << "name=${runs[$SLURM_ARRAY_TASK_ID]}\n"
       << "echo \"caerl sweep task $SLURM_ARRAY_TASK_ID: $name on $(hostname)\"\n"
-      << "exec " << shell_quote(caerl) << " train \"$root/configs/$name.yaml\" --out \"$root/$name\" --quiet\n";
+      << "exec " << shell_quote(caerl) << " train \"$root/configs/$name.yaml\" --out \"$root/$name\" --quiet"
+      << " --plan \"${plans[$SLURM_ARRAY_TASK_ID]}\"\n";
     CAERL_CHECK(f.good(), script.string(), ": write failed");
     f.close();
     fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add, ec);

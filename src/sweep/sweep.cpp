@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -15,6 +16,7 @@
 #include "config/yaml_reader.h"
 #include "config/yaml_tree.h"
 #include "core/atomic_file.h"
+#include "core/binary_io.h"
 #include "core/error.h"
 #include "core/strings.h"
 
@@ -429,6 +431,13 @@ void write_configs(const Sweep& s, const std::string& root) {
       << "\n    env: " << r.config.env.id << "\n    obs: \"" << r.config.env.obs << "\"\n    total_steps: "
       << r.config.train.total_steps << "\n";
   }
+}
+
+std::string plan_id(const config::RunConfig& cfg) {
+  const std::string text = config::to_yaml(cfg, false);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(text.data(), text.size())));
+  return hex;
 }
 
 }  // namespace caerl::sweep

@@ -91,4 +91,10 @@ std::string default_root(const Sweep& s);
 // writes <root>/configs/<run>.yaml for every run and <root>/sweep.yaml (what was expanded)
 void write_configs(const Sweep& s, const std::string& root);
 
+// the settings a run was planned with, as 16 hex digits (every key, the budget too): the sweep
+// passes it to `caerl train --plan`, which refuses to start when configs/<run>.yaml no longer
+// holds them (another `caerl sweep` invocation rewrote it while this one had the run queued, or
+// a Slurm task was still pending)
+std::string plan_id(const config::RunConfig& cfg);
+
 }  // namespace caerl::sweep

@@ -91,4 +91,19 @@ for line in "#SBATCH --array=0-1" "#SBATCH --partition=long" "#SBATCH --account=
   grep -qxF -- "$line" "$script" || { cat "$script"; fail "the job script lacks '$line'"; }
 done
 grep -q "not submitted (--no-submit)" "$work/sbatch.log" || fail "--no-submit should say so"
+# 5b. a task still pending when another invocation re-plans its run with other settings: the
+# task (here run by hand as the script runs it, with the plan it was submitted with) refuses to
+# train the rewritten config
+run0=$(sed -n '/^runs=(/{n;p;}' "$script" | tr -d " '")
+plan0=$(sed -n '/^plans=(/{n;p;}' "$script" | tr -d ' ')
+[[ -n $run0 && ${#plan0} -eq 16 ]] || { cat "$script"; fail "no run / plan id in the job script"; }
+"$caerl" sweep "$sweep_file" --backend slurm --no-submit --out "$work/sbatch" --set eval.episodes=3 > /dev/null
+if "$caerl" train "$work/sbatch/configs/$run0.yaml" --out "$work/sbatch/$run0" --quiet --plan "$plan0" \
+     2> "$work/plan.err"; then
+  fail "a pending task trained a config rewritten after it was submitted"
+fi
+grep -q "no longer holds the settings its sweep planned" "$work/plan.err" || { cat "$work/plan.err"; fail "plan message"; }
+[[ ! -e $work/sbatch/$run0/metrics.csv ]] || fail "the refused task wrote results"
+plan_now=$(sed -n '/^plans=(/{n;p;}' "$script" | tr -d ' ')
+[[ $plan_now != "$plan0" ]] || fail "the re-planned script kept the old plan id"
 echo "local sweep test: OK"
