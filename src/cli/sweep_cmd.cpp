@@ -73,6 +73,7 @@ void run_sweep(const SweepArgs& a) {
   // before anything is written: configs/ must never hold settings the run directories were not
   // trained with (queued Slurm tasks read them)
   sweep::check_no_conflicts(s, root);
+  if (a.backend == "slurm") sweep::check_slurm_options(s, root);
   if (a.dry_run) {
     print_plan(s, root);
     return;

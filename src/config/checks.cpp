@@ -123,6 +123,45 @@ ChoiceCheck one_of(std::vector<std::string> choices) { return ChoiceCheck(std::m
 ChoiceCheck one_of_env_ids() { return ChoiceCheck(envs::env_ids()); }
 ChoiceCheck one_of_algo_ids() { return ChoiceCheck(algos::algo_ids()); }
 EachPositiveCheck each_positive() { return {}; }
+std::string SbatchCheck::describe() const {
+  switch (kind_) {
+    case Kind::kWord: return "a non-empty value without spaces or line breaks";
+    case Kind::kOptionalWord: return "a value without spaces or line breaks";
+    case Kind::kLine: return "each an sbatch option ('--qos=long') without line breaks";
+  }
+  return "";
+}
+
+std::string SbatchCheck::operator()(const std::string& v) const {
+  const std::string expected = "expected " + describe();
+  if (kind_ == Kind::kLine) {
+    if (v.empty() || v[0] != '-' || v.find_first_of("\n\r") != std::string::npos) {
+      return "expected an sbatch option ('--qos=long') without line breaks, got '" + v + "'";
+    }
+    return {};
+  }
+  if (v.empty() && kind_ == Kind::kWord) return expected + ", got an empty string";
+  if (v.find_first_of(" \t\n\r\v\f") != std::string::npos) return expected + ", got '" + v + "'";
+  return {};
+}
+
+std::ptrdiff_t SbatchCheck::first_bad(const std::vector<std::string>& v) const {
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!(*this)(v[i]).empty()) return static_cast<std::ptrdiff_t>(i);
+  }
+  return -1;
+}
+
+std::string SbatchCheck::operator()(const std::vector<std::string>& v) const {
+  const auto i = first_bad(v);
+  return i < 0 ? std::string() : (*this)(v[static_cast<std::size_t>(i)]);
+}
+
+SbatchCheck sbatch_word(bool optional) {
+  return SbatchCheck(optional ? SbatchCheck::Kind::kOptionalWord : SbatchCheck::Kind::kWord);
+}
+SbatchCheck sbatch_line() { return SbatchCheck(SbatchCheck::Kind::kLine); }
+
 IdentifierCheck identifier() { return {}; }
 ObservationModelCheck observation_model() { return {}; }
 

@@ -73,6 +73,23 @@ class IdentifierCheck {
   std::string describe() const { return "a name of letters, digits, '_', '.', '-'"; }
 };
 
+// a value written into an #SBATCH line: a word (kWord: non-empty, kOptionalWord: may be empty =
+// not written) has no whitespace, as a space would end sbatch's value and a line break start
+// another directive; an option line (kLine, each of sweep.slurm.extra) starts with '-' and has no
+// line break
+class SbatchCheck {
+ public:
+  enum class Kind { kWord, kOptionalWord, kLine };
+  explicit SbatchCheck(Kind kind) : kind_(kind) {}
+  std::string operator()(const std::string& v) const;
+  std::string operator()(const std::vector<std::string>& v) const;
+  std::ptrdiff_t first_bad(const std::vector<std::string>& v) const;
+  std::string describe() const;
+
+ private:
+  Kind kind_;
+};
+
 // an observation model: full|position|velocity[+flicker:P][+noise:S][+missing:P]
 // (envs/observation.h; the syntax is the same for every env)
 class ObservationModelCheck {
@@ -99,5 +116,7 @@ ChoiceCheck one_of_algo_ids();
 EachPositiveCheck each_positive();
 IdentifierCheck identifier();
 ObservationModelCheck observation_model();
+SbatchCheck sbatch_word(bool optional = false);
+SbatchCheck sbatch_line();
 
 }  // namespace caerl::config

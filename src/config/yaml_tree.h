@@ -160,6 +160,13 @@ class Reader {
     return {t.items[static_cast<std::size_t>(i)].where, path + "[" + std::to_string(i) + "]"};
   }
 
+  static std::pair<Source, std::string> blame(const SbatchCheck& c, const std::vector<std::string>& v,
+                                              const Tree& t, const std::string& path) {
+    const auto i = c.first_bad(v);
+    if (i < 0 || t.kind != Tree::Kind::kList || static_cast<std::size_t>(i) >= t.items.size()) return {t.where, path};
+    return {t.items[static_cast<std::size_t>(i)].where, path + "[" + std::to_string(i) + "]"};
+  }
+
   template <class T>
   bool read(const Tree& t, const std::string& path, T& out) {
     std::string note;

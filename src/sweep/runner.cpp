@@ -430,6 +430,23 @@ std::string index_ranges(const std::vector<std::size_t>& idx) {
 
 }  // namespace
 
+void check_slurm_options(const Sweep& s, const std::string& root_dir) {
+  const SlurmOptions& so = s.slurm;
+  const std::string root = fs::absolute(root_dir).string();
+  std::string bad;
+  const auto check = [&](const std::string& what, const std::string& problem) {
+    if (!problem.empty()) bad += "\n  " + what + ": " + problem;
+  };
+  check("sweep.slurm.mem (--mem)", config::sbatch_word()(so.mem));
+  check("sweep.slurm.time (--time)", config::sbatch_word()(so.time));
+  check("sweep.slurm.partition (--partition)", config::sbatch_word(true)(so.partition));
+  check("sweep.slurm.account (--account)", config::sbatch_word(true)(so.account));
+  check("sweep.slurm.extra (--sbatch)", config::sbatch_line()(so.extra));
+  check("the sweep directory (--out), written into #SBATCH --output",
+        config::sbatch_word()(root).empty() ? "" : "a path with spaces or line breaks: '" + root + "'");
+  CAERL_CHECK(bad.empty(), s.file, ": cannot write the Slurm job script; nothing was written:", bad);
+}
+
 int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   const fs::path root = fs::absolute(o.root);
   const fs::path dir = root / "slurm";
@@ -453,6 +470,7 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   if (todo.empty()) return 0;
 
   const SlurmOptions& so = s.slurm;
+  check_slurm_options(s, root.string());
   const std::string caerl = !so.caerl.empty() ? so.caerl : o.caerl;
   // one job array per distinct cpu count (sweep.slurm.cpus, or each run's train.threads x
   // train.critic_threads): a one-core run does not ask for the cores of a two-core one

@@ -70,6 +70,11 @@ std::size_t next_to_start(const std::vector<std::size_t>& queue, const std::vect
 // interrupted
 int run_local(const Sweep& s, const LocalOptions& o);
 
+// the sweep.slurm values (from the file or the command-line flags) and the root path, as they go
+// into #SBATCH lines: throws caerl::Error listing each bad one (the file's own values were also
+// checked at their file:line when it was read)
+void check_slurm_options(const Sweep& s, const std::string& root);
+
 struct SlurmRunOptions {
   std::string root;
   std::string caerl;      // default for sweep.slurm.caerl

@@ -40,12 +40,12 @@ struct SlurmOptions {
   template <class V>
   void visit(V& v) {
     v.field("cpus", cpus, "cpus per array task (0: each run's train.threads x train.critic_threads, one array per count)", config::at_least(0));
-    v.field("mem", mem, "memory per array task (sbatch --mem)");
-    v.field("time", time, "time limit per array task (sbatch --time)");
-    v.field("partition", partition, "partition (empty: the cluster's default)");
-    v.field("account", account, "account to charge (empty: none)");
+    v.field("mem", mem, "memory per array task (sbatch --mem)", config::sbatch_word());
+    v.field("time", time, "time limit per array task (sbatch --time)", config::sbatch_word());
+    v.field("partition", partition, "partition (empty: the cluster's default)", config::sbatch_word(true));
+    v.field("account", account, "account to charge (empty: none)", config::sbatch_word(true));
     v.field("caerl", caerl, "caerl binary the tasks run (empty: the one submitting)");
-    v.field("extra", extra, "more #SBATCH options, e.g. [\"--qos=long\"]");
+    v.field("extra", extra, "more #SBATCH options, e.g. [\"--qos=long\"]", config::sbatch_line());
   }
 };
 

@@ -91,6 +91,15 @@ for line in "#SBATCH --array=0-1" "#SBATCH --partition=long" "#SBATCH --account=
   grep -qxF -- "$line" "$script" || { cat "$script"; fail "the job script lacks '$line'"; }
 done
 grep -q "not submitted (--no-submit)" "$work/sbatch.log" || fail "--no-submit should say so"
+# ... and a flag value that would break the script's #SBATCH lines is refused before anything is written
+if "$caerl" sweep "$sweep_file" --backend slurm --no-submit --out "$work/sbatch bad" --mem "4 G" 2> "$work/sbatch_bad.err"; then
+  fail "a --mem with a space was written into the job script"
+fi
+grep -q "sweep.slurm.mem (--mem): expected a non-empty value without spaces or line breaks, got '4 G'" \
+  "$work/sbatch_bad.err" || { cat "$work/sbatch_bad.err"; fail "bad --mem message"; }
+grep -q "the sweep directory (--out), written into #SBATCH --output: a path with spaces" "$work/sbatch_bad.err" ||
+  { cat "$work/sbatch_bad.err"; fail "bad --out message"; }
+[[ ! -e "$work/sbatch bad" ]] || fail "the refused sweep wrote its directory"
 # 5b. a task still pending when another invocation re-plans its run with other settings: the
 # task (here run by hand as the script runs it, with the plan it was submitted with) refuses to
 # train the rewritten config

@@ -153,6 +153,20 @@ sweep:
   CHECK_THAT(e, Catch::Contains(f + ":8:11: sweep.slurm.cpu: unknown key 'cpu'; did you mean 'cpus'?"));
   CHECK_THAT(e, Catch::Contains(f + ":9:3: sweep.extra: unknown key 'extra'"));
 
+  // what goes into #SBATCH lines: one word each (a space would end it, a line break add a line)
+  const auto g = dir.write("sbatch.yaml", "sweep:\n  seeds: [0]\n  slurm:\n    mem: \"\"\n    time: \"1 day\"\n"
+                                          "    partition: \"a b\"\n    extra: [--qos=x, \"--a\\n#SBATCH --b\", qos]\n");
+  const std::string eg = errors_of_sweep(g);
+  const std::string fg = dir.path() + "/sbatch.yaml";
+  CHECK_THAT(eg, Catch::Contains(fg + ":4:10: sweep.slurm.mem: expected a non-empty value without spaces or line breaks, "
+                                      "got an empty string"));
+  CHECK_THAT(eg, Catch::Contains(fg + ":5:11: sweep.slurm.time: expected a non-empty value without spaces or line "
+                                      "breaks, got '1 day'"));
+  CHECK_THAT(eg, Catch::Contains(fg + ":6:16: sweep.slurm.partition: expected a value without spaces or line breaks, "
+                                      "got 'a b'"));
+  CHECK_THAT(eg, Catch::Contains(fg + ":7:22: sweep.slurm.extra[1]: expected an sbatch option ('--qos=long') without "
+                                      "line breaks, got '--a\n#SBATCH --b'"));
+
   const auto q = dir.write("dup.yaml", R"(sweep:
   seeds: [0]
   axes:
