@@ -12,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "config/yaml_reader.h"
 #include "config/yaml_tree.h"
@@ -315,6 +316,20 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
   }
   // expand even after problems in the sweep section, so that every problem shows at once
   if (seeds.empty()) seeds.push_back(0);
+  // the product's size first: a mistaken count would expand for minutes (~1 ms a run) and then
+  // write a config file per run
+  constexpr double kMaxRuns = 10'000;
+  double product = static_cast<double>(seeds.size());
+  std::string factors = std::to_string(seeds.size()) + " seeds";
+  for (const auto& axis : axes) {
+    product *= static_cast<double>(axis.values.size());
+    factors += " x " + std::to_string(axis.values.size()) + " (" + axis.name + ")";
+  }
+  if (product > kMaxRuns) {
+    d.add(section.where, "sweep", "expands to " + factors + " = " + config::format_double(product) +
+                                      " runs, more than 10000: split it into several sweep files");
+    d.throw_if_any();
+  }
 
   // the cartesian product, the first axis outermost, seeds innermost
   std::vector<std::size_t> index(axes.size(), 0);
@@ -423,7 +438,7 @@ void write_configs(const Sweep& s, const std::string& root) {
     write_file_atomically(config_path(root, r), "# resolved by `caerl sweep " + s.file + "`: run " + r.name +
                                                     "\n" + config::to_yaml(r.config, false));
   }
-  std::ofstream m(fs::path(root) / "sweep.yaml");
+  std::ostringstream m;
   m << "# what `caerl sweep` expanded (rewritten by every invocation)\nfile: " << s.file
     << "\nexperiment: " << s.experiment << "\nruns:\n";
   for (const Run& r : s.runs) {
@@ -431,6 +446,7 @@ void write_configs(const Sweep& s, const std::string& root) {
       << "\n    env: " << r.config.env.id << "\n    obs: \"" << r.config.env.obs << "\"\n    total_steps: "
       << r.config.train.total_steps << "\n";
   }
+  write_file_atomically((fs::path(root) / "sweep.yaml").string(), m.str());
 }
 
 std::string plan_id(const config::RunConfig& cfg) {

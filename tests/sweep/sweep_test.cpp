@@ -153,6 +153,11 @@ sweep:
   CHECK_THAT(e, Catch::Contains(f + ":8:11: sweep.slurm.cpu: unknown key 'cpu'; did you mean 'cpus'?"));
   CHECK_THAT(e, Catch::Contains(f + ":9:3: sweep.extra: unknown key 'extra'"));
 
+  // a product too large to expand is refused at once
+  const auto big = dir.write("big.yaml", "sweep:\n  seeds: 5000\n  axes:\n    algo.name: [td3, fw_td3, cae_td3]\n");
+  CHECK(errors_of_sweep(big) == dir.path() + "/big.yaml:2:3: sweep: expands to 5000 seeds x 3 (algo.name) = 15000 runs, "
+                                             "more than 10000: split it into several sweep files");
+
   // what goes into #SBATCH lines: one word each (a space would end it, a line break add a line)
   const auto g = dir.write("sbatch.yaml", "sweep:\n  seeds: [0]\n  slurm:\n    mem: \"\"\n    time: \"1 day\"\n"
                                           "    partition: \"a b\"\n    extra: [--qos=x, \"--a\\n#SBATCH --b\", qos]\n");
