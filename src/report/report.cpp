@@ -247,6 +247,14 @@ std::size_t rank(const std::vector<T>& order, const T& x) {
 
 // ---- formatting --------------------------------------------------------------------------------
 
+// a CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break
+std::string csv_field(const std::string& v) {
+  if (v.find_first_of(",\"\n\r") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char ch : v) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
 std::string num(double v, int digits = 2) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -696,7 +704,8 @@ std::vector<std::string> write_report(const ReportOptions& o) {
        << (r.complete() ? num(r.final_score) + " (" + std::to_string(r.final_evals) + ")" : "-")
        << (r.constant_final ? " ‡" : "") << " |\n";
     any_constant = any_constant || r.constant_final;
-    runs_csv << rel << "," << r.env << "," << r.obs << "," << r.group << "," << r.algo << "," << r.seed << ","
+    runs_csv << csv_field(rel) << "," << r.env << "," << csv_field(r.obs) << "," << csv_field(r.group) << ","
+             << r.algo << "," << r.seed << ","
              << r.state << "," << r.steps_done << "," << r.total_steps << ","
              << (r.complete() ? num(r.final_score, 4) : "") << "," << r.final_evals << ","
              << (r.steps_per_s > 0 ? num(r.steps_per_s, 3) : "")
@@ -714,7 +723,7 @@ std::vector<std::string> write_report(const ReportOptions& o) {
       return l;
     }();
     for (std::size_t i = 0; i < r.eval_steps.size(); ++i) {
-      it->second << r.env << "," << label << "," << r.seed << "," << r.eval_steps[i] << ","
+      it->second << r.env << "," << csv_field(label) << "," << r.seed << "," << r.eval_steps[i] << ","
                  << num(r.eval_returns[i], 4) << "," << (r.complete() ? 1 : 0) << "\n";
     }
   }

@@ -332,6 +332,15 @@ TEST_CASE("report: two runs of one cell and seed are an error naming both", "[un
                                    "); a cell takes one run per seed: point caerl report at one sweep root");
 }
 
+TEST_CASE("report: runs.csv and the curves quote a name with a comma", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  make_run(root + "/a,b", "Pendulum-v1__td3__s0", good_rows());
+  const auto o = options_for(dir, root);
+  report::write_report(o);
+  CHECK_THAT(read_file(o.out_dir + "/runs.csv"), Catch::Contains("\n\"a,b/Pendulum-v1__td3__s0\",Pendulum-v1,position,td3,"));
+}
+
 TEST_CASE("report: runs of one cell with different configs are an error naming the setting", "[unit][report]") {
   TempDir dir("report_test");
   const std::string root = dir.path() + "/runs";
