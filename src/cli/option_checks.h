@@ -39,10 +39,15 @@ template <class Ok>
 CLI::Validator integer_check(Ok ok, const std::string& expected, const std::string& name) {
   return CLI::Validator(
       [ok, expected](std::string& s) -> std::string {
-        std::int64_t v = 0;
-        if (!CLI::detail::lexical_cast(s, v) || !ok(v)) {
-          return "expected " + expected + ", got " + s;
-        }
+        // decimal digits only (CLI11's lexical_cast takes 0x10 and wraps 20-digit values), and at
+        // most 1e9: every count of the command line (episodes, steps, updates) is an int inside
+        constexpr std::int64_t kMax = 1'000'000'000;
+        const bool digits = !s.empty() && s.size() <= 18 &&
+                            s.find_first_not_of("0123456789", s[0] == '-' || s[0] == '+' ? 1 : 0) == std::string::npos &&
+                            s.find_first_of("0123456789") != std::string::npos;
+        const std::int64_t v = digits ? std::strtoll(s.c_str(), nullptr, 10) : 0;
+        if (!digits || !ok(v)) return "expected " + expected + ", got " + s;
+        if (v > kMax) return "expected " + expected + " up to " + std::to_string(kMax) + ", got " + s;
         return "";
       },
       name, name);

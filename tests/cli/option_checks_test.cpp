@@ -46,6 +46,16 @@ TEST_CASE("option checks: integers", "[unit][cli]") {
   CHECK(check_value(cli::positive_integer(), "256") == "");
   CHECK(check_value(cli::non_negative_integer(), "-1") == "--x: expected an integer >= 0, got -1");
   CHECK(check_value(cli::non_negative_integer(), "0") == "");
+  // decimal only, and within the int every count is held in
+  CHECK(check_value(cli::positive_integer(), "0x10") == "--x: expected a positive integer, got 0x10");
+  CHECK(check_value(cli::positive_integer(), "1e3") == "--x: expected a positive integer, got 1e3");
+  CHECK(check_value(cli::positive_integer(), "99999999999999999999") ==
+        "--x: expected a positive integer, got 99999999999999999999");
+  CHECK(check_value(cli::positive_integer(), "3000000000") ==
+        "--x: expected a positive integer up to 1000000000, got 3000000000");
+  CHECK(check_value(cli::positive_integer(), "1000000000") == "");
+  CHECK(check_value(cli::positive_integer(), "+7") == "");
+  CHECK(check_value(cli::positive_integer(), "-") == "--x: expected a positive integer, got -");
 }
 
 TEST_CASE("option checks: numbers, NaN and inf rejected", "[unit][cli]") {
