@@ -432,7 +432,13 @@ void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d
     const std::string key = set_key(set);
     YAML::Node node;
     try {
-      node = YAML::Load(set.substr(eq + 1));
+      // LoadAll: YAML::Load would drop a second document ("a --- b") without a word
+      const std::vector<YAML::Node> docs = YAML::LoadAll(set.substr(eq + 1));
+      if (docs.size() > 1) {
+        d.add(where, key, "expected one YAML value, got " + std::to_string(docs.size()) + " documents (a '---'?)");
+        continue;
+      }
+      if (!docs.empty()) node = docs[0];
     } catch (const YAML::Exception& e) {
       d.add(where, key, "YAML syntax error in the value: " + e.msg);
       continue;

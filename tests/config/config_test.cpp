@@ -527,6 +527,8 @@ TEST_CASE("all errors of all files are reported together, sorted by file and lin
 }
 
 TEST_CASE("--set problems name the argument", "[unit][config]") {
+  CHECK(errors_of_text("", {"experiment=a\n---\nb"}) ==
+        "--set experiment=a\n---\nb: experiment: expected one YAML value, got 2 documents (a '---'?)");
   CHECK(errors_of_text("", {"algo.tau=1.5"}) ==
         "--set algo.tau=1.5: algo.tau: expected a number in (0, 1], got 1.5");
   CHECK(errors_of_text("", {"trian.batch_size=5"}) ==
