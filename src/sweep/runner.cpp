@@ -3,6 +3,7 @@
 #include "sweep/runner.h"
 
 #include <fcntl.h>
+#include <pwd.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -16,9 +17,11 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <thread>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "config/yaml_reader.h"
 #include "core/strings.h"
@@ -447,6 +450,70 @@ void check_slurm_options(const Sweep& s, const std::string& root_dir) {
   CAERL_CHECK(bad.empty(), s.file, ": cannot write the Slurm job script; nothing was written:", bad);
 }
 
+namespace {
+
+// a task of an earlier submission that Slurm still holds (pending, running, ...)
+struct QueuedTask {
+  std::string task;  // "<job>_<index>"
+  std::string plan;  // the plan id its run was submitted with
+};
+
+// the runs the tasks of earlier submissions (slurm/job_ids.txt; each job's <job>.runs maps task
+// indices to "name plan") still hold in the queue, by run name. `note` says why it could not
+// tell (no squeue): those runs are then submitted again
+std::map<std::string, QueuedTask> queued_tasks(const fs::path& dir, std::string& note) {
+  std::map<std::string, QueuedTask> out;
+  std::set<std::string> jobs;
+  {
+    std::ifstream ids(dir / "job_ids.txt");
+    for (std::string line; std::getline(ids, line);) {
+      if (!trim(line).empty()) jobs.insert(trim(line));
+    }
+  }
+  if (jobs.empty()) return out;
+  const struct passwd* pw = ::getpwuid(::geteuid());
+  const std::string user = pw != nullptr ? pw->pw_name : std::to_string(::geteuid());
+  const std::string cmd = "squeue -h -r -o '%i %T' -u " + shell_quote(user) + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::string text;
+  int rc = -1;
+  if (p != nullptr) {
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, p)) text += buf;
+    rc = ::pclose(p);
+  }
+  if (rc != 0) {
+    note = "cannot ask squeue which tasks of the earlier submissions (" + (dir / "job_ids.txt").string() +
+           ") are still queued (" + trim(text).substr(0, 200) + "): their runs are submitted again (a duplicate "
+           "task exits when it finds its run taken or done)";
+    return out;
+  }
+  std::map<std::string, std::vector<std::pair<std::string, std::string>>> runs_of;  // job -> (name, plan) by index
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream fields(line);
+    std::string id, state;
+    fields >> id >> state;
+    const auto us = id.find('_');
+    if (us == std::string::npos || !jobs.count(id.substr(0, us))) continue;
+    const std::string job = id.substr(0, us);
+    char* end = nullptr;
+    const long index = std::strtol(id.c_str() + us + 1, &end, 10);
+    if (end == id.c_str() + us + 1 || index < 0) continue;  // "123_[0-4]": a range squeue did not expand
+    auto [it, fresh] = runs_of.try_emplace(job);
+    if (fresh) {
+      std::ifstream f(dir / (job + ".runs"));
+      for (std::string name, plan; f >> name >> plan;) it->second.emplace_back(name, plan);
+    }
+    if (static_cast<std::size_t>(index) >= it->second.size()) continue;
+    const auto& [name, plan] = it->second[static_cast<std::size_t>(index)];
+    out[name] = QueuedTask{id, plan};
+  }
+  return out;
+}
+
+}  // namespace
+
 int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   const fs::path root = fs::absolute(o.root);
   const fs::path dir = root / "slurm";
@@ -454,8 +521,13 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   fs::create_directories(dir, ec);
   CAERL_CHECK(!ec, dir.string(), ": cannot create: ", ec.message());
 
+  // runs whose task of an earlier submission is still queued with the same plan are not
+  // submitted twice (a task with another plan refuses to start: its run is submitted again)
+  std::string queue_note;
+  const std::map<std::string, QueuedTask> queued = queued_tasks(dir, queue_note);
+  if (!queue_note.empty()) std::printf("caerl sweep: warning: %s\n", queue_note.c_str());
   std::vector<std::size_t> todo;
-  int busy = 0;
+  int busy = 0, in_queue = 0;
   for (std::size_t i = 0; i < s.runs.size(); ++i) {
     const RunStatus st = read_status(run_dir(root.string(), s.runs[i]), s.runs[i].config.train.total_steps);
     if (st.state == "done") continue;
@@ -463,10 +535,16 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
       ++busy;
       continue;
     }
+    if (const auto q = queued.find(s.runs[i].name); q != queued.end() && q->second.plan == plan_id(s.runs[i].config)) {
+      ++in_queue;
+      continue;
+    }
     todo.push_back(i);
   }
-  std::printf("caerl sweep %s (slurm): %zu runs, %zu to submit, %d running elsewhere, %zu done\n",
-              s.file.c_str(), s.runs.size(), todo.size(), busy, s.runs.size() - todo.size() - static_cast<std::size_t>(busy));
+  std::printf("caerl sweep %s (slurm): %zu runs, %zu to submit, %d running elsewhere, %d queued in Slurm already, "
+              "%zu done\n",
+              s.file.c_str(), s.runs.size(), todo.size(), busy, in_queue,
+              s.runs.size() - todo.size() - static_cast<std::size_t>(busy) - static_cast<std::size_t>(in_queue));
   if (todo.empty()) return 0;
 
   const SlurmOptions& so = s.slurm;
@@ -550,6 +628,12 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
                          : ""));
     }
     const std::string job = out.substr(0, out.find(';'));
+    {
+      // the task index -> run (and plan) map of this array, for the next invocation's queue look
+      std::ostringstream runs;
+      for (const Run& r : s.runs) runs << r.name << " " << plan_id(r.config) << "\n";
+      write_file_atomically((dir / (job + ".runs")).string(), runs.str());
+    }
     std::ofstream(dir / "job_ids.txt", std::ios::app) << job << "\n";
     std::printf("caerl sweep: submitted job array %s (%zu tasks, %lld cpus each): %s\n", job.c_str(), tasks.size(),
                 static_cast<long long>(cpus), script.c_str());

@@ -148,6 +148,23 @@ submit_and_check() {
 submit_and_check "$sweep_file" "$work/sweep"
 [[ -f $out/slurm/sweep.sbatch ]] || fail "$out/slurm/sweep.sbatch was not written"
 
+# 1b. re-running while the array's tasks are still pending (held back with --begin) submits
+# nothing new; a re-plan with other settings submits again (the pending tasks would refuse it)
+out=$work/pending
+rm -rf "$out"
+"$caerl" sweep "$sweep_file" --backend slurm --out "$out" --sbatch=--begin=now+1hour > "$work/pending1.log" ||
+  { cat "$work/pending1.log"; fail "submitting the held-back array failed"; }
+"$caerl" sweep "$sweep_file" --backend slurm --out "$out" --sbatch=--begin=now+1hour > "$work/pending2.log" ||
+  { cat "$work/pending2.log"; fail "re-running over a pending array failed"; }
+grep -q "0 to submit, 0 running elsewhere, 2 queued in Slurm already" "$work/pending2.log" ||
+  { cat "$work/pending2.log"; squeue >&2 || true; fail "the pending tasks' runs were submitted again"; }
+(( $(grep -c . "$out/slurm/job_ids.txt") == 1 )) || fail "a second array was submitted over pending tasks"
+"$caerl" sweep "$sweep_file" --backend slurm --out "$out" --sbatch=--begin=now+1hour --set eval.episodes=3 \
+  > "$work/pending3.log" || { cat "$work/pending3.log"; fail "re-planning over a pending array failed"; }
+grep -q "2 to submit" "$work/pending3.log" || { cat "$work/pending3.log"; fail "a re-planned sweep was not submitted"; }
+scancel $(paste -sd' ' "$out/slurm/job_ids.txt") || true
+say "PASS: pending tasks are not submitted twice"
+
 # 2. runs that keep different numbers of cores busy: one array per number, each asking for its own
 if (( $(nproc) < 2 )); then
   say "SKIP part 2 (one- and two-cpu arrays): this machine has $(nproc) core"
