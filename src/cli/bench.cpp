@@ -19,6 +19,7 @@
 #include "bench/update_bench.h"
 #include "cli/commands.h"
 #include "cli/option_checks.h"
+#include "core/strings.h"
 #include "envs/registry.h"
 
 namespace caerl::cli {
@@ -67,10 +68,11 @@ struct UnsetRun {
 };
 UnsetRun run_unset_child(const bench::UpdateBenchOptions& o) {
   std::string cmd = "env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE /proc/" + std::to_string(getpid()) +
-                    "/exe bench update --fingerprint --python '" + o.python + "' --algo " + o.algo + " --env " + o.env +
-                    " --obs '" + o.obs + "' --updates " + std::to_string(o.updates) + " --rounds " +
-                    std::to_string(o.rounds) + (o.batch > 0 ? " --batch " + std::to_string(o.batch) : "");
-  for (const auto& s : o.sets) cmd += " --set '" + s + "'";
+                    "/exe bench update --fingerprint --python " + shell_quote(o.python) + " --algo " +
+                    shell_quote(o.algo) + " --env " + shell_quote(o.env) + " --obs " + shell_quote(o.obs) +
+                    " --updates " + std::to_string(o.updates) + " --rounds " + std::to_string(o.rounds) +
+                    (o.batch > 0 ? " --batch " + std::to_string(o.batch) : "");
+  for (const auto& s : o.sets) cmd += " --set " + shell_quote(s);
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> p(popen(cmd.c_str(), "r"), pclose);
   UnsetRun u;
   if (!p) return u;
@@ -227,7 +229,7 @@ void add_bench_command(CLI::App& app) {
   auto steps = std::make_shared<std::int64_t>(1'000'000);
   auto dims = std::make_shared<std::vector<int>>(std::vector<int>{27, 8});
   auto* buf = bench->add_subcommand("buffer", "Resident memory of a full replay buffer and window sampling cost");
-  buf->add_option("--steps", *steps, "Steps stored")->capture_default_str();
+  buf->add_option("--steps", *steps, "Steps stored")->capture_default_str()->check(positive_integer());
   buf->add_option("--dims", *dims, "obs_dim act_dim (default: Ant-v4 full observation)")
       ->expected(2)->capture_default_str();
   buf->callback([steps, dims] {

@@ -98,6 +98,7 @@ TEST_CASE("bench: --batch, --updates, --rounds, --steps must be positive; --algo
         "--rounds: expected a positive integer, got -1");
   CHECK(bench_error({"env", "--steps", "0"}) == "--steps: expected a positive integer, got 0");
   CHECK(bench_error({"env", "--rounds", "0"}) == "--rounds: expected a positive integer, got 0");
+  CHECK(bench_error({"buffer", "--steps", "-5"}) == "--steps: expected a positive integer, got -5");
   CHECK_THAT(bench_error({"update", "--algo", "td4"}),
              Catch::StartsWith("--algo: unknown value 'td4'; did you mean 'td3'? known: "));
   CHECK_THAT(
