@@ -68,8 +68,9 @@ void run_train(const TrainArgs& a) {
     cfg = config::load_run_config(a.config, a.sets);
     CAERL_CHECK(a.plan.empty() || sweep::plan_id(cfg) == a.plan, a.config,
                 ": no longer holds the settings its sweep planned (another `caerl sweep` invocation rewrote it "
-                "while this run was queued or its Slurm task pending); not started: the invocation that rewrote "
-                "it runs it (or re-run the sweep command whose settings you want)");
+                "while this run was queued or its Slurm task pending, or a rebuilt caerl reads it otherwise); "
+                "not started: the invocation that rewrote it runs it (or re-run the sweep command whose "
+                "settings you want)");
     opts.run_dir = a.out.empty() ? train::default_run_dir(cfg) : a.out;
     namespace fs = std::filesystem;
     CAERL_CHECK(!fs::exists(opts.run_dir) || fs::is_directory(opts.run_dir), opts.run_dir,
@@ -145,7 +146,8 @@ void add_train_commands(CLI::App& app) {
       ->excludes(out);
   cmd->add_flag("--quiet", a->quiet, "Progress to log.txt only");
   cmd->add_option("--plan", a->plan,
-                  "For caerl sweep: start only if CONFIG still holds the settings with this plan id");
+                  "For caerl sweep: start only if CONFIG still holds the settings with this plan id")
+      ->excludes("--resume");
   cmd->callback([a] { run_train(*a); });
 
   auto e = std::make_shared<EvalArgs>();

@@ -130,6 +130,15 @@ void check_no_conflicts(const Sweep& s, const std::string& root) {
 
 namespace {
 
+// true when configs/<run>.yaml no longer holds the settings this sweep planned for the run
+bool superseded(const std::string& root, const Run& r) {
+  try {
+    return plan_id(config::load_run_config(config_path(root, r), {})) != plan_id(r.config);
+  } catch (const Error&) {
+    return false;  // unreadable: the run's own failure says why
+  }
+}
+
 // how a child ended, from waitpid's status: "signal 15", "exit 1"
 std::string exit_text(int wstatus) {
   return WIFSIGNALED(wstatus) ? "signal " + std::to_string(WTERMSIG(wstatus))
@@ -376,6 +385,10 @@ int run_local(const Sweep& s, const LocalOptions& o) {
         // another process took the run directory between the look at its status and the start
         // (a second sweep, a hand-started resume): the run is theirs, not a failure
         label[i] = "busy (other process)";
+      } else if (superseded(o.root, s.runs[i])) {
+        // its config was re-planned by another invocation (caerl train --plan refused it): that
+        // invocation runs it
+        label[i] = "superseded (re-planned by another invocation)";
       } else {
         ++failed;
         const std::string why = exit_text(wstatus);
@@ -446,7 +459,9 @@ void check_slurm_options(const Sweep& s, const std::string& root_dir) {
   check("sweep.slurm.account (--account)", config::sbatch_word(true)(so.account));
   check("sweep.slurm.extra (--sbatch)", config::sbatch_line()(so.extra));
   check("the sweep directory (--out), written into #SBATCH --output",
-        config::sbatch_word()(root).empty() ? "" : "a path with spaces or line breaks: '" + root + "'");
+        config::sbatch_word()(root).empty() && root.find('%') == std::string::npos
+            ? ""
+            : "a path with spaces, line breaks or '%' (sbatch expands it): '" + root + "'");
   CAERL_CHECK(bad.empty(), s.file, ": cannot write the Slurm job script; nothing was written:", bad);
 }
 
@@ -454,8 +469,8 @@ namespace {
 
 // a task of an earlier submission that Slurm still holds (pending, running, ...)
 struct QueuedTask {
-  std::string task;  // "<job>_<index>"
-  std::string plan;  // the plan id its run was submitted with
+  std::string task;              // "<job>_<index>" (one of them)
+  std::set<std::string> plans;   // the plan ids its run's queued tasks were submitted with
 };
 
 // the runs the tasks of earlier submissions (slurm/job_ids.txt; each job's <job>.runs maps task
@@ -494,6 +509,10 @@ std::map<std::string, QueuedTask> queued_tasks(const fs::path& dir, std::string&
     std::istringstream fields(line);
     std::string id, state;
     fields >> id >> state;
+    // a task that will still start or is running (not one COMPLETING after it ended)
+    static const std::set<std::string> kLive = {"PENDING", "RUNNING", "CONFIGURING", "REQUEUED",
+                                                "REQUEUE_HOLD", "REQUEUE_FED", "RESIZING", "SUSPENDED"};
+    if (!kLive.count(state)) continue;
     const auto us = id.find('_');
     if (us == std::string::npos || !jobs.count(id.substr(0, us))) continue;
     const std::string job = id.substr(0, us);
@@ -507,7 +526,9 @@ std::map<std::string, QueuedTask> queued_tasks(const fs::path& dir, std::string&
     }
     if (static_cast<std::size_t>(index) >= it->second.size()) continue;
     const auto& [name, plan] = it->second[static_cast<std::size_t>(index)];
-    out[name] = QueuedTask{id, plan};
+    QueuedTask& q = out[name];
+    q.task = id;
+    q.plans.insert(plan);
   }
   return out;
 }
@@ -535,7 +556,7 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
       ++busy;
       continue;
     }
-    if (const auto q = queued.find(s.runs[i].name); q != queued.end() && q->second.plan == plan_id(s.runs[i].config)) {
+    if (const auto q = queued.find(s.runs[i].name); q != queued.end() && q->second.plans.count(plan_id(s.runs[i].config))) {
       ++in_queue;
       continue;
     }

@@ -115,4 +115,25 @@ grep -q "no longer holds the settings its sweep planned" "$work/plan.err" || { c
 [[ ! -e $work/sbatch/$run0/metrics.csv ]] || fail "the refused task wrote results"
 plan_now=$(sed -n '/^plans=(/{n;p;}' "$script" | tr -d ' ')
 [[ $plan_now != "$plan0" ]] || fail "the re-planned script kept the old plan id"
+# 5c. the same locally: while the first of two runs trains (--jobs 1), another invocation
+# re-plans both; the queued second one is not started by this sweep, and is labelled so
+rm -rf "$work/replan"
+"$caerl" sweep "$sweep_file" --out "$work/replan" --jobs 1 --refresh 600 > "$work/replan.log" 2>&1 &
+sweep_pid=$!
+for _ in $(seq 1 300); do
+  compgen -G "$work/replan/*/status.yaml" > /dev/null && break
+  sleep 0.1
+done
+"$caerl" sweep "$sweep_file" --backend slurm --no-submit --out "$work/replan" --only '*fw_td3*' \
+  --set eval.episodes=3 > "$work/replan2.log" 2>&1 || { cat "$work/replan2.log"; fail "re-planning the queued run failed"; }
+wait $sweep_pid || true
+if grep -q "Pendulum-v1__fw_td3__s0: starting" "$work/replan.log" && ! grep -q "superseded" "$work/replan.log"; then
+  # the second run had started before the re-plan (its config was rewritten under a started run)
+  echo "note: the queued run started before the re-plan (timing); the superseded path was not exercised"
+else
+  grep -q "superseded (re-planned by another invocation)" "$work/replan.log" ||
+    { cat "$work/replan.log"; fail "the re-planned queued run is not labelled superseded"; }
+  grep -q "1/2 runs done, 0 failed" "$work/replan.log" || { cat "$work/replan.log"; fail "a superseded run counted as failed"; }
+  [[ ! -e $work/replan/Pendulum-v1__fw_td3__s0/metrics.csv ]] || fail "the superseded run trained"
+fi
 echo "local sweep test: OK"
