@@ -1,6 +1,6 @@
 state: interrupted
-step: 53112
+step: 72808
 total_steps: 100000
-steps_per_s: 4.77766
-last_eval_return: -167.828
-last_eval_step: 53000
+steps_per_s: 7.68445
+last_eval_return: -157.524
+last_eval_step: 72000

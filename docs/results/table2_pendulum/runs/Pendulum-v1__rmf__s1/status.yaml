@@ -1,6 +1,6 @@
 state: interrupted
-step: 51822
+step: 72204
 total_steps: 100000
-steps_per_s: 1.33828
-last_eval_return: -150.48
-last_eval_step: 51000
+steps_per_s: 7.54848
+last_eval_return: -149.396
+last_eval_step: 72000

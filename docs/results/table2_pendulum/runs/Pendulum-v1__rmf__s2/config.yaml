@@ -58,9 +58,9 @@ algo:
     pooling: mean
     # size of the history feature (Linear + LayerNorm after pooling); > 0
     feature_dim: 64
-    # critics encode past actions (false: CAE-TD3-FO)
+    # critics encode past actions (false: CAE-TD3-FO); variant 0 only
     action_history: true
-    # 0: main design; 1: one shared obs-action encoder; 2: actor emits N+1 actions, no action encoder; 3: variant 2 with the actor emitting a_t only; in [0, 3]
+    # 0: main design; 1: one joint obs-action encoder in each network; 2: actor emits N+1 actions, no action encoder; 3: as 2 with the actor emitting a_t only, critic without action history; in [0, 3]
     variant: 0
   # LSTM-TD3 networks (lstm_td3)
   lstm:

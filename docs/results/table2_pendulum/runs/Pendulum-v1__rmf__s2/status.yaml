@@ -1,6 +1,6 @@
 state: interrupted
-step: 53662
+step: 75906
 total_steps: 100000
-steps_per_s: 4.21279
-last_eval_return: -137.009
-last_eval_step: 53000
+steps_per_s: 7.43229
+last_eval_return: -136.603
+last_eval_step: 75000
