@@ -467,17 +467,12 @@ void check_slurm_options(const Sweep& s, const std::string& root_dir) {
 
 namespace {
 
-// a task of an earlier submission that Slurm still holds (pending, running, ...)
-struct QueuedTask {
-  std::string task;              // "<job>_<index>" (one of them)
-  std::set<std::string> plans;   // the plan ids its run's queued tasks were submitted with
-};
-
 // the runs the tasks of earlier submissions (slurm/job_ids.txt; each job's <job>.runs maps task
-// indices to "name plan") still hold in the queue, by run name. `note` says why it could not
-// tell (no squeue): those runs are then submitted again
-std::map<std::string, QueuedTask> queued_tasks(const fs::path& dir, std::string& note) {
-  std::map<std::string, QueuedTask> out;
+// indices to "name plan") still hold in the queue (pending, running, ...), each with the plan ids
+// its queued tasks were submitted with. `note` says why it could not tell (no squeue): those runs
+// are then submitted again
+std::map<std::string, std::set<std::string>> queued_plans(const fs::path& dir, std::string& note) {
+  std::map<std::string, std::set<std::string>> out;
   std::set<std::string> jobs;
   {
     std::ifstream ids(dir / "job_ids.txt");
@@ -526,9 +521,7 @@ std::map<std::string, QueuedTask> queued_tasks(const fs::path& dir, std::string&
     }
     if (static_cast<std::size_t>(index) >= it->second.size()) continue;
     const auto& [name, plan] = it->second[static_cast<std::size_t>(index)];
-    QueuedTask& q = out[name];
-    q.task = id;
-    q.plans.insert(plan);
+    out[name].insert(plan);
   }
   return out;
 }
@@ -545,7 +538,9 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   // runs whose task of an earlier submission is still queued with the same plan are not
   // submitted twice (a task with another plan refuses to start: its run is submitted again)
   std::string queue_note;
-  const std::map<std::string, QueuedTask> queued = queued_tasks(dir, queue_note);
+  const std::map<std::string, std::set<std::string>> queued = queued_plans(dir, queue_note);
+  std::vector<std::string> plans;  // plan_id of each run, in the order of s.runs
+  for (const Run& r : s.runs) plans.push_back(plan_id(r.config));
   if (!queue_note.empty()) std::printf("caerl sweep: warning: %s\n", queue_note.c_str());
   std::vector<std::size_t> todo;
   int busy = 0, in_queue = 0;
@@ -556,7 +551,7 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
       ++busy;
       continue;
     }
-    if (const auto q = queued.find(s.runs[i].name); q != queued.end() && q->second.plans.count(plan_id(s.runs[i].config))) {
+    if (const auto q = queued.find(s.runs[i].name); q != queued.end() && q->second.count(plans[i])) {
       ++in_queue;
       continue;
     }
@@ -610,7 +605,7 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
     f << "set -euo pipefail\nruns=(\n";
     for (const Run& r : s.runs) f << "  " << shell_quote(r.name) << "\n";
     f << ")\nplans=(\n";
-    for (const Run& r : s.runs) f << "  " << plan_id(r.config) << "\n";
+    for (const auto& plan : plans) f << "  " << plan << "\n";
     f << ")\nroot=" << shell_quote(root.string()) << "\n"
       << "name=${runs[$SLURM_ARRAY_TASK_ID]}\n"
       << "echo \"caerl sweep task $SLURM_ARRAY_TASK_ID: $name on $(hostname)\"\n"
@@ -652,7 +647,7 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
     {
       // the task index -> run (and plan) map of this array, for the next invocation's queue look
       std::ostringstream runs;
-      for (const Run& r : s.runs) runs << r.name << " " << plan_id(r.config) << "\n";
+      for (std::size_t i = 0; i < s.runs.size(); ++i) runs << s.runs[i].name << " " << plans[i] << "\n";
       write_file_atomically((dir / (job + ".runs")).string(), runs.str());
     }
     std::ofstream(dir / "job_ids.txt", std::ios::app) << job << "\n";
