@@ -221,6 +221,13 @@ std::string group_of(const std::string& dir_name, const std::string& env, const 
 }
 
 // a run's identity from its config: env, observation, algorithm, seed, steps, line label
+// what the seeds of one table cell share: the config without its seed and experiment name
+config::RunConfig setting_of(config::RunConfig c) {
+  c.seed = 0;
+  c.experiment.clear();
+  return c;
+}
+
 RunRecord from_config(const std::string& dir, const std::string& config_path) {
   RunRecord r;
   r.dir = dir;
@@ -233,10 +240,7 @@ RunRecord from_config(const std::string& dir, const std::string& config_path) {
   r.total_steps = c.train.total_steps;
   r.run_total_steps = c.train.total_steps;
   r.group = group_of(fs::path(dir).filename().string(), r.env, r.algo, r.seed);
-  config::RunConfig same = c;
-  same.seed = 0;
-  same.experiment.clear();
-  r.cell_hash = config::config_hash(same);
+  r.cell_hash = config::config_hash(setting_of(c));
   return r;
 }
 
@@ -423,11 +427,9 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
   for (const auto& r : runs) {
     const auto [it, fresh] = first_in_cell.try_emplace({r.obs, r.env, r.group}, &r);
     if (fresh || it->second->cell_hash == r.cell_hash) continue;
-    config::RunConfig a = config::load_saved_run_config(it->second->config_path),
-                      b = config::load_saved_run_config(r.config_path);
-    a.seed = b.seed = 0;
-    a.experiment = b.experiment = "";
-    const std::string diff = config::first_difference(a, b, "first", "this");
+    const std::string diff = config::first_difference(setting_of(config::load_saved_run_config(it->second->config_path)),
+                                                      setting_of(config::load_saved_run_config(r.config_path)),
+                                                      "first", "this");
     problems.push_back(r.config_path + ": another config than " + it->second->config_path + " (" + diff +
                        ") in one table cell (" + r.env + " / " + r.obs + " / " + r.group +
                        "): a cell averages the seeds of one setting; give the other setting its own "
