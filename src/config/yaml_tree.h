@@ -153,18 +153,21 @@ class Reader {
   static std::pair<Source, std::string> blame(const C&, const T&, const Tree& t, const std::string& path) {
     return {t.where, path};
   }
-  static std::pair<Source, std::string> blame(const EachPositiveCheck& c, const std::vector<std::int64_t>& v,
-                                              const Tree& t, const std::string& path) {
+  // the first failing element of a list, for checks with first_bad()
+  template <class C, class E>
+  static std::pair<Source, std::string> blame_element(const C& c, const std::vector<E>& v, const Tree& t,
+                                                      const std::string& path) {
     const auto i = c.first_bad(v);
     if (i < 0 || t.kind != Tree::Kind::kList || static_cast<std::size_t>(i) >= t.items.size()) return {t.where, path};
     return {t.items[static_cast<std::size_t>(i)].where, path + "[" + std::to_string(i) + "]"};
   }
-
+  static std::pair<Source, std::string> blame(const EachPositiveCheck& c, const std::vector<std::int64_t>& v,
+                                              const Tree& t, const std::string& path) {
+    return blame_element(c, v, t, path);
+  }
   static std::pair<Source, std::string> blame(const SbatchCheck& c, const std::vector<std::string>& v,
                                               const Tree& t, const std::string& path) {
-    const auto i = c.first_bad(v);
-    if (i < 0 || t.kind != Tree::Kind::kList || static_cast<std::size_t>(i) >= t.items.size()) return {t.where, path};
-    return {t.items[static_cast<std::size_t>(i)].where, path + "[" + std::to_string(i) + "]"};
+    return blame_element(c, v, t, path);
   }
 
   template <class T>
