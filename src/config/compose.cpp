@@ -94,13 +94,31 @@ std::size_t count_values(const YAML::Node& n, std::size_t limit) {
   }
   return std::min(count, limit + 1);
 }
-bool too_large(const YAML::Node& n, const std::string& file, Diagnostics& d) {
-  if (count_values(n, kMaxYamlValues) <= kMaxYamlValues) return false;
+// `used`: the values of the files read before this one for the same config (its includes and
+// their includes): the budget is one for the whole composition, so a chain of files each
+// including the next twice cannot grow it exponentially either
+bool too_large(const YAML::Node& n, const std::string& file, Diagnostics& d, std::size_t& used) {
+  const std::size_t count = count_values(n, kMaxYamlValues - used);
+  if (count <= kMaxYamlValues - used) {
+    used += count;
+    return false;
+  }
   d.add(source_of(n.Mark(), file), "",
-        "the YAML expands to more than " + std::to_string(kMaxYamlValues) +
-            " values (nested aliases?); a config is far smaller");
+        "the YAML expands to more than " + std::to_string(kMaxYamlValues) + " values" +
+            (used ? " with the files read before it for this config (nested aliases, large includes?)"
+                  : " (nested aliases?)") +
+            "; a config is far smaller");
+  used = kMaxYamlValues;
   return true;
 }
+bool too_large(const YAML::Node& n, const std::string& file, Diagnostics& d) {
+  std::size_t used = 0;
+  return too_large(n, file, d, used);
+}
+
+// files read for one config, includes counted each time they are read: a file included twice by
+// each file of a chain 30 deep is read 2^30 times
+constexpr int kMaxFilesRead = 1'000;
 
 // the located copy of a yaml-cpp node; `path` names it in messages
 Tree convert(const YAML::Node& n, const std::string& file, const std::string& path,
@@ -266,6 +284,15 @@ class Composer {
 
   // `from`: the include: entry naming the file, or null for the config file itself
   Tree file(const std::string& path, const Source* from) {
+    if (++files_read_ > kMaxFilesRead) {
+      if (files_read_ == kMaxFilesRead + 1 && from) {
+        d_.add(*from, "include",
+               "more than " + std::to_string(kMaxFilesRead) +
+                   " files read for one config (a file included from several places in a deep chain of "
+                   "includes?); not reading '" + path + "' or any file after it");
+      }
+      return Tree::map(Source{path});
+    }
     d_.open(path);
     std::string text, why;
     if (!read_text(path, from != nullptr, text, why)) {
@@ -317,7 +344,7 @@ class Composer {
                  " (a second '---'?)");
     }
     const YAML::Node node = docs.empty() ? YAML::Node() : docs[0];
-    if (too_large(node, name, d_) || check_quotes(node, text, name, d_)) return Tree::map(Source{name});
+    if (too_large(node, name, d_, values_read_) || check_quotes(node, text, name, d_)) return Tree::map(Source{name});
     Tree t = convert(node, name, "", d_);
     if (t.kind == Tree::Kind::kNull) return Tree::map(Source{name});  // an empty file
     if (t.kind != Tree::Kind::kMap) {
@@ -377,6 +404,8 @@ class Composer {
 
   Diagnostics& d_;
   std::vector<std::pair<std::string, std::string>> stack_;  // {identity, path as opened}
+  int files_read_ = 0;
+  std::size_t values_read_ = 0;  // over all the files read, for too_large()
 };
 
 }  // namespace

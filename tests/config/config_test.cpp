@@ -1,6 +1,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -475,6 +476,27 @@ TEST_CASE("include problems name the file and the including line", "[unit][confi
   const std::string dev = dir.write("dev.yaml", "include: /dev/zero\n");
   CHECK(errors_of([&] { load_run_config(dev, {}); }) ==
         d + "/dev.yaml:1:10: include: cannot read '/dev/zero': not a regular file");
+
+  // a chain of files each including the next twice is read 2^n times: capped, one error
+  for (int i = 0; i < 12; ++i) {
+    const std::string next = "chain" + std::to_string(i + 1) + ".yaml";
+    dir.write("chain" + std::to_string(i) + ".yaml", i == 11 ? "seed: 1\n" : "include: [" + next + ", " + next + "]\n");
+  }
+  const std::string chain_error = errors_of([&] { load_run_config(d + "/chain0.yaml", {}); });
+  CHECK_THAT(chain_error, Catch::Matchers::Contains(
+                              ": include: more than 1000 files read for one config (a file included from several "
+                              "places in a deep chain of includes?); not reading '" + d + "/chain"));
+  CHECK(std::count(chain_error.begin(), chain_error.end(), '\n') == 0);
+  // ... and the 100,000-value budget is one for the file and all it includes
+  std::string big = "x: [0";
+  for (int i = 1; i < 60'000; ++i) big += ", 0";
+  dir.write("big1.yaml", big + "]\n");
+  dir.write("big2.yaml", big + "]\n");
+  const std::string bigs = dir.write("bigs.yaml", "include: [big1.yaml, big2.yaml]\n");
+  CHECK_THAT(errors_of([&] { load_run_config(bigs, {}); }),  // (and big1's x is an unknown key)
+             Catch::Matchers::EndsWith(
+        "\n" + d + "/big2.yaml:1:1: the YAML expands to more than 100000 values with the files read before it for this "
+            "config (nested aliases, large includes?); a config is far smaller"));
 
   const std::string bad = dir.write("bad_include.yaml", "include: {a: 1}\n");
   CHECK(errors_of([&] { load_run_config(bad, {}); }) ==
