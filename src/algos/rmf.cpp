@@ -166,13 +166,15 @@ class RmfAgent final : public Algorithm {
         ((q1 - y).square() * mask).sum() / valid + ((q2 - y).square() * mask).sum() / valid;
     critic_opt_->zero_grad();
     critic_loss.backward();
-    critic_opt_->step();
-    ++updates_;
-
     UpdateStats s;
     s.critic_loss = critic_loss.item<double>();
     s.q_mean = ((q1.detach() * mask).sum() / valid).item<double>();
     s.actor_loss = std::numeric_limits<double>::quiet_NaN();
+    // a non-finite loss takes no step: the networks stay those that gave it (the trainer stops
+    // the run and checkpoints them for inspection)
+    if (!std::isfinite(s.critic_loss)) return s;
+    critic_opt_->step();
+    ++updates_;
     if (updates_ % o_.policy_delay == 0) {
       // actor loss, eq. (4), with the critic just updated (pomdp-baselines' order). The critic's
       // RNN input is the stored history, so only its action shortcut sees pi(h_k): frozen_q
@@ -182,11 +184,12 @@ class RmfAgent final : public Algorithm {
       const Tensor actor_loss = -(q * mask).sum() / valid;
       actor_opt_->zero_grad();
       actor_loss.backward();
+      s.actor_loss = actor_loss.item<double>();
+      s.actor_updated = true;
+      if (!std::isfinite(s.actor_loss)) return s;  // no step, as for the critic
       actor_opt_->step();
       nets::polyak(*actor_target_, *actor_, o_.tau);
       nets::polyak(*critic_target_, *critic_, o_.tau);
-      s.actor_loss = actor_loss.item<double>();
-      s.actor_updated = true;
     }
     return s;
   }

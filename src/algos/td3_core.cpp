@@ -249,13 +249,15 @@ class Td3Agent final : public Algorithm {
       torch::NoGradGuard no_grad;
       critic_loss = l1 + l2;
     }
-    critic_opt_->step();
-    ++updates_;
-
     UpdateStats s;
     s.critic_loss = critic_loss.item<double>();
     s.q_mean = q1.mean().item<double>();
     s.actor_loss = std::numeric_limits<double>::quiet_NaN();
+    // a non-finite loss takes no step: the networks stay those that gave it (the trainer stops
+    // the run and checkpoints them for inspection)
+    if (!std::isfinite(s.critic_loss)) return s;
+    critic_opt_->step();
+    ++updates_;
     if (updates_ % o_.policy_delay == 0) {
       torch::Tensor actor_loss;
       auto actor_step = [&] {
@@ -275,6 +277,7 @@ class Td3Agent final : public Algorithm {
         // zero_grad), and parts of the critic that do not see pi(s̄_t) (an observation encoder)
         // are then skipped by the backward altogether
         actor_loss.backward({}, c10::nullopt, false, actor_->parameters());
+        if (!std::isfinite(actor_loss.item<double>())) return;  // no step, as for the critic
         actor_opt_->step();
         nets::polyak(*actor_target_, *actor_, o_.tau);
       };

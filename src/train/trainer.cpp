@@ -465,7 +465,7 @@ class Run {
       save_checkpoint(path);
       throw Error(dir_, "non-finite loss at step " + std::to_string(t_) + " (critic " +
                             std::to_string(s.critic_loss) + ", actor " + std::to_string(s.actor_loss) +
-                            "); stopped. The state is in " + path +
+                            "); stopped. The state, no optimiser step taken on that loss, is in " + path +
                             (fs::exists(latest_checkpoint_path(dir_))
                                  ? "; checkpoints/latest.ckpt is the last good one"
                                  : "; there is no earlier checkpoint (checkpoints/latest.ckpt)"));

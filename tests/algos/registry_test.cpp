@@ -2,7 +2,9 @@
 // algos/registry.cpp is covered without touching this file; docs/extending.md): it builds, it
 // trains on what the buffer samples for it, and its checkpoint restores it exactly.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -134,6 +136,41 @@ TEST_CASE("every registered algorithm builds, updates, and restores from its che
     a->begin_episode(algos::ActContext::kEval);
     b->begin_episode(algos::ActContext::kEval);
     CHECK(act_steps(*a, algos::ActContext::kEval, 2.0f) == act_steps(*b, algos::ActContext::kEval, 2.0f));
+  }
+}
+
+TEST_CASE("an update on a non-finite loss takes no optimiser step", "[unit][algos][registry]") {
+  // the trainer stops the run on it and checkpoints the networks for inspection: they must be
+  // the ones that gave the loss, not the NaN an optimiser step on NaN gradients makes of them
+  const auto buf = random_buffer();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (const auto& id : algos::algo_ids()) {
+    INFO(id);
+    const auto cfg = small_config(id);
+    auto a = algos::make_algorithm(cfg, {kObs, kAct});
+    auto b = algos::make_algorithm(cfg, {kObs, kAct});
+    Rng rng(5);
+    algos::UpdateStats s;
+    if (a->sequence_length() > 0) {
+      buffer::SequenceBatch batch;
+      buf.sample_sequences(8, a->sequence_length(), rng, batch);
+      std::fill(batch.reward.begin(), batch.reward.end(), nan);
+      s = a->update_sequences(batch);
+    } else {
+      buffer::Batch batch;
+      buf.sample(8, a->history(), buffer::parse_episode_start(cfg.buffer.episode_start), rng, batch);
+      std::fill(batch.reward.begin(), batch.reward.end(), nan);
+      s = a->update(batch);
+    }
+    CHECK_FALSE(std::isfinite(s.critic_loss));
+    CHECK(a->updates() == 0);
+    for (const auto ctx : {algos::ActContext::kTrain, algos::ActContext::kEval}) {
+      a->begin_episode(ctx);
+      b->begin_episode(ctx);
+    }
+    const auto acts = act_steps(*a, algos::ActContext::kEval, 0.0f);
+    CHECK(std::all_of(acts.begin(), acts.end(), [](float x) { return std::isfinite(x); }));
+    CHECK(acts == act_steps(*b, algos::ActContext::kEval, 0.0f));
   }
 }
 
