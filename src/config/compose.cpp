@@ -1,4 +1,5 @@
 // Composition: YAML files (with include:) and --set overrides into one located tree.
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -115,6 +116,9 @@ bool too_large(const YAML::Node& n, const std::string& file, Diagnostics& d) {
   std::size_t used = 0;
   return too_large(n, file, d, used);
 }
+
+// yaml-cpp's parser stops at a recursion depth of 2000 (DepthGuard), ~500 levels of nesting
+const char* const kTooDeep = "YAML syntax error: lists or maps nested too deep for yaml-cpp (~500 levels); a config is far shallower";
 
 // files read for one config, includes counted each time they are read: a file included twice by
 // each file of a chain 30 deep is read 2^30 times
@@ -324,6 +328,9 @@ class Composer {
     std::vector<YAML::Node> docs;
     try {
       docs = YAML::LoadAll(text);
+    } catch (const YAML::DeepRecursion& e) {  // its message is yaml-cpp's "bad file"
+      d_.add(source_of(e.mark, name), "", kTooDeep);
+      return Tree::map(Source{name});
     } catch (const YAML::Exception& e) {
       // YAML forbids tabs in indentation; yaml-cpp's message ("illegal map value") does not say so
       bool tab_indent = false;  // a tab among a line's leading blanks
@@ -468,6 +475,9 @@ void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d
         continue;
       }
       if (!docs.empty()) node = docs[0];
+    } catch (const YAML::DeepRecursion&) {
+      d.add(where, key, kTooDeep);
+      continue;
     } catch (const YAML::Exception& e) {
       d.add(where, key, "YAML syntax error in the value: " + e.msg);
       continue;

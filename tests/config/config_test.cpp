@@ -418,6 +418,14 @@ TEST_CASE("malformed YAML reports the line", "[unit][config]") {
   CHECK(errors_of_text("seed: 1\nenv: {id: Hopper-v4]\n") ==
         "t.yaml:2:20: YAML syntax error: illegal flow end");
   CHECK(errors_of_text(std::string("seed: 1\nenv: \"a\\") + '\0' + "\"\n") == "t.yaml:2:9: a NUL byte: not a YAML text file");
+  // nesting deeper than yaml-cpp parses: its own message would be "bad file"
+  const std::string deep = std::string(1500, '[') + std::string(1500, ']');
+  CHECK_THAT(errors_of_text("algo:\n  hidden: " + deep + "\n"),
+             Catch::Matchers::Matches("t\\.yaml:2:\\d+: YAML syntax error: lists or maps nested too deep for yaml-cpp "
+                                      "\\(~500 levels\\); a config is far shallower"));
+  CHECK(errors_of_text("", {"algo.hidden=" + deep}) ==
+        "--set algo.hidden=" + deep + ": algo.hidden: YAML syntax error: lists or maps nested too deep for yaml-cpp "
+        "(~500 levels); a config is far shallower");
 }
 
 TEST_CASE("nested YAML aliases that expand to millions of values are refused at once", "[unit][config]") {
