@@ -528,6 +528,7 @@ std::vector<std::string> write_report(const ReportOptions& o) {
       << "\\begin{table*}[t]\n\\centering\n\\begin{tabular}{l" << std::string(envs.size(), 'c') << "}\n\\toprule\n";
   for (const auto& e : envs) tex << " & " << tex_text(e);
   bool any_budget_note = false;
+  std::vector<std::string> unfinished_tex;  // "cell: what did not finish", for the caption
   tex << " \\\\\n";
 
   for (const auto& obs : obs_models) {
@@ -600,6 +601,8 @@ std::vector<std::string> write_report(const ReportOptions& o) {
             m += "<br>not finished: " + partial_note(c);
             line += "   not finished: " + partial_note(c);
             t += "$^\\dagger$";
+            unfinished_tex.push_back(tex_text(g + ", " + e + (obs_models.size() > 1 ? " (" + obs + ")" : "") + ": " +
+                                              partial_note(c)));
           }
           txt << line << "\n";
         } else if (shown) {
@@ -619,6 +622,7 @@ std::vector<std::string> write_report(const ReportOptions& o) {
   tex << "\\bottomrule\n\\end{tabular}\n\\caption{Average return (mean $\\pm$ std over seeds of the mean evaluation "
       << "return over the final " << pct << "\\% of training steps; population std; $n$ seeds); the paper's values "
       << "in parentheses; $^\\dagger$: some runs of the cell had not finished and are not included"
+      << (unfinished_tex.empty() ? "" : " (" + join(unfinished_tex, "; ") + ")")
       << (any_budget_note ? "; $^\\S$: the cell's runs have different training budgets" : "") << ".}\n\\end{table*}\n";
 
   // cost: per algorithm group x env x obs

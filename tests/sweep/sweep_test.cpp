@@ -334,6 +334,11 @@ TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, p
   CHECK_THAT(md, Catch::Contains("| fw_td3 | **-200.00 ± 100.00** (n=2)<br>paper: -160.70 ± 10.44"
                                  "<br>not finished: s2 interrupted at 600/1k, s3 not started at 0/1k |"));
   CHECK_THAT(md, Catch::Contains("| Pendulum-v1 | position | fw_td3 |"));
+  std::ifstream ft(o.out_dir + "/results.tex");
+  const std::string tex((std::istreambuf_iterator<char>(ft)), std::istreambuf_iterator<char>());
+  CHECK_THAT(tex, Catch::Contains("($-160.70 \\pm 10.44$)$^\\dagger$ \\\\"));
+  CHECK_THAT(tex, Catch::Contains("$^\\dagger$: some runs of the cell had not finished and are not included "
+                                  "(fw\\_td3, Pendulum-v1: s2 interrupted at 600/1k, s3 not started at 0/1k)"));
   CHECK_THAT(md, Catch::Contains("| td3 | -1414.41 ± 0.00 (n=1) |"));  // not the best: not bold
   CHECK_THAT(md, Catch::Contains("| 250.0 | 1.11 | 0.56 |"));  // steps/s, hours and CPU-hours per 1M steps
   CHECK_THAT(md, Catch::Contains("| Pendulum-v1__td3__s0 | done | 1000/1000 | -1414.41 (3) ‡ |"));
