@@ -2,6 +2,8 @@
 // and a 500-step training smoke run of every algorithm on a MuJoCo env.
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "algos/ids.h"
 #include "config/yaml_reader.h"
@@ -53,10 +55,14 @@ TEST_CASE("on a memory POMDP td3 stays near chance while cae_td3, lstm_td3 and r
   }
 }
 
-TEST_CASE("500-step training smoke run of every algorithm on Hopper-v4 position-only",
+TEST_CASE("500-step training smoke run of every algorithm (and cae_td3 variant) on Hopper-v4 position-only",
           "[smoke][algos]") {
-  for (const auto& algo : algos::algo_ids()) {
-    auto sets = small(algo);
+  std::vector<std::string> algos_and_variants = algos::algo_ids();
+  for (const char* k : {"1", "2", "3"}) algos_and_variants.push_back(std::string("cae_td3_v") + k);
+  for (const auto& algo : algos_and_variants) {
+    const bool variant = algo.rfind("cae_td3_v", 0) == 0;
+    auto sets = small(variant ? "cae_td3" : algo);
+    if (variant) sets.push_back("algo.cae.variant=" + algo.substr(9));
     for (const char* s : {"env.id=Hopper-v4", "env.obs=position", "train.total_steps=500",
                           "train.start_steps=200", "train.batch_size=16", "train.checkpoint_every=250",
                           "eval.every=250", "eval.episodes=2"}) {

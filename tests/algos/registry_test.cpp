@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "algos/algorithm.h"
@@ -20,13 +21,23 @@ namespace {
 
 constexpr int kObs = 5, kAct = 3;  // Hopper-v4 position-only
 
+// `algo`: an id, or "cae_td3/K" for the paper's appendix variant K of cae_td3
 config::RunConfig small_config(const std::string& algo) {
-  return config::parse_run_config_string(
-      "", "registry_test",
-      {"algo.name=" + algo, "env.id=Hopper-v4", "env.obs=position", "seed=3", "algo.hidden=[32, 32]",
-       "algo.cae.channels=8", "algo.cae.heads=2", "algo.cae.feature_dim=16", "algo.lstm.pre_lstm=[16]",
-       "algo.lstm.lstm_hidden=16", "algo.lstm.current=[16]", "algo.lstm.post=[16]", "algo.rmf.hidden=16",
-       "algo.rmf.heads=[32, 32]", "algo.rmf.seq_len=8"});
+  const auto slash = algo.find('/');
+  std::vector<std::string> sets = {
+      "algo.name=" + algo.substr(0, slash), "env.id=Hopper-v4", "env.obs=position", "seed=3", "algo.hidden=[32, 32]",
+      "algo.cae.channels=8", "algo.cae.heads=2", "algo.cae.feature_dim=16", "algo.lstm.pre_lstm=[16]",
+      "algo.lstm.lstm_hidden=16", "algo.lstm.current=[16]", "algo.lstm.post=[16]", "algo.rmf.hidden=16",
+      "algo.rmf.heads=[32, 32]", "algo.rmf.seq_len=8"};
+  if (slash != std::string::npos) sets.push_back("algo.cae.variant=" + algo.substr(slash + 1));
+  return config::parse_run_config_string("", "registry_test", sets);
+}
+
+// every registered id and cae_td3's appendix variants 1-3
+std::vector<std::string> every_algorithm() {
+  std::vector<std::string> v = algos::algo_ids();
+  for (const char* k : {"1", "2", "3"}) v.push_back(std::string("cae_td3/") + k);
+  return v;
 }
 
 // three finished episodes of 30 random steps and one in progress
@@ -86,14 +97,14 @@ TEST_CASE("the registry has a factory for exactly the ids the config layer accep
   CHECK(algos::registered_algorithms() == algos::algo_ids());
 }
 
-TEST_CASE("every registered algorithm builds, updates, and restores from its checkpoint exactly",
+TEST_CASE("every registered algorithm (and cae_td3 variant) builds, updates, and restores from its checkpoint exactly",
           "[unit][algos][registry]") {
   const auto buf = random_buffer();
-  for (const auto& id : algos::algo_ids()) {
+  for (const auto& id : every_algorithm()) {
     INFO(id);
     const auto cfg = small_config(id);
     auto a = algos::make_algorithm(cfg, {kObs, kAct});
-    REQUIRE(a->name() == id);
+    REQUIRE(a->name() == cfg.algo.name);
     CHECK(a->obs_dim() == kObs);
     CHECK(a->act_dim() == kAct);
     CHECK(a->history() == algos::history_length(cfg));
@@ -144,7 +155,7 @@ TEST_CASE("an update on a non-finite loss takes no optimiser step", "[unit][algo
   // the ones that gave the loss, not the NaN an optimiser step on NaN gradients makes of them
   const auto buf = random_buffer();
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (const auto& id : algos::algo_ids()) {
+  for (const auto& id : every_algorithm()) {
     INFO(id);
     const auto cfg = small_config(id);
     auto a = algos::make_algorithm(cfg, {kObs, kAct});
