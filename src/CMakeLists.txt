@@ -17,6 +17,7 @@ add_library(caerl_core STATIC
   bench/env_bench.cpp
   bench/update_bench.cpp
   bench/buffer_bench.cpp
+  bench/module_bench.cpp
   algos/ids.cpp
   config/checks.cpp
   config/schema.cpp

@@ -16,9 +16,11 @@
 #include "algos/torch_runtime.h"
 #include "bench/buffer_bench.h"
 #include "bench/env_bench.h"
+#include "bench/module_bench.h"
 #include "bench/update_bench.h"
 #include "cli/commands.h"
 #include "cli/option_checks.h"
+#include "core/gemm.h"
 #include "core/strings.h"
 #include "envs/registry.h"
 
@@ -240,6 +242,27 @@ void add_bench_command(CLI::App& app) {
                 r.allocated_mb, r.rss_before_mb, r.rss_after_mb, r.rss_after_mb - r.rss_before_mb);
     for (const auto& s : r.samples) {
       std::printf("sample batch 256, history N = %d: %.1f us\n", s.history, s.us_per_batch);
+    }
+  });
+
+  auto reps = std::make_shared<int>(10), rounds = std::make_shared<int>(5);
+  auto* mod = bench->add_subcommand(
+      "modules", "The hand-written attention, LSTM and GRU against torch::nn's, forward + backward at the algorithms' sizes");
+  mod->add_option("--reps", *reps, "Forward + backward passes per timed round")->capture_default_str()->check(positive_integer());
+  mod->add_option("--rounds", *rounds, "Rounds, stock and ours alternating (median reported)")
+      ->capture_default_str()
+      ->check(positive_integer());
+  mod->callback([reps, rounds] {
+    algos::set_torch_threads(1);
+    std::printf("BLAS: %s\nGEMM: %s\n", algos::blas_library().c_str(), gemm::describe().c_str());
+    std::printf("forward + backward of a random linear functional of the output, same weights and inputs, 1 thread; "
+                "median of %d rounds of %d\n\n",
+                *rounds, *reps);
+    std::printf("| module | sizes | torch::nn (ms) | caerl (ms) | speed-up | max output diff | max input-gradient diff |\n"
+                "|---|---|---|---|---|---|---|\n");
+    for (const auto& r : bench::bench_modules(*reps, *rounds)) {
+      std::printf("| %s | %s | %.3f | %.3f | %.2fx | %.1e | %.1e |\n", r.module.c_str(), r.shape.c_str(), r.stock_ms,
+                  r.ours_ms, r.stock_ms / r.ours_ms, r.out_diff, r.grad_diff);
     }
   });
 
