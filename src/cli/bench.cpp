@@ -20,6 +20,7 @@
 #include "bench/update_bench.h"
 #include "cli/commands.h"
 #include "cli/option_checks.h"
+#include "core/error.h"
 #include "core/gemm.h"
 #include "core/strings.h"
 #include "envs/registry.h"
@@ -260,10 +261,14 @@ void add_bench_command(CLI::App& app) {
                 *rounds, *reps);
     std::printf("| module | sizes | torch::nn (ms) | caerl (ms) | speed-up | max output diff | max input-gradient diff |\n"
                 "|---|---|---|---|---|---|---|\n");
+    std::string disagree;
     for (const auto& r : bench::bench_modules(*reps, *rounds)) {
       std::printf("| %s | %s | %.3f | %.3f | %.2fx | %.1e | %.1e |\n", r.module.c_str(), r.shape.c_str(), r.stock_ms,
                   r.ours_ms, r.stock_ms / r.ours_ms, r.out_diff, r.grad_diff);
+      // float32 rounding is ~1e-7 here: more means the two do not compute the same thing
+      if (!(r.out_diff < 1e-4 && r.grad_diff < 1e-4)) disagree += " " + r.module + ";";
     }
+    if (!disagree.empty()) throw Error("bench modules: outputs or gradients differ by more than 1e-4:" + disagree);
   });
 
   auto u = std::make_shared<bench::UpdateBenchOptions>();

@@ -130,4 +130,11 @@ expect_match("${err}" "runs/garbled/status.yaml:1: state: .*shown as unreadable,
 # bench env prints the overhead line
 run(TRUE ${CAERL} bench env --env InvertedPendulum-v4 --steps 2000 --rounds 1)
 expect_match("${out}" "InvertedPendulum-v4 overhead [0-9.]+x")
+# bench modules: four comparisons, and it fails when a pair disagrees (so every row agreed)
+run(TRUE ${CAERL} bench modules --reps 1 --rounds 1)
+string(REGEX MATCHALL "\n\\| [A-Za-z]+ \\([^\n]*x \\|" rows "${out}")
+list(LENGTH rows n)
+if(NOT n EQUAL 4)
+  message(FATAL_ERROR "bench modules: expected 4 rows, got ${n}:\n${out}")
+endif()
 message(STATUS "cli smoke: all checks passed")
