@@ -226,7 +226,7 @@ void add_bench_command(CLI::App& app) {
   env->add_option("--env", a->env_id, "Environment id (default: all)")->check(one_of(envs::env_ids()));
   env->add_option("--steps", a->steps, "Env steps per round")->capture_default_str()->check(positive_integer());
   env->add_option("--rounds", a->rounds, "Timed rounds per side")->capture_default_str()->check(positive_integer());
-  env->add_option("--seed", a->seed, "Seed of the random actions")->capture_default_str();
+  env->add_option("--seed", a->seed, "Seed of the random actions")->capture_default_str()->check(seed_integer());
   env->callback([a] { run_env_bench(*a); });
 
   auto steps = std::make_shared<std::int64_t>(1'000'000);

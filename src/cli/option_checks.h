@@ -7,8 +7,10 @@
 // Header-only (CLI11 is header-only too); the tests use it directly.
 #pragma once
 
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -34,21 +36,25 @@ inline std::string bound_text(double v) {
   return buf;
 }
 
-// an integer check: `ok(v)` on the parsed value, `expected` in the message
+// an integer check: `ok(v)` on the parsed value, `expected` in the message. Decimal digits only
+// (CLI11's lexical_cast takes 0x10 and wraps 20-digit values), and at most `max`: 1e9 by default,
+// since every count of the command line (episodes, steps, updates) is an int inside
 template <class Ok>
-CLI::Validator integer_check(Ok ok, const std::string& expected, const std::string& name) {
+CLI::Validator integer_check(Ok ok, const std::string& expected, const std::string& name,
+                             std::int64_t max = 1'000'000'000) {
   return CLI::Validator(
-      [ok, expected](std::string& s) -> std::string {
-        // decimal digits only (CLI11's lexical_cast takes 0x10 and wraps 20-digit values), and at
-        // most 1e9: every count of the command line (episodes, steps, updates) is an int inside
-        constexpr std::int64_t kMax = 1'000'000'000;
-        const bool digits = !s.empty() && s.size() <= 18 &&
+      [ok, expected, max](std::string& s) -> std::string {
+        const bool digits = !s.empty() && s.size() <= 20 &&
                             s.find_first_not_of("0123456789", s[0] == '-' || s[0] == '+' ? 1 : 0) == std::string::npos &&
                             s.find_first_of("0123456789") != std::string::npos;
+        errno = 0;
         const std::int64_t v = digits ? std::strtoll(s.c_str(), nullptr, 10) : 0;
-        if (!digits || !ok(v)) return "expected " + expected + ", got " + s;
-        if (v > kMax) return "expected " + expected + " up to " + std::to_string(kMax) + ", got " + s;
-        return "";
+        const std::string plain = "expected " + expected + ", got " + s;
+        const std::string up_to = "expected " + expected + " up to " + std::to_string(max) + ", got " + s;
+        if (!digits) return plain;
+        if (errno == ERANGE) return s[0] == '-' ? plain : up_to;
+        if (!ok(v)) return plain;
+        return v > max ? up_to : "";
       },
       name, name);
 }
@@ -65,6 +71,12 @@ inline CLI::Validator positive_integer() {
 inline CLI::Validator non_negative_integer() {
   return checks_detail::integer_check([](std::int64_t v) { return v >= 0; }, "an integer >= 0",
                                       "NONNEGATIVE");
+}
+
+// a seed: an integer in [0, 2^63 - 1], the range of the config's `seed`
+inline CLI::Validator seed_integer() {
+  return checks_detail::integer_check([](std::int64_t v) { return v >= 0; }, "an integer >= 0", "SEED",
+                                      std::numeric_limits<std::int64_t>::max());
 }
 
 // a finite number > 0 (NaN and inf rejected)

@@ -155,7 +155,7 @@ void add_rollout_command(CLI::App& app) {
       ->check(observation_model());
   cmd->add_option("--seed", a->seed, "Seed of reset noise, observation noise and random policy")
       ->capture_default_str()
-      ->check(non_negative_integer());
+      ->check(seed_integer());
   cmd->add_flag("--no-reset-noise", a->no_reset_noise, "Start from the exact initial state");
   auto* act = cmd->add_option("--actions", a->actions_file,
                               "CSV file: row k holds the action at step k, in [-1, 1]");

@@ -50,12 +50,22 @@ TEST_CASE("option checks: integers", "[unit][cli]") {
   CHECK(check_value(cli::positive_integer(), "0x10") == "--x: expected a positive integer, got 0x10");
   CHECK(check_value(cli::positive_integer(), "1e3") == "--x: expected a positive integer, got 1e3");
   CHECK(check_value(cli::positive_integer(), "99999999999999999999") ==
-        "--x: expected a positive integer, got 99999999999999999999");
+        "--x: expected a positive integer up to 1000000000, got 99999999999999999999");
+  CHECK(check_value(cli::positive_integer(), "-99999999999999999999") ==
+        "--x: expected a positive integer, got -99999999999999999999");
+  CHECK(check_value(cli::positive_integer(), "123456789012345678901") ==
+        "--x: expected a positive integer, got 123456789012345678901");
   CHECK(check_value(cli::positive_integer(), "3000000000") ==
         "--x: expected a positive integer up to 1000000000, got 3000000000");
   CHECK(check_value(cli::positive_integer(), "1000000000") == "");
   CHECK(check_value(cli::positive_integer(), "+7") == "");
   CHECK(check_value(cli::positive_integer(), "-") == "--x: expected a positive integer, got -");
+  // seeds take the config's whole range, [0, 2^63 - 1]
+  CHECK(check_value(cli::seed_integer(), "9223372036854775807") == "");
+  CHECK(check_value(cli::seed_integer(), "3000000000") == "");
+  CHECK(check_value(cli::seed_integer(), "9223372036854775808") ==
+        "--x: expected an integer >= 0 up to 9223372036854775807, got 9223372036854775808");
+  CHECK(check_value(cli::seed_integer(), "-1") == "--x: expected an integer >= 0, got -1");
 }
 
 TEST_CASE("option checks: numbers, NaN and inf rejected", "[unit][cli]") {
