@@ -467,11 +467,16 @@ void check_slurm_options(const Sweep& s, const std::string& root_dir) {
 
 namespace {
 
+// the name of the sweep's Slurm jobs (squeue shows it; queued_plans() matches it)
+std::string slurm_job_name(const Sweep& s) { return "caerl-" + s.experiment; }
+
 // the runs the tasks of earlier submissions (slurm/job_ids.txt; each job's <job>.runs maps task
 // indices to "name plan") still hold in the queue (pending, running, ...), each with the plan ids
 // its queued tasks were submitted with. `note` says why it could not tell (no squeue): those runs
-// are then submitted again
-std::map<std::string, std::set<std::string>> queued_plans(const fs::path& dir, std::string& note) {
+// are then submitted again. Only jobs named `job_name` count: an id in job_ids.txt that Slurm has
+// since given to another job of the user (a cluster reset restarts the ids) is not ours
+std::map<std::string, std::set<std::string>> queued_plans(const fs::path& dir, const std::string& job_name,
+                                                          std::string& note) {
   std::map<std::string, std::set<std::string>> out;
   std::set<std::string> jobs;
   {
@@ -483,7 +488,7 @@ std::map<std::string, std::set<std::string>> queued_plans(const fs::path& dir, s
   if (jobs.empty()) return out;
   const struct passwd* pw = ::getpwuid(::geteuid());
   const std::string user = pw != nullptr ? pw->pw_name : std::to_string(::geteuid());
-  const std::string cmd = "squeue -h -r -o '%i %T' -u " + shell_quote(user) + " 2>&1";
+  const std::string cmd = "squeue -h -r -o '%i %T %j' -u " + shell_quote(user) + " 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
   std::string text;
   int rc = -1;
@@ -502,8 +507,10 @@ std::map<std::string, std::set<std::string>> queued_plans(const fs::path& dir, s
   std::istringstream lines(text);
   for (std::string line; std::getline(lines, line);) {
     std::istringstream fields(line);
-    std::string id, state;
+    std::string id, state, listed_name;
     fields >> id >> state;
+    std::getline(fields >> std::ws, listed_name);  // the job name, last: it may hold spaces
+    if (listed_name != job_name) continue;
     // a task that will still start or is running (not one COMPLETING after it ended)
     static const std::set<std::string> kLive = {"PENDING", "RUNNING", "CONFIGURING", "REQUEUED",
                                                 "REQUEUE_HOLD", "REQUEUE_FED", "RESIZING", "SUSPENDED"};
@@ -538,7 +545,7 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   // runs whose task of an earlier submission is still queued with the same plan are not
   // submitted twice (a task with another plan refuses to start: its run is submitted again)
   std::string queue_note;
-  const std::map<std::string, std::set<std::string>> queued = queued_plans(dir, queue_note);
+  const std::map<std::string, std::set<std::string>> queued = queued_plans(dir, slurm_job_name(s), queue_note);
   std::vector<std::string> plans;  // plan_id of each run, in the order of s.runs
   for (const Run& r : s.runs) plans.push_back(plan_id(r.config));
   if (!queue_note.empty()) std::printf("caerl sweep: warning: %s\n", queue_note.c_str());
@@ -588,7 +595,7 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
     f << "#!/bin/bash\n"
       << "# written by `caerl sweep " << s.file << " --backend slurm`: one array task per run;\n"
       << "# each runs `caerl train` on its resolved config (resumes from its checkpoint if any)\n"
-      << "#SBATCH --job-name=caerl-" << s.experiment << "\n"
+      << "#SBATCH --job-name=" << slurm_job_name(s) << "\n"
       << "#SBATCH --array=" << index_ranges(tasks) << (o.max_parallel > 0 ? "%" + std::to_string(o.max_parallel) : "") << "\n"
       << "#SBATCH --ntasks=1\n"
       << "#SBATCH --cpus-per-task=" << cpus << "\n"
