@@ -3,7 +3,6 @@
 #include <ATen/ops/ones.h>
 #include <ATen/ops/randn.h>
 #include <torch/autograd.h>
-#include <torch/nn/modules/activation.h>
 #include <torch/nn/modules/rnn.h>
 
 #include <algorithm>
@@ -11,21 +10,17 @@
 #include <functional>
 #include <tuple>
 
+#include "bench/median.h"
 #include "nets/cae.h"
 #include "nets/lstm_td3.h"
 #include "nets/rmf.h"
+#include "nets/stock_twins.h"
 
 namespace caerl::bench {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t k = v.size() / 2;
-  return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
-}
 
 double max_abs(const torch::Tensor& a, const torch::Tensor& b) {
   return (a - b).abs().max().item<double>();
@@ -68,14 +63,7 @@ ModuleBenchRow compare(std::string module, std::string shape, const Forward& sto
 ModuleBenchRow attention(const char* which, std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H,
                          int reps, int rounds) {
   nets::SelfAttention ours(C, H);
-  torch::nn::MultiheadAttention stock(torch::nn::MultiheadAttentionOptions(C, H));
-  {
-    torch::NoGradGuard g;
-    stock->in_proj_weight.copy_(ours->in_proj_weight);
-    stock->in_proj_bias.copy_(ours->in_proj_bias);
-    stock->out_proj->weight.copy_(ours->out_proj_weight);
-    stock->out_proj->bias.copy_(ours->out_proj_bias);
-  }
+  auto stock = nets::stock_attention(ours, C, H);
   const auto x = at::randn({B, L, C});
   const auto w = at::randn({B, L, C});
   return compare(

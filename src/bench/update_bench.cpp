@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "algos/algorithm.h"
+#include "bench/median.h"
 #include "algos/ids.h"
 #include "buffer/replay_buffer.h"
 #include "core/gemm.h"
@@ -39,12 +40,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// as Python's statistics.median (the mean of the two middle values of an even count)
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t k = v.size() / 2;
-  return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
-}
 
 // fills the buffer with random-policy steps of the real env
 void fill(buffer::ReplayBuffer& buf, envs::AgentEnv& env, long steps, Rng& rng) {

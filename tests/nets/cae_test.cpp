@@ -29,6 +29,7 @@
 
 #include "algos/algorithm.h"
 #include "config/yaml_reader.h"
+#include "nets/stock_twins.h"
 
 using namespace caerl;
 
@@ -167,14 +168,7 @@ TEST_CASE("the hand-written attention equals torch::nn::MultiheadAttention, grad
   torch::manual_seed(3);
   const int64_t B = 5, L = 9, C = 16, H = 4;
   nets::SelfAttention ours(C, H);
-  torch::nn::MultiheadAttention stock(torch::nn::MultiheadAttentionOptions(C, H));
-  {
-    torch::NoGradGuard g;
-    stock->in_proj_weight.copy_(ours->in_proj_weight);
-    stock->in_proj_bias.copy_(ours->in_proj_bias);
-    stock->out_proj->weight.copy_(ours->out_proj_weight);
-    stock->out_proj->bias.copy_(ours->out_proj_bias);
-  }
+  auto stock = nets::stock_attention(ours, C, H);
   auto x1 = at::randn({B, L, C}).set_requires_grad(true);
   auto x2 = x1.detach().clone().set_requires_grad(true);
   auto pad = at::zeros({B, L}, at::kBool);
