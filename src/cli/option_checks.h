@@ -36,23 +36,27 @@ inline std::string bound_text(double v) {
   return buf;
 }
 
-// an integer check: `ok(v)` on the parsed value, `expected` in the message. Decimal digits only
-// (CLI11's lexical_cast takes 0x10 and wraps 20-digit values), and at most `max`: 1e9 by default,
-// since every count of the command line (episodes, steps, updates) is an int inside
+// an integer check: `ok(v)` on the parsed value, `expected` in the message. Decimal digits only,
+// at most `max`: 1e9 by default, since every count of the command line (episodes, steps,
+// updates) is an int inside. CLI11 converts with strtoll(s, 0), which reads 0x10 as 16 and 010
+// as octal 8 (and a check cannot rewrite the text it converts), so a leading 0 is refused
 template <class Ok>
 CLI::Validator integer_check(Ok ok, const std::string& expected, const std::string& name,
                              std::int64_t max = 1'000'000'000) {
   return CLI::Validator(
       [ok, expected, max](std::string& s) -> std::string {
-        const bool digits = !s.empty() && s.size() <= 20 &&
+        const bool digits = !s.empty() &&
                             s.find_first_not_of("0123456789", s[0] == '-' || s[0] == '+' ? 1 : 0) == std::string::npos &&
                             s.find_first_of("0123456789") != std::string::npos;
         errno = 0;
         const std::int64_t v = digits ? std::strtoll(s.c_str(), nullptr, 10) : 0;
+        const bool overflow = errno == ERANGE;
         const std::string plain = "expected " + expected + ", got " + s;
         const std::string up_to = "expected " + expected + " up to " + std::to_string(max) + ", got " + s;
         if (!digits) return plain;
-        if (errno == ERANGE) return s[0] == '-' ? plain : up_to;
+        const std::size_t first = s[0] == '-' || s[0] == '+' ? 1 : 0;
+        if (s.size() > first + 1 && s[first] == '0') return plain + " (a leading 0 would read as octal)";
+        if (overflow) return s[0] == '-' ? plain : up_to;
         if (!ok(v)) return plain;
         return v > max ? up_to : "";
       },

@@ -54,7 +54,10 @@ TEST_CASE("option checks: integers", "[unit][cli]") {
   CHECK(check_value(cli::positive_integer(), "-99999999999999999999") ==
         "--x: expected a positive integer, got -99999999999999999999");
   CHECK(check_value(cli::positive_integer(), "123456789012345678901") ==
-        "--x: expected a positive integer, got 123456789012345678901");
+        "--x: expected a positive integer up to 1000000000, got 123456789012345678901");
+  CHECK(check_value(cli::positive_integer(), "010") == "--x: expected a positive integer, got 010 (a leading 0 would "
+                                                       "read as octal)");
+  CHECK(check_value(cli::non_negative_integer(), "0") == "");
   CHECK(check_value(cli::positive_integer(), "3000000000") ==
         "--x: expected a positive integer up to 1000000000, got 3000000000");
   CHECK(check_value(cli::positive_integer(), "1000000000") == "");
