@@ -95,10 +95,12 @@ std::size_t count_values(const YAML::Node& n, std::size_t limit) {
   }
   return std::min(count, limit + 1);
 }
-// `used`: the values of the files read before this one for the same config (its includes and
-// their includes): the budget is one for the whole composition, so a chain of files each
-// including the next twice cannot grow it exponentially either
+// `used`: the values of the files read before this one for the same config (the files that
+// include it, its earlier siblings and everything they included): the budget is one for the whole
+// composition, so a chain of files each including the next twice cannot grow it exponentially
+// either. Past the budget, every later file is refused without another message
 bool too_large(const YAML::Node& n, const std::string& file, Diagnostics& d, std::size_t& used) {
+  if (used > kMaxYamlValues) return true;  // reported already
   const std::size_t count = count_values(n, kMaxYamlValues - used);
   if (count <= kMaxYamlValues - used) {
     used += count;
@@ -109,7 +111,7 @@ bool too_large(const YAML::Node& n, const std::string& file, Diagnostics& d, std
             (used ? " with the files read before it for this config (nested aliases, large includes?)"
                   : " (nested aliases?)") +
             "; a config is far smaller");
-  used = kMaxYamlValues;
+  used = kMaxYamlValues + 1;
   return true;
 }
 bool too_large(const YAML::Node& n, const std::string& file, Diagnostics& d) {

@@ -500,8 +500,10 @@ TEST_CASE("include problems name the file and the including line", "[unit][confi
   for (int i = 1; i < 60'000; ++i) big += ", 0";
   dir.write("big1.yaml", big + "]\n");
   dir.write("big2.yaml", big + "]\n");
-  const std::string bigs = dir.write("bigs.yaml", "include: [big1.yaml, big2.yaml]\n");
-  CHECK_THAT(errors_of([&] { load_run_config(bigs, {}); }),  // (and big1's x is an unknown key)
+  dir.write("big3.yaml", "seed: 1\n");
+  const std::string bigs = dir.write("bigs.yaml", "include: [big1.yaml, big2.yaml, big3.yaml]\n");
+  // (and big1's x is an unknown key; big3, read after the budget ran out, gets no message of its own)
+  CHECK_THAT(errors_of([&] { load_run_config(bigs, {}); }),
              Catch::Matchers::EndsWith(
         "\n" + d + "/big2.yaml:1:1: the YAML expands to more than 100000 values with the files read before it for this "
             "config (nested aliases, large includes?); a config is far smaller"));
