@@ -138,6 +138,36 @@ std::string SbatchCheck::operator()(const std::string& v) const {
     if (v.empty() || v[0] != '-' || v.find_first_of("\n\r") != std::string::npos) {
       return "expected an sbatch option ('--qos=long') without line breaks, got '" + v + "'";
     }
+    // the options the job script sets itself: a later line would override them (sbatch takes
+    // the last), and caerl relies on them (the job name finds its queued tasks, the output path
+    // its logs, the signal its checkpoint before the time limit)
+    struct Own {
+      const char* name;
+      char short_name;
+      const char* instead;
+    };
+    static const Own kOwn[] = {
+        {"--job-name", 'J', "the jobs are named caerl-<experiment>, by which a re-run finds its queued tasks"},
+        {"--array", 'a', "caerl writes the array, one task per run (--jobs N sets its %N limit)"},
+        {"--ntasks", 'n', "each task is one process"},
+        {"--cpus-per-task", 'c', "caerl asks for train.threads x train.critic_threads"},
+        {"--mem", '\0', "use sweep.slurm.mem"},
+        {"--time", 't', "use sweep.slurm.time"},
+        {"--partition", 'p', "use sweep.slurm.partition"},
+        {"--account", 'A', "use sweep.slurm.account"},
+        {"--output", 'o', "each task's log is slurm/%A_%a.out"},
+        {"--signal", '\0', "caerl asks for B:TERM@120, to checkpoint before the time limit"},
+    };
+    const std::string option = v.substr(0, v.find_first_of("= \t"));
+    for (const Own& o : kOwn) {
+      const std::string name = o.name;
+      // sbatch also takes an unambiguous prefix of a long option, and a short one's value attached
+      const bool long_match = option.size() > 3 && name.compare(0, option.size(), option) == 0;
+      const bool short_match = o.short_name && v.size() >= 2 && v[0] == '-' && v[1] == o.short_name;
+      if (long_match || short_match) {
+        return "'" + v + "' sets " + name + ", which the job script sets itself: " + o.instead;
+      }
+    }
     return {};
   }
   if (v.empty() && kind_ == Kind::kWord) return expected + ", got an empty string";

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "config/checks.h"
 #include "config/yaml_reader.h"
 #include "report/report.h"
 #include "support/temp_dir.h"
@@ -171,6 +172,21 @@ sweep:
                                       "got 'a b'"));
   CHECK_THAT(eg, Catch::Contains(fg + ":7:22: sweep.slurm.extra[1]: expected an sbatch option ('--qos=long') without "
                                       "line breaks, got '--a\n#SBATCH --b'"));
+  // ... and none of the options the script sets itself (sbatch would take the later line)
+  const auto own = dir.write("own.yaml", "sweep:\n  seeds: [0]\n  slurm:\n    extra: [--qos=x, --job-name=mine, -Jmine, "
+                                         "--job=mine, --mem-per-cpu=2G, -o, --time 1:00]\n");
+  const std::string eo = errors_of_sweep(own);
+  const std::string fo = dir.path() + "/own.yaml";
+  CHECK_THAT(eo, Catch::Contains(fo + ":4:22: sweep.slurm.extra[1]: '--job-name=mine' sets --job-name, which the job "
+                                      "script sets itself: the jobs are named caerl-<experiment>, by which a re-run "
+                                      "finds its queued tasks"));
+  const auto line = config::sbatch_line();  // (a list reports its first bad element)
+  CHECK_THAT(line("-Jmine"), Catch::StartsWith("'-Jmine' sets --job-name"));
+  CHECK_THAT(line("--job=mine"), Catch::StartsWith("'--job=mine' sets --job-name"));  // sbatch takes a unique prefix
+  CHECK(line("--mem-per-cpu=2G").empty());  // not --mem
+  CHECK(line("--qos=x").empty());
+  CHECK_THAT(line("-o"), Catch::StartsWith("'-o' sets --output"));
+  CHECK(line("--time 1:00") == "'--time 1:00' sets --time, which the job script sets itself: use sweep.slurm.time");
 
   const auto q = dir.write("dup.yaml", R"(sweep:
   seeds: [0]
