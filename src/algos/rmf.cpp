@@ -186,10 +186,11 @@ class RmfAgent final : public Algorithm {
       actor_loss.backward();
       s.actor_loss = actor_loss.item<double>();
       s.actor_updated = true;
-      if (!std::isfinite(s.actor_loss)) return s;  // no step, as for the critic
+      // the critic's targets follow the critic stepped above (the actor step does not touch it)
+      nets::polyak(*critic_target_, *critic_, o_.tau);
+      if (!std::isfinite(s.actor_loss)) return s;  // no actor step, as for the critic
       actor_opt_->step();
       nets::polyak(*actor_target_, *actor_, o_.tau);
-      nets::polyak(*critic_target_, *critic_, o_.tau);
     }
     return s;
   }

@@ -182,6 +182,13 @@ TEST_CASE("an update on a non-finite loss takes no optimiser step", "[unit][algo
     const auto acts = act_steps(*a, algos::ActContext::kEval, 0.0f);
     CHECK(std::all_of(acts.begin(), acts.end(), [](float x) { return std::isfinite(x); }));
     CHECK(acts == act_steps(*b, algos::ActContext::kEval, 0.0f));
+    // the critic too: the next update's Q mean is the online critic on the batch before its step
+    // (no target noise in it), so it is b's exactly unless the NaN update moved a's critic
+    Rng rng_a(6), rng_b(6);
+    const auto sa = update_once(*a, cfg, buf, rng_a);
+    const auto sb = update_once(*b, cfg, buf, rng_b);
+    CHECK(std::isfinite(sa.q_mean));
+    CHECK(sa.q_mean == sb.q_mean);
   }
 }
 

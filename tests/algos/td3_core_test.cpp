@@ -16,6 +16,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iterator>
+#include <limits>
 #include <utility>
 #include <map>
 #include <set>
@@ -245,6 +246,46 @@ TEST_CASE("the actor loss is -mean Q1(s, [a_past, pi(s)]) on the just-updated cr
   REQUIRE(agent->update(b).actor_updated);
   CHECK(close(params_of(*actors[1]), polyak(params_of(*actors[0]), actor_target2)));
   CHECK(close(params_of(*critics[1]), polyak(params_of(*critics[0]), critic_target2)));
+}
+
+TEST_CASE("a non-finite actor loss takes no actor step; the critic's step and targets go on", "[unit][algos][td3]") {
+  algos::Td3Options o;
+  o.policy_noise = 0.0;
+  std::vector<std::shared_ptr<LinearActor>> actors;  // [online, target]
+  std::vector<std::shared_ptr<LinearCritic>> critics;
+  auto agent = algos::make_td3_agent(
+      "test", 1, {1, 1},
+      [&] {
+        actors.push_back(std::make_shared<LinearActor>());
+        return actors.back();
+      },
+      [&] {
+        critics.push_back(std::make_shared<LinearCritic>());
+        return critics.back();
+      },
+      o, 1);
+  REQUIRE(actors.size() == 2);
+  {
+    torch::NoGradGuard g;  // the online actor acts NaN; its target (the critic's targets) stays finite
+    actors[0]->fc->bias.fill_(std::numeric_limits<float>::quiet_NaN());
+  }
+  const auto weight0 = actors[0]->fc->weight.detach().clone();
+  const auto actor_target0 = params_of(*actors[1]);
+  const auto b = hand_batch();
+  REQUIRE(std::isfinite(agent->update(b).critic_loss));  // critic only (policy delay 2)
+  const auto critic_target1 = params_of(*critics[1]);
+  const auto s = agent->update(b);
+  CHECK(std::isfinite(s.critic_loss));
+  CHECK(s.actor_updated);
+  CHECK_FALSE(std::isfinite(s.actor_loss));
+  CHECK(actors[0]->fc->weight.equal(weight0));  // no actor step ...
+  const auto actor_target2 = params_of(*actors[1]);
+  for (std::size_t i = 0; i < actor_target0.size(); ++i) CHECK(actor_target2[i].equal(actor_target0[i]));  // ... nor its Polyak
+  const auto critic_target2 = params_of(*critics[1]);
+  bool moved = false;
+  for (std::size_t i = 0; i < critic_target1.size(); ++i) moved = moved || !critic_target2[i].equal(critic_target1[i]);
+  CHECK(moved);  // the critic's targets follow its (finite) step
+  CHECK(agent->updates() == 2);
 }
 
 TEST_CASE("the actor's pre-activation penalty adds the gradient of w mean_b sum_k u^2",

@@ -196,8 +196,7 @@ TEST_CASE("non-finite losses stop the run with a clear error and a checkpoint", 
                     Catch::Contains("non-finite loss at step 200"));
   CHECK(fs::exists("test_runs/nan/checkpoints/failed_step_200.ckpt"));
   CHECK(slurp("test_runs/nan/status.yaml").find("state: failed") != std::string::npos);
-  // no optimiser step was taken on the non-finite loss: the checkpoint's networks are those that
-  // gave it, finite, so its policy still acts (a NaN action would stop the evaluation)
+  // the checkpoint is a usable one (that no step was taken on the loss: registry_test.cpp)
   CHECK(train::evaluate_run("test_runs/nan", 1, "test_runs/nan/checkpoints/failed_step_200.ckpt").episodes == 1);
   // the message points at the last good checkpoint only when there is one
   auto early = cfg;
