@@ -3,12 +3,13 @@
 #include <ATen/ops/ones.h>
 #include <ATen/ops/randn.h>
 #include <torch/autograd.h>
-#include <torch/nn/modules/rnn.h>
 
-#include <algorithm>
 #include <chrono>
 #include <functional>
+#include <string>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include "bench/median.h"
 #include "nets/cae.h"
@@ -80,12 +81,7 @@ ModuleBenchRow attention(const char* which, std::int64_t B, std::int64_t L, std:
 // LSTM-TD3's history LSTM: B histories of T steps, the last step's h
 ModuleBenchRow lstm(std::int64_t B, std::int64_t T, std::int64_t I, std::int64_t Hd, int reps, int rounds) {
   nets::FastLstm ours(nets::FastLstmOptions{I, Hd, 1, 1});
-  torch::nn::LSTM stock(torch::nn::LSTMOptions(I, Hd));
-  {
-    torch::NoGradGuard g;
-    const auto src = ours->named_parameters();
-    for (auto& p : stock->named_parameters()) p.value().copy_(src[p.key()][0]);
-  }
+  auto stock = nets::stock_lstm(ours, 0);
   const auto x = at::randn({T, B, I});
   const auto w = at::randn({B, Hd});
   const auto mask = at::ones({B, T});
@@ -100,15 +96,7 @@ ModuleBenchRow lstm(std::int64_t B, std::int64_t T, std::int64_t I, std::int64_t
 // RMF's GRU: B subsequences of L steps, every step's h
 ModuleBenchRow gru(std::int64_t B, std::int64_t L, std::int64_t I, std::int64_t Hd, int reps, int rounds) {
   nets::FastRnn ours(nets::FastRnnOptions{nets::RnnCell::kGru, I, Hd});
-  torch::nn::GRU stock(torch::nn::GRUOptions(I, Hd));
-  {
-    torch::NoGradGuard g;
-    auto p = stock->named_parameters();
-    p["weight_ih_l0"].copy_(ours->weight_ih);
-    p["weight_hh_l0"].copy_(ours->weight_hh);
-    p["bias_ih_l0"].copy_(ours->bias_ih);
-    p["bias_hh_l0"].copy_(ours->bias_hh);
-  }
+  auto stock = nets::stock_rnn<torch::nn::GRU>(ours);
   const auto x = at::randn({L, B, I});
   const auto w = at::randn({L, B, Hd});
   return compare(

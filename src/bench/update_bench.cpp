@@ -22,8 +22,8 @@
 #include <vector>
 
 #include "algos/algorithm.h"
-#include "bench/median.h"
 #include "algos/ids.h"
+#include "bench/median.h"
 #include "buffer/replay_buffer.h"
 #include "core/gemm.h"
 #include "config/schema.h"
@@ -39,7 +39,6 @@ namespace caerl::bench {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
 
 // fills the buffer with random-policy steps of the real env
 void fill(buffer::ReplayBuffer& buf, envs::AgentEnv& env, long steps, Rng& rng) {

@@ -57,12 +57,13 @@ TEST_CASE("on a memory POMDP td3 stays near chance while cae_td3, lstm_td3 and r
 
 TEST_CASE("500-step training smoke run of every algorithm (and cae_td3 variant) on Hopper-v4 position-only",
           "[smoke][algos]") {
-  std::vector<std::string> algos_and_variants = algos::algo_ids();
+  std::vector<std::string> algos_and_variants = algos::algo_ids();  // and "cae_td3_v<K>", variant K
   for (const char* k : {"1", "2", "3"}) algos_and_variants.push_back(std::string("cae_td3_v") + k);
   for (const auto& algo : algos_and_variants) {
-    const bool variant = algo.rfind("cae_td3_v", 0) == 0;
+    const std::string prefix = "cae_td3_v";
+    const bool variant = algo.rfind(prefix, 0) == 0;
     auto sets = small(variant ? "cae_td3" : algo);
-    if (variant) sets.push_back("algo.cae.variant=" + algo.substr(9));
+    if (variant) sets.push_back("algo.cae.variant=" + algo.substr(prefix.size()));
     for (const char* s : {"env.id=Hopper-v4", "env.obs=position", "train.total_steps=500",
                           "train.start_steps=200", "train.batch_size=16", "train.checkpoint_every=250",
                           "eval.every=250", "eval.episodes=2"}) {

@@ -29,6 +29,7 @@
 #include "algos/algorithm.h"
 #include "config/yaml_reader.h"
 #include "core/rng.h"
+#include "nets/stock_twins.h"
 
 using namespace caerl;
 
@@ -76,13 +77,6 @@ std::map<std::string, torch::Tensor> params_by_name(const torch::nn::Module& m) 
   std::map<std::string, torch::Tensor> out;
   for (const auto& p : m.named_parameters()) out[p.key()] = p.value();
   return out;
-}
-
-// torch::nn::LSTM `stock` gets network k of a stacked FastLstm
-void copy_lstm(torch::nn::LSTM& stock, const nets::FastLstm& fast, std::int64_t k) {
-  torch::NoGradGuard g;
-  const auto src = params_by_name(*fast);
-  for (auto& p : stock->named_parameters()) p.value().copy_(src.at(p.key())[k]);
 }
 
 // largest gradient difference between torch::nn::LSTM `stock` and network k of `fast`
@@ -246,8 +240,7 @@ TEST_CASE("the fast LSTM equals torch::nn::LSTM: outputs and gradients",
       const auto yf = fast->forward(xf, at::ones({B, T}));  // [K, B, H]
       (yf * w).sum().backward();
       for (std::int64_t k = 0; k < K; ++k) {
-        torch::nn::LSTM stock(torch::nn::LSTMOptions(I, H).num_layers(layers));
-        copy_lstm(stock, fast, k);
+        auto stock = nets::stock_lstm(fast, k);
         auto xs = x0[k].clone().set_requires_grad(true);   // seq-first [T, B, I]
         const auto ys = std::get<0>(stock->forward(xs))[T - 1];  // [B, H]
         CHECK(max_abs_diff(yf[k], ys) < 1e-5);
@@ -268,8 +261,7 @@ TEST_CASE("the masked fast LSTM equals torch::nn::LSTM started at the first real
       const std::vector<int> k = {5, 1, 3, 0, 2, 4, 5, 0};  // real (last) steps per row
       const auto B = static_cast<std::int64_t>(k.size());
       nets::FastLstm fast(nets::FastLstmOptions{I, H, layers, 1});
-      torch::nn::LSTM stock(torch::nn::LSTMOptions(I, H).num_layers(layers));
-      copy_lstm(stock, fast, 0);
+      auto stock = nets::stock_lstm(fast, 0);
       // [B, W] -> the history part [B, T], a strided view as the networks pass it
       const auto mask = left_padded_mask(k, static_cast<int>(T) + 1).slice(1, 0, T);
       const auto x = at::randn({T, B, I});  // garbage in the padded steps too

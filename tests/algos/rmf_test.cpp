@@ -26,6 +26,7 @@
 #include "algos/algorithm.h"
 #include "config/yaml_reader.h"
 #include "core/rng.h"
+#include "nets/stock_twins.h"
 
 using namespace caerl;
 
@@ -223,13 +224,7 @@ TEST_CASE("the fused GRU and LSTM equal torch::nn::GRU / LSTM, forward and gradi
     torch::Tensor y_ref, loss_ref;
     std::vector<torch::Tensor> ref_params;
     if (cell == nets::RnnCell::kGru) {
-      torch::nn::GRU ref(torch::nn::GRUOptions(I, H));
-      torch::NoGradGuard g;
-      ref->named_parameters()["weight_ih_l0"].copy_(fast->weight_ih);
-      ref->named_parameters()["weight_hh_l0"].copy_(fast->weight_hh);
-      ref->named_parameters()["bias_ih_l0"].copy_(fast->bias_ih);
-      ref->named_parameters()["bias_hh_l0"].copy_(fast->bias_hh);
-      torch::AutoGradMode on(true);
+      auto ref = nets::stock_rnn<torch::nn::GRU>(fast);
       auto [out, hn] = ref->forward(x, h0.unsqueeze(0));
       y_ref = out;
       loss_ref = (out * w_out).sum();
@@ -237,13 +232,7 @@ TEST_CASE("the fused GRU and LSTM equal torch::nn::GRU / LSTM, forward and gradi
                     ref->named_parameters()["bias_ih_l0"], ref->named_parameters()["bias_hh_l0"]};
       CHECK(max_abs_diff(hn.squeeze(0), st.h) < 1e-6);
     } else {
-      torch::nn::LSTM ref(torch::nn::LSTMOptions(I, H));
-      torch::NoGradGuard g;
-      ref->named_parameters()["weight_ih_l0"].copy_(fast->weight_ih);
-      ref->named_parameters()["weight_hh_l0"].copy_(fast->weight_hh);
-      ref->named_parameters()["bias_ih_l0"].copy_(fast->bias_ih);
-      ref->named_parameters()["bias_hh_l0"].copy_(fast->bias_hh);
-      torch::AutoGradMode on(true);
+      auto ref = nets::stock_rnn<torch::nn::LSTM>(fast);
       auto [out, hc] = ref->forward(x, std::make_tuple(h0.unsqueeze(0), c0.unsqueeze(0)));
       y_ref = out;
       loss_ref = (out * w_out).sum() + (std::get<1>(hc).squeeze(0) * w_last).sum();
