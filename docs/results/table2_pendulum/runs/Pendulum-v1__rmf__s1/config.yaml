@@ -18,7 +18,7 @@ algo:
   name: rmf
   # hidden layer sizes of the actor and critic MLPs; each > 0
   hidden: [256, 256]
-  # history length N (the agent sees the last N+1 observations); -1: algorithm default; >= -1
+  # history length N (the agent sees the last N+1 observations); -1: algorithm default; in [-1, 10000]
   history: -1
   # discount factor; in [0, 1]
   gamma: 0.99
@@ -32,7 +32,7 @@ algo:
   policy_noise: 0.2
   # clip of the target policy smoothing noise; >= 0
   noise_clip: 0.5
-  # critic updates per actor and target update; >= 1
+  # critic updates per actor and target update; in [1, 1000000]
   policy_delay: 1
   # std of the Gaussian exploration noise; >= 0
   exploration_noise: 0.1
@@ -96,7 +96,7 @@ algo:
     shortcut: 32
     # hidden sizes of the policy and Q heads; each > 0
     heads: [256, 256]
-    # length of the sampled training subsequences; > 0
+    # length of the sampled training subsequences; in [1, 100000]
     seq_len: 64
     # actor loss -min(Q1, Q2) (pomdp-baselines) instead of -Q1
     actor_loss_min_q: true
@@ -114,7 +114,7 @@ train:
   total_steps: 100000
   # uniform-random steps before the policy acts (auto: 1000 for the pendulums, else 25000; rmf: 10 episodes at the time limit, 2000 on Pendulum-v1, else 10000); >= 0
   start_steps: 2000
-  # minibatch size of each update; > 0
+  # minibatch size of each update; in [1, 1000000]
   batch_size: 64
   # torch intra-op threads (1 is fastest on small CPUs); in [1, 1024]
   threads: 1
@@ -129,5 +129,5 @@ train:
 eval:
   # environment steps between deterministic evaluations; > 0
   every: 1000
-  # episodes per evaluation; > 0
+  # episodes per evaluation; in [1, 1000000]
   episodes: 10

@@ -1,6 +1,6 @@
-state: interrupted
-step: 72204
+state: finished
+step: 100000
 total_steps: 100000
-steps_per_s: 7.54848
-last_eval_return: -149.396
-last_eval_step: 72000
+steps_per_s: 2.22253
+last_eval_return: -144.04
+last_eval_step: 100000

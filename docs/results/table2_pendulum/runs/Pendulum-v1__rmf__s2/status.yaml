@@ -1,6 +1,6 @@
-state: interrupted
-step: 75906
+state: finished
+step: 100000
 total_steps: 100000
-steps_per_s: 7.43229
-last_eval_return: -136.603
-last_eval_step: 75000
+steps_per_s: 6.31151
+last_eval_return: -134.33
+last_eval_step: 100000
