@@ -19,6 +19,7 @@
 #include <limits>
 #include <utility>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
@@ -124,6 +125,28 @@ std::vector<torch::Tensor> params_of(torch::nn::Module& m) {
   return v;
 }
 
+// a TD3 agent on the linear networks, which it keeps: actors and critics are [online, target]
+struct LinearAgent {
+  std::vector<std::shared_ptr<LinearActor>> actors;
+  std::vector<std::shared_ptr<LinearCritic>> critics;
+  std::unique_ptr<algos::Algorithm> agent;
+};
+LinearAgent linear_agent(const algos::Td3Options& o) {
+  LinearAgent a;
+  a.agent = algos::make_td3_agent(
+      "test", 1, {1, 1},
+      [&] {
+        a.actors.push_back(std::make_shared<LinearActor>());
+        return a.actors.back();
+      },
+      [&] {
+        a.critics.push_back(std::make_shared<LinearCritic>());
+        return a.critics.back();
+      },
+      o, 1);
+  return a;
+}
+
 }  // namespace
 
 TEST_CASE("the TD3 critic target is r + gamma (1 - d) min(Q1', Q2') with shifted action windows",
@@ -163,19 +186,10 @@ TEST_CASE("the actor loss is -mean Q1(s, [a_past, pi(s)]) on the just-updated cr
   o.policy_noise = 0.0;
   o.actor_lr = 1e-2;
   o.critic_lr = 1e-2;
-  std::vector<std::shared_ptr<LinearActor>> actors;  // [online, target]
-  std::vector<std::shared_ptr<LinearCritic>> critics;
-  auto agent = algos::make_td3_agent(
-      "test", 1, {1, 1},
-      [&] {
-        actors.push_back(std::make_shared<LinearActor>());
-        return actors.back();
-      },
-      [&] {
-        critics.push_back(std::make_shared<LinearCritic>());
-        return critics.back();
-      },
-      o, 1);
+  auto linear = linear_agent(o);
+  auto& actors = linear.actors;
+  auto& critics = linear.critics;
+  auto& agent = linear.agent;
   REQUIRE(actors.size() == 2);
   REQUIRE(critics.size() == 2);
   const auto b = hand_batch();
@@ -251,19 +265,10 @@ TEST_CASE("the actor loss is -mean Q1(s, [a_past, pi(s)]) on the just-updated cr
 TEST_CASE("a non-finite actor loss takes no actor step; the critic's step and targets go on", "[unit][algos][td3]") {
   algos::Td3Options o;
   o.policy_noise = 0.0;
-  std::vector<std::shared_ptr<LinearActor>> actors;  // [online, target]
-  std::vector<std::shared_ptr<LinearCritic>> critics;
-  auto agent = algos::make_td3_agent(
-      "test", 1, {1, 1},
-      [&] {
-        actors.push_back(std::make_shared<LinearActor>());
-        return actors.back();
-      },
-      [&] {
-        critics.push_back(std::make_shared<LinearCritic>());
-        return critics.back();
-      },
-      o, 1);
+  auto linear = linear_agent(o);
+  auto& actors = linear.actors;
+  auto& critics = linear.critics;
+  auto& agent = linear.agent;
   REQUIRE(actors.size() == 2);
   {
     torch::NoGradGuard g;  // the online actor acts NaN; its target (the critic's targets) stays finite
