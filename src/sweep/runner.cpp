@@ -467,6 +467,23 @@ void check_slurm_options(const Sweep& s, const std::string& root_dir) {
 
 namespace {
 
+// what a command run through the shell printed (its stdout, and stderr where it redirects it)
+struct ShellOutput {
+  bool started = false;  // false: the shell could not be started (errno says why)
+  int status = -1;       // pclose's status
+  std::string text;
+};
+ShellOutput shell_output(const std::string& cmd) {
+  ShellOutput r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  r.started = true;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p)) r.text += buf;
+  r.status = ::pclose(p);
+  return r;
+}
+
 // the name of the sweep's Slurm jobs (squeue shows it; queued_plans() matches it)
 std::string slurm_job_name(const Sweep& s) { return "caerl-" + s.experiment; }
 
@@ -489,15 +506,9 @@ std::map<std::string, std::set<std::string>> queued_plans(const fs::path& dir, c
   const struct passwd* pw = ::getpwuid(::geteuid());
   const std::string user = pw != nullptr ? pw->pw_name : std::to_string(::geteuid());
   const std::string cmd = "squeue -h -r -o '%i %T %j' -u " + shell_quote(user) + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::string text;
-  int rc = -1;
-  if (p != nullptr) {
-    char buf[256];
-    while (std::fgets(buf, sizeof buf, p)) text += buf;
-    rc = ::pclose(p);
-  }
-  if (rc != 0) {
+  const ShellOutput q = shell_output(cmd);
+  const std::string& text = q.text;
+  if (q.status != 0) {
     note = "cannot ask squeue which tasks of the earlier submissions (" + (dir / "job_ids.txt").string() +
            ") are still queued (" + trim(text).substr(0, 200) + "): their runs are submitted again (a duplicate "
            "task exits when it finds its run taken or done)";
@@ -630,17 +641,18 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
     }
     return 0;
   }
+  // the task index -> run (and plan) map, the same for every array of this call (indices are
+  // into s.runs), written beside each job for the next invocation's queue look
+  std::ostringstream runs_map;
+  for (std::size_t i = 0; i < s.runs.size(); ++i) runs_map << s.runs[i].name << " " << plans[i] << "\n";
   bool submitted_before = false;  // an earlier array of this call
   for (const auto& [cpus, tasks] : by_cpus) {
     const fs::path script = script_for(cpus);
     const std::string cmd = "sbatch --parsable " + shell_quote(script.string()) + " 2>&1";
-    FILE* p = ::popen(cmd.c_str(), "r");
-    CAERL_CHECK(p, "cannot run sbatch: ", std::strerror(errno));
-    std::string out;
-    char buf[256];
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
-    const int rc = ::pclose(p);
-    out = trim(out);
+    const ShellOutput sb = shell_output(cmd);
+    CAERL_CHECK(sb.started, "cannot run sbatch: ", std::strerror(errno));
+    const int rc = sb.status;
+    const std::string out = trim(sb.text);
     if (rc != 0) {
       const bool missing = WIFEXITED(rc) && WEXITSTATUS(rc) == 127;
       throw Error("sbatch failed" + std::string(missing ? " (is Slurm installed? sbatch is not on PATH)" : "") +
@@ -651,12 +663,7 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
                          : ""));
     }
     const std::string job = out.substr(0, out.find(';'));
-    {
-      // the task index -> run (and plan) map of this array, for the next invocation's queue look
-      std::ostringstream runs;
-      for (std::size_t i = 0; i < s.runs.size(); ++i) runs << s.runs[i].name << " " << plans[i] << "\n";
-      write_file_atomically((dir / (job + ".runs")).string(), runs.str());
-    }
+    write_file_atomically((dir / (job + ".runs")).string(), runs_map.str());
     std::ofstream(dir / "job_ids.txt", std::ios::app) << job << "\n";
     std::printf("caerl sweep: submitted job array %s (%zu tasks, %lld cpus each): %s\n", job.c_str(), tasks.size(),
                 static_cast<long long>(cpus), script.c_str());
