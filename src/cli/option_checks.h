@@ -45,16 +45,14 @@ CLI::Validator integer_check(Ok ok, const std::string& expected, const std::stri
                              std::int64_t max = 1'000'000'000) {
   return CLI::Validator(
       [ok, expected, max](std::string& s) -> std::string {
-        const bool digits = !s.empty() &&
-                            s.find_first_not_of("0123456789", s[0] == '-' || s[0] == '+' ? 1 : 0) == std::string::npos &&
-                            s.find_first_of("0123456789") != std::string::npos;
+        const std::size_t first = !s.empty() && (s[0] == '-' || s[0] == '+') ? 1 : 0;  // after a sign
+        const bool digits = s.size() > first && s.find_first_not_of("0123456789", first) == std::string::npos;
         errno = 0;
         const std::int64_t v = digits ? std::strtoll(s.c_str(), nullptr, 10) : 0;
         const bool overflow = errno == ERANGE;
         const std::string plain = "expected " + expected + ", got " + s;
         const std::string up_to = "expected " + expected + " up to " + std::to_string(max) + ", got " + s;
         if (!digits) return plain;
-        const std::size_t first = s[0] == '-' || s[0] == '+' ? 1 : 0;
         if (s.size() > first + 1 && s[first] == '0') return plain + " (a leading 0 would read as octal)";
         if (overflow) return s[0] == '-' ? plain : up_to;
         if (!ok(v)) return plain;
