@@ -220,7 +220,6 @@ std::string group_of(const std::string& dir_name, const std::string& env, const 
   return algo;
 }
 
-// a run's identity from its config: env, observation, algorithm, seed, steps, line label
 // what the seeds of one table cell share: the config without its seed and experiment name
 config::RunConfig setting_of(config::RunConfig c) {
   c.seed = 0;
@@ -228,6 +227,7 @@ config::RunConfig setting_of(config::RunConfig c) {
   return c;
 }
 
+// a run's identity from its config: env, observation, algorithm, seed, steps, line label
 RunRecord from_config(const std::string& dir, const std::string& config_path) {
   RunRecord r;
   r.dir = dir;
