@@ -35,6 +35,7 @@ add_library(caerl_core STATIC
   # torch translation units (keep them few: ~15 s each to compile)
   nets/mlp.cpp
   nets/flat.cpp
+  algos/param_block.cpp
   algos/td3_core.cpp
   algos/td3.cpp
   nets/lstm_td3.cpp

@@ -27,6 +27,8 @@ add_executable(caerl_tests
   train/trainer_test.cpp
   nets/cae_test.cpp
   nets/flat_test.cpp
+  nets/mlp_test.cpp
+  algos/param_block_test.cpp
   algos/algorithms_behaviour_test.cpp
   sweep/sweep_test.cpp
   bench/update_bench_test.cpp

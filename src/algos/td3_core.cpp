@@ -2,6 +2,7 @@
 // (3) the critic target y = r + gamma * min_i Q'_i(s̄_{t+1}, [a_{t-N+1..t}, pi'(s̄_{t+1}) + eps]),
 // (4) the actor loss -Q1(s̄_t, [a_{t-N..t-1}, pi(s̄_t)]). With N = 0 this is plain TD3.
 #include "algos/td3_core.h"
+#include "algos/param_block.h"
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
@@ -146,10 +147,13 @@ class Td3Agent final : public Algorithm {
     nets::polyak(*critic_target_, *critic_, 1.0);
     for (auto& p : actor_target_->parameters()) p.set_requires_grad(false);
     for (auto& p : critic_target_->parameters()) p.set_requires_grad(false);
-    actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(),
-                                                      torch::optim::AdamOptions(o.actor_lr));
-    critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(),
-                                                       torch::optim::AdamOptions(o.critic_lr));
+    // each network's parameters in one buffer: Adam, Polyak and zero_grad are a few ops each
+    actor_block_ = std::make_unique<ParamBlock>(*actor_, true);
+    critic_block_ = std::make_unique<ParamBlock>(*critic_, true);
+    actor_target_block_ = std::make_unique<ParamBlock>(*actor_target_, false);
+    critic_target_block_ = std::make_unique<ParamBlock>(*critic_target_, false);
+    actor_opt_ = std::make_unique<BlockAdam>(*actor_block_, o.actor_lr);
+    critic_opt_ = std::make_unique<BlockAdam>(*critic_block_, o.critic_lr);
     gen_ = at::make_generator<at::CPUGeneratorImpl>(seed ^ 0x5DEECE66DULL);
     if (o.critic_threads > 1) {
       CAERL_CHECK(critic_->independent(), name_,
@@ -279,10 +283,10 @@ class Td3Agent final : public Algorithm {
         actor_loss.backward({}, c10::nullopt, false, actor_->parameters());
         if (!std::isfinite(actor_loss.item<double>())) return;  // no step, as for the critic
         actor_opt_->step();
-        nets::polyak(*actor_target_, *actor_, o_.tau);
+        polyak(*actor_target_block_, *actor_block_, o_.tau);
       };
       // the critic's targets follow the critic updated above; the actor step only reads the critic
-      auto critic_polyak = [&] { nets::polyak(*critic_target_, *critic_, o_.tau); };
+      auto critic_polyak = [&] { polyak(*critic_target_block_, *critic_block_, o_.tau); };
       if (second_) {
         second_->both(actor_step, critic_polyak);
       } else {
@@ -303,6 +307,12 @@ class Td3Agent final : public Algorithm {
 
   void load(std::istream& is) override {
     read_agent_archive(is, name_, [this](torch::serialize::InputArchive& ar) { load_td3_state(ar, state()); });
+    // the loaded tensors replaced the buffers' views: back into the buffers
+    for (auto* b : {actor_block_.get(), critic_block_.get(), actor_target_block_.get(), critic_target_block_.get()}) {
+      b->adopt();
+    }
+    actor_opt_->adopt();
+    critic_opt_->adopt();
   }
 
   ParamCount params() const override {
@@ -317,7 +327,7 @@ class Td3Agent final : public Algorithm {
     // the archive functions read through these pointers; load() writes through them
     auto* self = const_cast<Td3Agent*>(this);
     return {name_, self->actor_.get(), self->actor_target_.get(), self->critic_.get(),
-            self->critic_target_.get(), self->actor_opt_.get(),  self->critic_opt_.get(),
+            self->critic_target_.get(), &self->actor_opt_->optimizer(),  &self->critic_opt_->optimizer(),
             &self->gen_,             &self->updates_};
   }
 
@@ -327,7 +337,8 @@ class Td3Agent final : public Algorithm {
   Td3Options o_;
   std::shared_ptr<nets::ActorBase> actor_, actor_target_;
   std::shared_ptr<nets::TwinCriticBase> critic_, critic_target_;
-  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
+  std::unique_ptr<ParamBlock> actor_block_, critic_block_, actor_target_block_, critic_target_block_;
+  std::unique_ptr<BlockAdam> actor_opt_, critic_opt_;
   at::Generator gen_;
   std::int64_t updates_ = 0;
   std::unique_ptr<SecondThread> second_;  // train.critic_threads 2, from the first update on

@@ -36,8 +36,8 @@ torch::Tensor FlatTwinCritic::input(const torch::Tensor& obs, const torch::Tenso
 std::pair<torch::Tensor, torch::Tensor> FlatTwinCritic::forward(const torch::Tensor& obs,
                                                                 const torch::Tensor& act,
                                                                 const torch::Tensor& /*mask*/) {
-  const auto x = input(obs, act);
-  return {q1_->forward(x), q2_->forward(x)};
+  const auto q = forward_mlps(input(obs, act), {q1_.get(), q2_.get()});  // one autograd node for both
+  return {q[0], q[1]};
 }
 
 torch::Tensor FlatTwinCritic::q1(const torch::Tensor& obs, const torch::Tensor& act,

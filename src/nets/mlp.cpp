@@ -2,8 +2,12 @@
 
 #include "nets/policy.h"
 
+#include <ATen/ExpandUtils.h>
+#include <ATen/ops/addmm.h>
 #include <ATen/ops/cat.h>
+#include <ATen/ops/mm.h>
 #include <ATen/ops/relu.h>
+#include <ATen/ops/threshold_backward.h>
 #include <ATen/ops/tanh.h>
 #include <torch/autograd.h>
 
@@ -21,9 +25,102 @@ MlpImpl::MlpImpl(const MlpOptions& o) {
   layers_.push_back(register_module("fc" + std::to_string(k), torch::nn::Linear(in, o.out)));
 }
 
-torch::Tensor MlpImpl::forward(torch::Tensor x) {
-  for (std::size_t i = 0; i + 1 < layers_.size(); ++i) x = at::relu(layers_[i]->forward(x));
-  return layers_.back()->forward(x);
+torch::Tensor MlpImpl::forward(torch::Tensor x) { return forward_mlps(x, {this}).front(); }
+
+namespace {
+
+using torch::autograd::AutogradContext;
+using torch::autograd::variable_list;
+
+// one member's chain through its modules (at::linear: addmm(b, x, W^T) on a 2-D input)
+torch::Tensor chain(torch::Tensor h, std::vector<torch::nn::Linear> layers) {
+  for (std::size_t k = 0; k + 1 < layers.size(); ++k) h = at::relu(layers[k]->forward(h));
+  return layers.back()->forward(h);
+}
+
+// inputs: x, then per member per layer (weight [out, in], bias [out]); outputs: one per member
+struct MlpChains : torch::autograd::Function<MlpChains> {
+  // params as a TensorList: autograd counts each of its tensors as an input (a std::vector is
+  // taken for a non-tensor argument)
+  static variable_list forward(AutogradContext* ctx, const torch::Tensor& x, at::TensorList params,
+                               std::int64_t members) {
+    const auto layers = params.size() / (2 * static_cast<std::size_t>(members));
+    variable_list outs, saved{x};
+    saved.insert(saved.end(), params.begin(), params.end());
+    for (std::int64_t m = 0; m < members; ++m) {
+      const std::size_t first = 2 * layers * static_cast<std::size_t>(m);
+      torch::Tensor h = x;
+      for (std::size_t k = 0; k < layers; ++k) {
+        h = at::addmm(params[first + 2 * k + 1], h, params[first + 2 * k].t());
+        if (k + 1 < layers) {
+          h = at::relu(h);
+          saved.push_back(h);  // input of layer k + 1, and the mask of ReLU k
+        }
+      }
+      outs.push_back(h);
+    }
+    ctx->save_for_backward(saved);
+    ctx->saved_data["members"] = members;
+    ctx->saved_data["layers"] = static_cast<std::int64_t>(layers);
+    return outs;
+  }
+
+  static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const auto members = static_cast<std::size_t>(ctx->saved_data["members"].toInt());
+    const auto layers = static_cast<std::size_t>(ctx->saved_data["layers"].toInt());
+    // saved: x, params (2 * layers * members), then (layers - 1) activations per member
+    const auto& x = saved[0];
+    const std::size_t P = 2 * layers * members;
+    variable_list out(1 + P + 1);
+    torch::Tensor grad_x;
+    for (std::size_t m = 0; m < members; ++m) {
+      const std::size_t first = 2 * layers * m;
+      const auto act = [&](std::size_t k) -> const torch::Tensor& {  // input of layer k (k >= 1)
+        return saved[1 + P + (layers - 1) * m + (k - 1)];
+      };
+      torch::Tensor g = grads[m];  // [B, out] of the last layer
+      for (std::size_t k = layers; k-- > 0;) {
+        const auto& w = saved[1 + first + 2 * k];
+        const auto& b = saved[1 + first + 2 * k + 1];
+        const auto& h_in = k == 0 ? x : act(k);
+        if (ctx->needs_input_grad(1 + first + 2 * k)) out[1 + first + 2 * k] = g.t().mm(h_in);
+        if (ctx->needs_input_grad(1 + first + 2 * k + 1)) out[1 + first + 2 * k + 1] = at::sum_to(g, b.sizes());
+        if (k > 0) {
+          g = at::threshold_backward(g.mm(w), act(k), 0);
+        } else if (ctx->needs_input_grad(0)) {
+          auto gx = g.mm(w);
+          grad_x = grad_x.defined() ? grad_x + gx : gx;
+        }
+      }
+    }
+    out[0] = grad_x;
+    return out;
+  }
+};
+
+}  // namespace
+
+std::vector<torch::Tensor> forward_mlps(const torch::Tensor& x, const std::vector<MlpImpl*>& members) {
+  TORCH_CHECK(!members.empty(), "forward_mlps: no MLP");
+  const std::size_t layers = members.front()->layers().size();
+  variable_list params;
+  bool grad = false;
+  for (auto* m : members) {
+    TORCH_CHECK(m->layers().size() == layers, "forward_mlps: MLPs of different depths");
+    for (const auto& l : m->layers()) {
+      params.push_back(l->weight);
+      params.push_back(l->bias);
+      grad = grad || l->weight.requires_grad() || l->bias.requires_grad();
+    }
+  }
+  grad = torch::autograd::GradMode::is_enabled() && (grad || x.requires_grad());
+  if (!grad || x.dim() != 2) {
+    std::vector<torch::Tensor> outs;
+    for (auto* m : members) outs.push_back(chain(x, m->layers()));
+    return outs;
+  }
+  return MlpChains::apply(x, at::TensorList(params), static_cast<std::int64_t>(members.size()));
 }
 
 namespace {

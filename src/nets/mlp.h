@@ -21,11 +21,20 @@ class MlpImpl : public torch::nn::Module {
   explicit MlpImpl(const MlpOptions& o);
   // [B, in] -> [B, out]
   torch::Tensor forward(torch::Tensor x);
+  const std::vector<torch::nn::Linear>& layers() const { return layers_; }
 
  private:
   std::vector<torch::nn::Linear> layers_;
 };
 TORCH_MODULE(Mlp);
+
+// MLPs of the same depth applied to one input x [B, in] -> one [B, out] each, as one autograd
+// node: the forward and backward run the ATen ops autograd runs for the Linear + ReLU chains
+// (addmm; relu; threshold_backward, mm for the weight and input gradients, sum_to for the bias),
+// so values and gradients are bit-identical to mlp->forward(x) per member, for a fraction of the
+// autograd bookkeeping (one node instead of two per layer and member). Without grad mode, or
+// when nothing needs a gradient, the plain chain runs.
+std::vector<torch::Tensor> forward_mlps(const torch::Tensor& x, const std::vector<MlpImpl*>& members);
 
 // target <- tau * online + (1 - tau) * target over parameters and buffers (tau = 1: hard copy)
 void polyak(torch::nn::Module& target, const torch::nn::Module& online, double tau);
