@@ -1,6 +1,7 @@
 # caerl_core: everything but the CLI, compiled once, linked by `caerl` and the tests.
 add_library(caerl_core STATIC
   core/strings.cpp
+  core/read_file.cpp
   core/gemm.cpp
   core/stop_signal.cpp
   envs/env.cpp

@@ -6,6 +6,7 @@ target_link_libraries(caerl_test_main PUBLIC Catch2::Catch2 caerl_core)
 add_executable(caerl_tests
   core/rng_test.cpp
   core/strings_test.cpp
+  core/read_file_test.cpp
   core/gemm_test.cpp
   core/stop_signal_test.cpp
   envs/env_spec_test.cpp
@@ -60,6 +61,12 @@ add_test(NAME cli_smoke
   COMMAND ${CMAKE_COMMAND} -DCAERL=$<TARGET_FILE:caerl> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_smoke
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_smoke.cmake)
 set_tests_properties(cli_smoke PROPERTIES LABELS "smoke")
+
+# hostile input and faults: odd files, a huge config, a full disk (tmpfs, root), a sweep killed with kill -9
+add_test(NAME hostile_input
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/hostile_input_test.sh $<TARGET_FILE:caerl>
+          ${CMAKE_CURRENT_BINARY_DIR}/hostile_input)
+set_tests_properties(hostile_input PROPERTIES LABELS "smoke;behaviour" TIMEOUT 600)
 
 # the plotter's statistics and layout (Debian python3-matplotlib; skipped without it)
 add_test(NAME plot_curves

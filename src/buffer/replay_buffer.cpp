@@ -297,6 +297,9 @@ void ReplayBuffer::load(std::istream& is) {
   steps_ = get<std::int64_t>(is);
   stored_ = get<std::int64_t>(is);
   in_episode_ = get<std::uint8_t>(is) != 0;
+  CAERL_CHECK(head_ >= 0 && steps_ >= 0 && stored_ >= 0 && stored_ <= head_ && stored_ <= slots_ && steps_ <= head_,
+              "replay buffer: inconsistent counters in the checkpoint (head ", head_, ", steps ", steps_,
+              ", stored ", stored_, ", ", slots_, " slots)");
   const std::int64_t lo = oldest();
   get_range(is, obs_, static_cast<std::size_t>(obs_dim_), lo, head_, slots_);
   get_range(is, act_, static_cast<std::size_t>(act_dim_), lo, head_, slots_);

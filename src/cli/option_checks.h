@@ -86,8 +86,8 @@ inline CLI::Validator positive_number() {
   return CLI::Validator(
       [](std::string& s) -> std::string {
         double v = 0.0;
-        if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) || v <= 0.0) {
-          return "expected a finite number > 0, got " + s;
+        if (!is_decimal_number(s) || !parse_double(s, v) || !std::isfinite(v) || v <= 0.0) {
+          return "expected a finite number > 0, got " + printable(s);
         }
         return "";
       },
@@ -101,8 +101,8 @@ inline CLI::Validator number_in(double lo, double hi) {
   return CLI::Validator(
       [lo, hi, range](std::string& s) -> std::string {
         double v = 0.0;
-        if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) || v < lo || v > hi) {
-          return "expected a number in " + range + ", got " + s;
+        if (!is_decimal_number(s) || !parse_double(s, v) || !std::isfinite(v) || v < lo || v > hi) {
+          return "expected a number in " + range + ", got " + printable(s);
         }
         return "";
       },
@@ -125,6 +125,13 @@ inline CLI::Validator one_of(std::vector<std::string> ids) {
 // env.obs is in a config file, so the error names the option rather than a --set
 inline CLI::Validator observation_model() {
   return CLI::Validator([](std::string& s) { return config::observation_model()(s); }, "", "OBS_MODEL");
+}
+
+// a path: not empty (an empty --out would mean "the default" to some code paths and "." to others)
+inline CLI::Validator non_empty_path() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string { return s.empty() ? "expected a path, got an empty string" : ""; }, "",
+      "PATH");
 }
 
 }  // namespace caerl::cli

@@ -34,7 +34,7 @@ void add_report_command(CLI::App& app) {
                 "learning-curve PNGs");
   cmd->add_option("runs_dir", o->runs_dir, "Directory holding run directories (searched recursively)")
       ->required();
-  cmd->add_option("--out", o->out_dir, "Where the report goes (default: RUNS_DIR/report)");
+  cmd->add_option("--out", o->out_dir, "Where the report goes (default: RUNS_DIR/report)")->check(non_empty_path());
   cmd->add_option("--final-fraction", o->final_fraction,
                   "Share of the training steps at the end that scores a run")
       ->check(number_in(0.01, 1.0))
@@ -43,6 +43,9 @@ void add_report_command(CLI::App& app) {
       ->check(positive_integer())
       ->capture_default_str();
   cmd->add_flag("--no-plots", [o](std::int64_t) { o->plots = false; }, "Write the tables and CSV only");
+  cmd->add_flag("--strict", o->strict,
+                "Exit with status 1 when a run cannot be read (the report of the readable runs is still written; "
+                "default: such runs are listed, on stderr and in results.md, and the exit status is 0)");
   cmd->add_option("--python", o->python, "Python with matplotlib")->capture_default_str();
   cmd->add_option("--plot-script", o->plot_script, "The plotter")->capture_default_str();
   cmd->callback([o] {

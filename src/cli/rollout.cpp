@@ -5,12 +5,14 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli/commands.h"
 #include "cli/option_checks.h"
 #include "core/error.h"
+#include "core/read_file.h"
 #include "core/rng.h"
 #include "core/strings.h"
 #include "envs/agent_env.h"
@@ -38,18 +40,25 @@ void print_envs() {
   }
 }
 
-// rows of comma-separated actions in [-1, 1]; errors name file:line
+// rows of comma-separated actions in [-1, 1], row k driving step k; '#' lines are comments.
+// Errors name file:line; a cell is echoed with its non-printable bytes escaped
 std::vector<std::vector<double>> read_actions(const std::string& path, int act_dim) {
-  CAERL_CHECK(!std::filesystem::is_directory(path), path, ": is a directory, not an actions file");
-  std::ifstream in(path);
-  CAERL_CHECK(in, path, ": cannot open actions file");
+  std::istringstream in(read_file(path, "actions file", 1ull << 30));
   std::vector<std::vector<double>> rows;
   std::string line;
-  int lineno = 0;
+  int lineno = 0, blank = 0;  // blank: the first blank line since the last row (0: none)
   while (std::getline(in, line)) {
     ++lineno;
     const std::string t = trim(line);
-    if (t.empty() || t[0] == '#') continue;
+    if (t.empty()) {
+      if (blank == 0) blank = lineno;
+      continue;
+    }
+    if (t[0] == '#') continue;
+    // a blank line between rows would make row k drive another step than k: refused (blank
+    // lines at the end are fine)
+    CAERL_CHECK(blank == 0, path, ":", blank, ": a blank line between actions (each line is one step's action; ",
+                "'#' starts a comment line)");
     const auto fields = split(t, ',');
     const std::string where = path + ":" + std::to_string(lineno);
     CAERL_CHECK(static_cast<int>(fields.size()) == act_dim, where, ": expected ", act_dim,
@@ -57,10 +66,10 @@ std::vector<std::vector<double>> read_actions(const std::string& path, int act_d
     std::vector<double> row;
     for (std::size_t i = 0; i < fields.size(); ++i) {
       const std::string f = trim(fields[i]);
-      char* end = nullptr;
-      const double v = std::strtod(f.c_str(), &end);
-      CAERL_CHECK(!f.empty() && end && *end == '\0', where, ": column ", i + 1, ": '", f,
-                  "' is not a number");
+      double v = 0.0;
+      // the number grammar of every caerl input: decimal, no hex floats (nan and inf are read
+      // to be named by the range check)
+      CAERL_CHECK(parse_double(f, v), where, ": column ", i + 1, ": '", printable(f), "' is not a decimal number");
       CAERL_CHECK(std::isfinite(v) && v >= -1.0 && v <= 1.0, where, ": column ", i + 1,
                   ": action ", f, " is outside [-1, 1]");
       row.push_back(v);
@@ -169,7 +178,7 @@ void add_rollout_command(CLI::App& app) {
                   "Keep stepping across episode ends until this many episodes ended (default: stop at the first)")
       ->check(positive_integer());
   cmd->add_option("--assets", a->assets, "Directory of the MJCF assets (default: $CAERL_ASSETS or built-in)");
-  cmd->add_option("--out", a->out, "Output CSV file")->required();
+  cmd->add_option("--out", a->out, "Output CSV file")->required()->check(non_empty_path());
   cmd->callback([a, act, pol] {
     if (act->count() == 0 && pol->count() == 0) {
       throw CLI::RequiredError("rollout: one of --actions FILE or --policy random|zero");

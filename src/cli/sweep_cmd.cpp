@@ -131,7 +131,8 @@ void sweep_status(const SweepArgs& a) {
 }
 
 void add_common(CLI::App* cmd, SweepArgs& a) {
-  cmd->add_option("--out", a.out, "The sweep's root: one run directory per run (default: runs/<experiment>)");
+  cmd->add_option("--out", a.out, "The sweep's root: one run directory per run (default: runs/<experiment>)")
+      ->check(non_empty_path());
   cmd->add_option("--set", a.sets, "Override a config key in every run, e.g. --set train.total_steps=20000 "
                                    "(repeatable)")
       ->allow_extra_args(false);  // one value per --set: a later FILE.yaml stays positional

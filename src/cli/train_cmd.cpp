@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +36,13 @@ void check_blas() {
                  "/usr/lib/x86_64-linux-gnu/openblas-openmp/libblas.so.3",
                  lib);
   }
+}
+
+// true when the CSV file at `path` holds a line after its header (a row of results)
+bool holds_rows(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  return std::getline(f, line) && std::getline(f, line);
 }
 
 struct TrainArgs {
@@ -93,9 +101,10 @@ void run_train(const TrainArgs& a) {
       CAERL_CHECK(conflict.empty(), opts.run_dir, ": holds a run of a different config and no checkpoint; "
                   "refusing to overwrite it: choose another --out (", conflict, ")");
       // ... nor over results whose config.yaml is gone ...
+      // (a start that failed before its first step, e.g. on a full disk, left at most the
+      // header lines: no results, and the same command starts it again)
       const fs::path metrics = fs::path(opts.run_dir) / "metrics.csv";
-      CAERL_CHECK(fs::exists(fs::path(opts.run_dir) / "config.yaml") || !fs::exists(metrics) ||
-                      fs::file_size(metrics, ec) == 0,
+      CAERL_CHECK(fs::exists(fs::path(opts.run_dir) / "config.yaml") || !holds_rows(metrics.string()),
                   metrics.string(), ": results without a config.yaml beside them; refusing to overwrite "
                   "them: choose another --out");
       // ... and never over a finished run whose checkpoints were removed, or one whose
@@ -141,9 +150,11 @@ void add_train_commands(CLI::App& app) {
   cmd->add_option("config", a->config, "Experiment config (YAML)");
   cmd->add_option("--set", a->sets, "Override a config key: --set train.total_steps=20000 (repeatable)")
       ->allow_extra_args(false);  // one value per --set: a later CONFIG.yaml stays positional
-  auto* out = cmd->add_option("--out", a->out, "Run directory (default: runs/<experiment>/<env>__<algo>__s<seed>)");
+  auto* out = cmd->add_option("--out", a->out, "Run directory (default: runs/<experiment>/<env>__<algo>__s<seed>)")
+                  ->check(non_empty_path());
   cmd->add_option("--resume", a->resume, "Continue the run in RUN_DIR from its last checkpoint (in RUN_DIR)")
-      ->excludes(out);
+      ->excludes(out)
+      ->check(non_empty_path());
   cmd->add_flag("--quiet", a->quiet, "Progress to log.txt only");
   cmd->add_option("--plan", a->plan,
                   "For caerl sweep: start only if CONFIG still holds the settings with this plan id")
@@ -155,10 +166,12 @@ void add_train_commands(CLI::App& app) {
   ev->add_option("run_dir", e->run_dir, "Run directory")->required();
   ev->add_option("--episodes", e->episodes, "Episodes (default: the run's eval.episodes)")
       ->check(positive_integer());
-  ev->add_option("--checkpoint", e->checkpoint, "Checkpoint file (default: checkpoints/latest.ckpt)");
+  ev->add_option("--checkpoint", e->checkpoint, "Checkpoint file (default: checkpoints/latest.ckpt)")
+      ->check(non_empty_path());
   ev->add_option("--trajectory", e->trajectory,
                  "Write every step (episode,t,obs_*,action_*,reward) to this CSV file (a new file, or one "
-                 "outside the run directory)");
+                 "outside the run directory)")
+      ->check(non_empty_path());
   ev->callback([e] { run_eval(*e); });
 }
 

@@ -1,5 +1,7 @@
 // Composition: YAML files (with include:) and --set overrides into one located tree.
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -121,6 +123,68 @@ bool too_large(const YAML::Node& n, const std::string& file, Diagnostics& d) {
 
 // yaml-cpp's parser stops at a recursion depth of 2000 (DepthGuard), ~500 levels of nesting
 const char* const kTooDeep = "YAML syntax error: lists or maps nested too deep for yaml-cpp (~500 levels); a config is far shallower";
+
+// Nesting deeper than this is refused where it passes the limit (yaml-cpp's own limit, ~500
+// levels, reports the place it gave up, often the end of a line)
+constexpr int kMaxNesting = 200;
+
+// A streaming pass over a YAML text before any tree of it is built: it counts the nodes and the
+// nesting as the parser reads them, and stops at `budget` nodes or kMaxNesting levels, so a huge
+// file costs no more than its first `budget` nodes (yaml-cpp's node tree takes ~200 bytes per
+// byte of a dense flow list: a 15 MiB file would take 3 GB). Syntax errors are left to the real
+// parse, which words them.
+struct NodeCounter : YAML::EventHandler {
+  struct Stop {
+    YAML::Mark mark;
+    bool deep;  // the nesting, else the count
+  };
+  explicit NodeCounter(std::size_t b) : budget(b) {}
+  void node(const YAML::Mark& m) {
+    if (++count > budget) throw Stop{m, false};
+  }
+  void open(const YAML::Mark& m) {
+    node(m);
+    if (++depth > kMaxNesting) throw Stop{m, true};
+  }
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { node(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { node(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { node(m); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(m);
+  }
+  void OnSequenceEnd() override { --depth; }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(m);
+  }
+  void OnMapEnd() override { --depth; }
+  std::size_t budget, count = 0;
+  int depth = 0;
+};
+
+// true (and a message in d) when `text` holds more than `budget` nodes or nests too deep
+bool over_limits(const std::string& text, const std::string& name, std::size_t budget, bool after_others,
+                 Diagnostics& d) {
+  std::istringstream in(text);
+  NodeCounter counter(budget);
+  try {
+    YAML::Parser parser(in);
+    while (parser.HandleNextDocument(counter)) {
+    }
+  } catch (const NodeCounter::Stop& stop) {
+    d.add(source_of(stop.mark, name), "",
+          stop.deep ? "lists or maps nested deeper than " + std::to_string(kMaxNesting) +
+                          " levels (here); a config is far shallower"
+                    : "more than " + std::to_string(kMaxYamlValues) + " values" +
+                          (after_others ? " with the files read before it for this config" : "") +
+                          "; a config is far smaller");
+    return true;
+  } catch (const YAML::Exception&) {
+    // the real parse reports it
+  }
+  return false;
+}
 
 // files read for one config, includes counted each time they are read: a file included twice by
 // each file of a chain 30 deep is read 2^30 times
@@ -327,9 +391,18 @@ class Composer {
       d_.add(Source{name, static_cast<int>(line), col}, "", "a NUL byte: not a YAML text file");
       return Tree::map(Source{name});
     }
+    if (values_read_ > kMaxYamlValues) return Tree::map(Source{name});  // reported already
+    if (over_limits(text, name, kMaxYamlValues - values_read_, values_read_ > 0, d_)) {
+      values_read_ = kMaxYamlValues + 1;
+      return Tree::map(Source{name});
+    }
     std::vector<YAML::Node> docs;
     try {
       docs = YAML::LoadAll(text);
+    } catch (const std::bad_alloc&) {
+      d_.add(Source{name}, "", "out of memory while parsing it (" + std::to_string(text.size()) +
+                                   " bytes); a config is far smaller");
+      return Tree::map(Source{name});
     } catch (const YAML::DeepRecursion& e) {  // its message is yaml-cpp's "bad file"
       d_.add(source_of(e.mark, name), "", kTooDeep);
       return Tree::map(Source{name});
@@ -477,6 +550,13 @@ void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d
         continue;
       }
       if (!docs.empty()) node = docs[0];
+      // a plain value ending in ':' ("position+missing:") reads as a one-key map with no value:
+      // taken as the text it is, so the key's own check says what the value lacks
+      const std::string raw = trim(set.substr(eq + 1));
+      if (node.IsMap() && node.size() == 1 && node.begin()->second.IsNull() && !raw.empty() && raw.back() == ':' &&
+          raw.find_first_of("{}[]\"'#&*!|>%@` ") == std::string::npos) {
+        node = YAML::Node(raw);
+      }
     } catch (const YAML::DeepRecursion&) {
       d.add(where, key, kTooDeep);
       continue;

@@ -91,25 +91,7 @@ bool is_int_literal(const std::string& s) {
 }
 
 // [-+]? ( \.[0-9]+ | [0-9]+ ( \.[0-9]* )? ) ( [eE] [-+]? [0-9]+ )?
-bool is_float_literal(const std::string& s) {
-  std::size_t i = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? 1 : 0;
-  if (i < s.size() && s[i] == '.') {
-    ++i;
-    if (!digits(s, i)) return false;
-  } else {
-    if (!digits(s, i)) return false;
-    if (i < s.size() && s[i] == '.') {
-      ++i;
-      digits(s, i);
-    }
-  }
-  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
-    ++i;
-    if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
-    if (!digits(s, i)) return false;
-  }
-  return i == s.size();
-}
+bool is_float_literal(const std::string& s) { return is_decimal_number(s); }
 
 }  // namespace
 

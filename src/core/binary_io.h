@@ -35,7 +35,7 @@ class BinaryReader {
   template <class T>
   T get() {
     static_assert(std::is_trivially_copyable_v<T>);
-    CAERL_CHECK(pos_ + sizeof(T) <= data_.size(), what_, ": data is truncated");
+    CAERL_CHECK(sizeof(T) <= data_.size() - pos_, what_, ": data is truncated");
     T v;
     std::memcpy(&v, data_.data() + pos_, sizeof(T));
     pos_ += sizeof(T);
@@ -43,7 +43,10 @@ class BinaryReader {
   }
   std::string get_string() {
     const auto n = get<std::uint64_t>();
-    CAERL_CHECK(pos_ + n <= data_.size(), what_, ": data is truncated");
+    // a length field is checked against the bytes left before anything is allocated (pos_ + n
+    // could wrap around)
+    CAERL_CHECK(n <= data_.size() - pos_, what_, ": a length field (", n, " bytes) is longer than the ",
+                data_.size() - pos_, " bytes left: the data is truncated or corrupt");
     std::string s = data_.substr(pos_, n);
     pos_ += n;
     return s;

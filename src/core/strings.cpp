@@ -78,10 +78,56 @@ bool parse_int(const std::string& s, std::int64_t& v) {
   return ec == std::errc() && end == s.data() + s.size() && !s.empty();
 }
 
+namespace {
+bool digits(const std::string& s, std::size_t& i) {
+  const std::size_t start = i;
+  while (i < s.size() && s[i] >= '0' && s[i] <= '9') ++i;
+  return i > start;
+}
+}  // namespace
+
+bool is_decimal_number(const std::string& s) {
+  std::size_t i = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? 1 : 0;
+  if (i < s.size() && s[i] == '.') {
+    ++i;
+    if (!digits(s, i)) return false;
+  } else {
+    if (!digits(s, i)) return false;
+    if (i < s.size() && s[i] == '.') {
+      ++i;
+      digits(s, i);
+    }
+  }
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
+    if (!digits(s, i)) return false;
+  }
+  return i == s.size();
+}
+
 bool parse_double(const std::string& s, double& v) {
-  char* end = nullptr;
-  v = std::strtod(s.c_str(), &end);
-  return !s.empty() && end == s.c_str() + s.size();
+  std::string word = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? s.substr(1) : s;
+  for (auto& c : word) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (!is_decimal_number(s) && word != "nan" && word != "inf" && word != "infinity") return false;
+  v = std::strtod(s.c_str(), nullptr);
+  return true;
+}
+
+std::string printable(const std::string& s, std::size_t max) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size() && i < max; ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    }
+  }
+  if (s.size() > max) out += "...";
+  return out;
 }
 
 std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {

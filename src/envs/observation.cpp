@@ -19,10 +19,10 @@ IndexRange range_of(const EnvSpec& spec, ObsModel::Base base) {
   return {0, spec.obs_dim};
 }
 
+// the number grammar of every caerl input (core/strings.h): decimal, finite
 double parse_number(const std::string& s, bool& ok) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  ok = !s.empty() && end && *end == '\0' && std::isfinite(v);
+  double v = 0.0;
+  ok = is_decimal_number(s) && parse_double(s, v) && std::isfinite(v);
   return v;
 }
 

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -17,6 +18,7 @@
 #include "algos/algorithm.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
+#include "core/read_file.h"
 #include "core/strings.h"
 #include "envs/observation.h"
 #include "envs/registry.h"
@@ -89,16 +91,15 @@ std::vector<std::string> split_csv(const std::string& line) { return split(line,
 // reads the evaluations of <run>/metrics.csv into r.eval_steps / r.eval_returns. Every row is
 // one evaluation (the trainer writes one per evaluation): a row with the header's number of
 // cells, a step after the previous row's and within the run's train.total_steps, and a finite
-// number in each eval/* column. Each bad row goes to `problems` as "FILE:LINE: ..." (at most a few per
-// file). `writing`: the trainer may still be appending, so a last line without its newline is
-// a row being written and is skipped.
-void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vector<std::string>& problems) {
-  std::ifstream f(path);
-  CAERL_CHECK(f, path, ": cannot open");
+// number in each eval/* column. The first few bad rows go to `problems` as "FILE:LINE: ...";
+// returns how many there are. `writing`: the trainer may still be appending, so a last line
+// without its newline is a row being written and is skipped.
+int read_metrics(const std::string& path, bool writing, RunRecord& r, std::vector<std::string>& problems) {
+  std::istringstream f(read_file(path, "", 1ull << 30));
   std::string line;
   if (!std::getline(f, line)) {
     r.problem = path + ": empty file (no header, no evaluations)";
-    return;
+    return 0;
   }
   const auto header = split_csv(trim(line));
   const auto col = [&](const std::string& name) {
@@ -107,7 +108,7 @@ void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vect
   const std::size_t cs = col("step"), cr = col("eval/return_mean");
   if (cs >= header.size() || cr >= header.size()) {
     problems.push_back(path + ":1: expected the columns step and eval/return_mean in the header");
-    return;
+    return 1;
   }
   constexpr int kMaxProblems = 5;  // per file
   int bad = 0, lineno = 1, previous_line = 0;
@@ -123,13 +124,13 @@ void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vect
     const auto cells = split_csv(row);
     if (cells.size() != header.size()) {
       problem("expected " + std::to_string(header.size()) + " comma-separated cells as in the header, got " +
-              std::to_string(cells.size()) + ": " + row);
+              std::to_string(cells.size()) + ": " + printable(row));
       continue;
     }
     const std::string step_text = trim(cells[cs]);
     std::int64_t step = 0;
     if (!parse_int(step_text, step)) {
-      problem("column step: '" + step_text + "' is not an integer");
+      problem("column step: '" + printable(step_text) + "' is not an integer");
       continue;
     }
     // every evaluation column (eval/return_mean, eval/return_std, ...) holds a finite number
@@ -142,9 +143,9 @@ void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vect
         // the trainer writes a NaN as an empty cell
         eval_problem = "column " + header[i] + ": empty (every row is an evaluation; a NaN is written empty)";
       } else if (!parse_double(text, v)) {
-        eval_problem = "column " + header[i] + ": '" + text + "' is not a number";
+        eval_problem = "column " + header[i] + ": '" + printable(text) + "' is not a number";
       } else if (!std::isfinite(v)) {
-        eval_problem = "column " + header[i] + ": '" + text + "' is not a finite number";
+        eval_problem = "column " + header[i] + ": '" + printable(text) + "' is not a finite number";
       }
     }
     if (!eval_problem.empty()) {
@@ -172,16 +173,20 @@ void read_metrics(const std::string& path, bool writing, RunRecord& r, std::vect
     r.eval_returns.push_back(ret);
     previous_line = lineno;
   }
-  if (bad > kMaxProblems) {
-    problems.push_back(path + ": " + std::to_string(bad - kMaxProblems) + " more bad rows");
-  }
   if (bad == 0 && r.eval_steps.empty()) r.problem = path + ": no evaluations (a header only)";
+  return bad;
 }
 
 // timing.yaml's steps_per_s, steps, wall_s and cpu_s into r (each left 0, unknown, when the file
 // lacks it; a value that is not a finite number >= 0 is named on stderr and left unknown too)
 void read_timing(const std::string& path, RunRecord& r) {
-  std::ifstream f(path);
+  std::optional<std::string> file;
+  try {
+    file = read_file_if_exists(path, "", 1 << 20);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "caerl report: %s; the run's cost is shown as unknown\n", e.what());
+  }
+  std::istringstream f(file.value_or(""));
   std::string line;
   int lineno = 0;
   auto value = [&](const char* key, double& out) {
@@ -193,7 +198,7 @@ void read_timing(const std::string& path, RunRecord& r) {
       out = v;
     } else {
       std::fprintf(stderr, "caerl report: %s:%d: %s: expected a finite number >= 0, got '%s'; the run's cost is "
-                   "shown as unknown\n", path.c_str(), lineno, key, text.c_str());
+                   "shown as unknown\n", path.c_str(), lineno, key, printable(text).c_str());
     }
   };
   while (std::getline(f, line)) {
@@ -343,7 +348,8 @@ bool paper_table2(const std::string& algo, const std::string& env, const std::st
   return false;
 }
 
-std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction) {
+std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction,
+                                    std::vector<std::string>* lost) {
   CAERL_CHECK(std::isfinite(final_fraction) && final_fraction > 0.0 && final_fraction <= 1.0,
               "final fraction: expected a number in (0, 1], got ", final_fraction);
   CAERL_CHECK(fs::exists(runs_dir), runs_dir, ": does not exist");
@@ -363,21 +369,34 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
   }
   std::sort(dirs.begin(), dirs.end());
   std::vector<RunRecord> runs;
-  std::vector<std::string> problems;  // every bad row of every run, thrown together
+  std::vector<std::string> problems;  // what makes the set of runs inconsistent (thrown together)
   for (const auto& d : dirs) {
-    RunRecord r = from_config(d, d + "/config.yaml");
-    // in a sweep root the plan is configs/<run>.yaml: a run finished at an older, smaller budget
-    // is partial against a larger plan, as `caerl sweep status` says (a run trained beyond a
-    // smaller plan is scored on its own budget)
-    const fs::path plan = fs::path(d).parent_path() / "configs" / (fs::path(d).filename().string() + ".yaml");
-    if (fs::exists(plan)) {
-      r.total_steps = std::max(r.total_steps, config::load_saved_run_config(plan.string()).train.total_steps);
+    RunRecord r;
+    try {
+      r = from_config(d, d + "/config.yaml");
+      // in a sweep root the plan is configs/<run>.yaml: a run finished at an older, smaller budget
+      // is partial against a larger plan, as `caerl sweep status` says (a run trained beyond a
+      // smaller plan is scored on its own budget)
+      const fs::path plan = fs::path(d).parent_path() / "configs" / (fs::path(d).filename().string() + ".yaml");
+      if (fs::exists(plan)) {
+        r.total_steps = std::max(r.total_steps, config::load_saved_run_config(plan.string()).train.total_steps);
+      }
+    } catch (const Error& e) {
+      if (lost != nullptr) lost->push_back(d + ": " + e.what());
+      continue;
     }
     const sweep::RunStatus st = sweep::read_status(d, r.total_steps);
     r.state = st.state;
     // a run not known to be finished may be mid-row: running (appending), stopped (killed),
     // failed (e.g. a full disk), pending (killed before its first status.yaml), interrupted
-    read_metrics(d + "/metrics.csv", !st.finished(), r, problems);
+    std::vector<std::string> bad_rows;  // the first few
+    int bad = 0;
+    try {
+      bad = read_metrics(d + "/metrics.csv", !st.finished(), r, bad_rows);
+    } catch (const Error& e) {
+      bad_rows.push_back(e.what());
+      bad = 1;
+    }
     r.steps_done = std::max(st.step, r.eval_steps.empty() ? 0 : r.eval_steps.back());
     read_timing(d + "/timing.yaml", r);
     // the first step of the window; (1 - 0.7) * 1000 is 300.00000000000006 in doubles, so the
@@ -407,6 +426,13 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
     } else if (r.complete() && r.final_evals == 0) {
       r.state = "unscored";
       r.problem = "no evaluation at step >= " + num(from, 0) + ", the final " + num(100.0 * final_fraction, 0) + "%";
+    }
+    // a metrics.csv that cannot be read: the run is shown, not scored, with the first bad row
+    if (!bad_rows.empty()) {
+      r.state = "unreadable";
+      r.problem = bad_rows.front() + (bad > 1 ? " (and " + std::to_string(bad - 1) + " more bad rows)" : "");
+      r.final_evals = 0;
+      r.final_score = 0.0;
     }
     runs.push_back(std::move(r));
   }
@@ -459,11 +485,16 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
 }
 
 std::vector<std::string> write_report(const ReportOptions& o) {
-  const std::vector<RunRecord> runs = collect_runs(o.runs_dir, o.final_fraction);
-  CAERL_CHECK(!runs.empty(), o.runs_dir, ": no run directories (directories with config.yaml and metrics.csv) below it");
+  std::vector<std::string> lost;  // run directories whose config.yaml cannot be read
+  const std::vector<RunRecord> runs = collect_runs(o.runs_dir, o.final_fraction, &lost);
+  for (const auto& l : lost) std::fprintf(stderr, "caerl report: %s: left out of the report\n", printable(l, 400).c_str());
+  CAERL_CHECK(!runs.empty(), o.runs_dir, ": no readable run directories (directories with config.yaml and metrics.csv) below it",
+              lost.empty() ? "" : " (" + std::to_string(lost.size()) + " could not be read)");
+  std::vector<std::string> unreadable = lost;
   for (const auto& r : runs) {
     if (r.state == "unreadable") {
-      std::fprintf(stderr, "caerl report: %s: shown as unreadable, not scored\n", r.problem.c_str());
+      std::fprintf(stderr, "caerl report: %s: shown as unreadable, not scored\n", printable(r.problem, 400).c_str());
+      unreadable.push_back(r.dir + ": " + r.problem);
     }
     if (r.state == "incomplete") {
       std::fprintf(stderr, "caerl report: %s; the run says it finished (%lld/%lld steps): shown as incomplete, "
@@ -742,6 +773,11 @@ std::vector<std::string> write_report(const ReportOptions& o) {
        << "--trajectory FILE.csv` shows its actions). Such runs are scored like any other.\n";
   }
 
+  if (!unreadable.empty()) {
+    md << "\n## Runs that could not be read\n\nNot scored; a cell that lost one is marked as not finished.\n\n";
+    for (const auto& u : unreadable) md << "- " << printable(u, 400) << "\n";
+  }
+
   // the figures
   md << "\n## Learning curves\n\n";
   for (const auto& obs : obs_models) {
@@ -776,6 +812,8 @@ std::vector<std::string> write_report(const ReportOptions& o) {
                                     << pct << "% of its training steps (finished runs only)\n" << txt.str();
   written.insert(written.begin(), {(out / "results.md").string(), (out / "results.tex").string(),
                                    (out / "results.txt").string()});
+  CAERL_CHECK(!o.strict || unreadable.empty(), unreadable.size(), " run(s) could not be read (listed above and in ",
+              (out / "results.md").string(), "); --strict makes that an error");
   return written;
 }
 

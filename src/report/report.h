@@ -25,6 +25,7 @@ struct ReportOptions {
   bool plots = true;
   std::string python = "/usr/bin/python3";
   std::string plot_script;        // scripts/report/plot_curves.py
+  bool strict = false;            // a run that cannot be read fails the report (after it is written)
 };
 
 struct RunRecord {
@@ -64,9 +65,13 @@ struct RunRecord {
 // naming both, and so are two runs of one cell whose configs differ in more than the seed, the
 // experiment name and the budget (they would be averaged as seeds of one setting). Every row of
 // metrics.csv must be one evaluation: the header's number of cells, an integer step after the
-// previous row's and within train.total_steps, finite numbers in the eval/* columns; the bad
-// rows of all runs are thrown together, one "DIR/metrics.csv:LINE: ..." per line.
-std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction);
+// previous row's and within train.total_steps, finite numbers in the eval/* columns.
+// A run whose metrics.csv or status.yaml cannot be read (a bad row, a half-written last line of a
+// finished run, binary bytes) is kept with state "unreadable" and the cause in `problem` (it is
+// not scored; its cell marks it as not finished). A run directory whose config.yaml cannot be
+// read cannot be placed in a table: it goes to `lost` as "DIR: cause" (when given).
+std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction,
+                                    std::vector<std::string>* lost = nullptr);
 
 // the paper's Table 2 cell ("-157.70 \pm 11.77" as mean, std) for an algorithm on an env under
 // an observation class ("position" or "full"); false when the paper has none

@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <pwd.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,12 +18,14 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/read_file.h"
 #include "config/yaml_reader.h"
 #include "core/strings.h"
 #include "train/run_lock.h"
@@ -43,18 +46,34 @@ RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_
   RunStatus s;
   s.total_steps = configured_total_steps;
   const std::string path = run_dir + "/status.yaml";
-  std::ifstream f(path);
   std::string trainer_state;
   const auto bad = [&](int line, const std::string& key, const std::string& what, const std::string& value) {
     if (s.problem.empty()) {
-      s.problem = path + ":" + std::to_string(line) + ": " + key + ": expected " + what + ", got '" + value + "'";
+      s.problem = path + ":" + std::to_string(line) + ": " + key + ": expected " + what + ", got '" +
+                  printable(value) + "'";
     }
   };
-  if (f) {
+  // no status.yaml: the run has not started. One that is there is the trainer's (written
+  // atomically): anything else in it (empty, binary, a bare scalar) makes the run unreadable
+  std::optional<std::string> text;
+  try {
+    text = read_file_if_exists(path, "", 1 << 20);
+  } catch (const Error& e) {
+    s.problem = e.what();
+  }
+  if (text) {
+    std::istringstream f(*text);
     std::string line;
-    for (int n = 1; std::getline(f, line); ++n) {
+    int n = 1;
+    if (text->find('\0') != std::string::npos) s.problem = path + ": holds NUL bytes: not a status file";
+    for (; s.problem.empty() && std::getline(f, line); ++n) {
       const auto colon = line.find(':');
-      if (colon == std::string::npos) continue;
+      if (colon == std::string::npos) {
+        if (!trim(line).empty() && trim(line)[0] != '#') {
+          s.problem = path + ":" + std::to_string(n) + ": expected 'key: value', got '" + printable(line) + "'";
+        }
+        continue;
+      }
       const std::string key = trim(line.substr(0, colon));
       const std::string value = trim(line.substr(colon + 1));
       std::int64_t i = 0;
@@ -78,6 +97,10 @@ RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_
           (key == "steps_per_s" ? s.steps_per_s : s.last_eval_return) = x;
         }
       }
+    }
+    if (s.problem.empty() && trainer_state.empty()) {
+      s.problem = path + (text->empty() ? ": empty file" : ":1: state: missing") +
+                  " (expected state: running, finished, interrupted or failed)";
     }
   }
   if (!lock_is_ours && train::run_dir_locked(run_dir)) {
@@ -215,6 +238,7 @@ pid_t spawn(const std::string& caerl, const std::vector<std::string>& args, cons
   argv.push_back(nullptr);
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   CAERL_CHECK(fd >= 0, log, ": cannot open: ", std::strerror(errno));
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fd);
@@ -224,6 +248,11 @@ pid_t spawn(const std::string& caerl, const std::vector<std::string>& args, cons
     // its own process group: a terminal's Ctrl-C reaches the sweep alone, which then stops
     // every run with one SIGTERM (a second signal would kill a run before its checkpoint)
     ::setpgid(0, 0);
+    // the run dies with its sweep: a SIGTERM when the sweep ends in any way (kill -9 included),
+    // so it writes its checkpoint and stops instead of training on as an orphan (which a
+    // re-run would find busy). The parent may have died before this line: then at once
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::raise(SIGTERM);
     ::dup2(fd, STDOUT_FILENO);
     ::dup2(fd, STDERR_FILENO);
     ::execv(caerl.c_str(), argv.data());
@@ -330,6 +359,21 @@ int run_local(const Sweep& s, const LocalOptions& o) {
   std::vector<std::int64_t> cores_of(n);
   for (std::size_t i = 0; i < n; ++i) cores_of[i] = config::cores_per_run(s.runs[i].config);
   int failed = 0, interrupted = 0, seen_interrupts = 0;
+  // runs another process is training (found busy): they take places of --jobs like our own, and
+  // are looked at again each round (when one ends, its place is free)
+  const auto busy_elsewhere = [&] {
+    std::size_t b = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (child[i].pid > 0 || label[i] != "busy (other process)") continue;
+      st[i] = read_status(run_dir(o.root, s.runs[i]), s.runs[i].config.train.total_steps);
+      if (st[i].state == "running") {
+        ++b;
+      } else {
+        label[i] = st[i].state == "done" ? "done (other process)" : "left by another process (" + st[i].state + ")";
+      }
+    }
+    return b;
+  };
   auto last_table = Clock::now();
   draw();
   for (;;) {
@@ -345,8 +389,9 @@ int run_local(const Sweep& s, const LocalOptions& o) {
       say(interrupts >= 2 ? "caerl sweep: second interrupt: killing the runs (they resume from their last checkpoint)\n"
                           : "caerl sweep: stopping: every running run writes a checkpoint (Ctrl-C again to kill)\n");
     }
+    const std::size_t others = busy_elsewhere();
     for (;;) {
-      const std::size_t k = next_to_start(queue, cores_of, running, cores_used, o);
+      const std::size_t k = next_to_start(queue, cores_of, running + others, cores_used, o);
       if (k == queue.size()) break;
       const std::size_t i = queue[k];
       queue.erase(queue.begin() + static_cast<std::ptrdiff_t>(k));
@@ -425,7 +470,14 @@ int run_local(const Sweep& s, const LocalOptions& o) {
     std::printf("caerl sweep: re-run the same command to resume the unfinished runs\n");
     return 130;
   }
-  return failed > 0 ? 1 : 0;
+  if (failed > 0) return 1;
+  if (done < static_cast<int>(n)) {
+    // nothing failed here, but not every run is done: others hold them, or left them unfinished
+    std::printf("caerl sweep: %zu run(s) not done (held or left unfinished by other processes, or re-planned); "
+                "re-run the same command once they are free\n", n - static_cast<std::size_t>(done));
+    return 3;
+  }
+  return 0;
 }
 
 namespace {

@@ -13,6 +13,7 @@
 
 #include "core/binary_io.h"
 #include "core/error.h"
+#include "core/read_file.h"
 
 namespace caerl::train {
 
@@ -75,12 +76,8 @@ void write_checkpoint(const std::string& path, const Checkpoint& ckpt) {
 }
 
 Checkpoint read_checkpoint(const std::string& path) {
-  CAERL_CHECK(!std::filesystem::is_directory(path), path, ": is a directory, not a checkpoint file");
-  std::ifstream in(path, std::ios::binary);
-  CAERL_CHECK(in, path, ": cannot open checkpoint");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string data = ss.str();
+  // a regular file only, read in one allocation of its size (a FIFO or /dev/zero is refused)
+  const std::string data = read_file(path, "checkpoint");
   const std::string what = "checkpoint " + path;
   CAERL_CHECK(data.size() >= sizeof kMagic + sizeof(std::uint64_t) &&
                   std::memcmp(data.data(), kMagic, sizeof kMagic) == 0,

@@ -674,7 +674,11 @@ std::string default_run_dir(const config::RunConfig& cfg, const std::string& roo
 std::string run_config_path(const std::string& run_dir) {
   CAERL_CHECK(fs::exists(run_dir), run_dir, ": does not exist");
   const std::string path = (fs::path(run_dir) / "config.yaml").string();
-  CAERL_CHECK(fs::exists(path), run_dir, ": not a run directory (no config.yaml)");
+  CAERL_CHECK(fs::exists(path), run_dir, ": not a run directory (no config.yaml)",
+              fs::exists(fs::path(run_dir) / "metrics.csv")
+                  ? "; a run whose start never completed (e.g. on a full disk) leaves one like it: start it "
+                    "again with the command that started it (caerl train CONFIG.yaml --out " + run_dir + ")"
+                  : "");
   return path;
 }
 
@@ -692,6 +696,11 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
   const std::string cfg_path = run_config_path(run_dir);
   const config::RunConfig cfg = config::load_saved_run_config(cfg_path, {});
   const std::string ckpt_path = checkpoint.empty() ? latest_checkpoint_path(run_dir) : checkpoint;
+  std::error_code ec;
+  CAERL_CHECK(!checkpoint.empty() || fs::exists(ckpt_path, ec), run_dir,
+              ": the run has no checkpoint yet (it writes checkpoints/latest.ckpt every train.checkpoint_every = ",
+              cfg.train.checkpoint_every, " steps and when it stops); train it further (caerl train --resume ",
+              run_dir, ") or give --checkpoint FILE");
   const Checkpoint c = read_checkpoint(ckpt_path);
   const std::string diff = checkpoint_difference(c, cfg);
   CAERL_CHECK(diff.empty(), "checkpoint ", ckpt_path, " was written by a different config than ", cfg_path, " (",
@@ -704,7 +713,6 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> traj(nullptr, std::fclose);
   if (!trajectory.empty()) {
     // a new file, or one outside the run directory: never the run's own results or checkpoints
-    std::error_code ec;
     CAERL_CHECK(!fs::equivalent(trajectory, ckpt_path, ec), trajectory,
                 ": is the checkpoint being evaluated; give --trajectory a new file");
     if (fs::exists(trajectory, ec)) {

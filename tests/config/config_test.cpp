@@ -418,11 +418,11 @@ TEST_CASE("malformed YAML reports the line", "[unit][config]") {
   CHECK(errors_of_text("seed: 1\nenv: {id: Hopper-v4]\n") ==
         "t.yaml:2:20: YAML syntax error: illegal flow end");
   CHECK(errors_of_text(std::string("seed: 1\nenv: \"a\\") + '\0' + "\"\n") == "t.yaml:2:9: a NUL byte: not a YAML text file");
-  // nesting deeper than yaml-cpp parses: its own message would be "bad file"
+  // nesting deeper than a config needs: refused where it passes the limit (yaml-cpp's own limit
+  // would report where it gave up, and its message would be "bad file")
   const std::string deep = std::string(1500, '[') + std::string(1500, ']');
-  CHECK_THAT(errors_of_text("algo:\n  hidden: " + deep + "\n"),
-             Catch::Matchers::Matches("t\\.yaml:2:\\d+: YAML syntax error: lists or maps nested too deep for yaml-cpp "
-                                      "\\(~500 levels\\); a config is far shallower"));
+  CHECK(errors_of_text("algo:\n  hidden: " + deep + "\n") ==
+        "t.yaml:2:209: lists or maps nested deeper than 200 levels (here); a config is far shallower");
   CHECK(errors_of_text("", {"algo.hidden=" + deep}) ==
         "--set algo.hidden=" + deep + ": algo.hidden: YAML syntax error: lists or maps nested too deep for yaml-cpp "
         "(~500 levels); a config is far shallower");
@@ -503,10 +503,11 @@ TEST_CASE("include problems name the file and the including line", "[unit][confi
   dir.write("big3.yaml", "seed: 1\n");
   const std::string bigs = dir.write("bigs.yaml", "include: [big1.yaml, big2.yaml, big3.yaml]\n");
   // (and big1's x is an unknown key; big3, read after the budget ran out, gets no message of its own)
+  // (counted as the parse goes: refused at the value past the budget, before a tree of it is built)
   CHECK_THAT(errors_of([&] { load_run_config(bigs, {}); }),
              Catch::Matchers::EndsWith(
-        "\n" + d + "/big2.yaml:1:1: the YAML expands to more than 100000 values with the files read before it for this "
-            "config (nested aliases, large includes?); a config is far smaller"));
+        "\n" + d + "/big2.yaml:1:119969: more than 100000 values with the files read before it for this "
+            "config; a config is far smaller"));
 
   const std::string bad = dir.write("bad_include.yaml", "include: {a: 1}\n");
   CHECK(errors_of([&] { load_run_config(bad, {}); }) ==
@@ -687,4 +688,27 @@ TEST_CASE("algo.policy_pre_activation_weight is refused for rmf", "[unit][config
   CHECK_NOTHROW(parse_run_config_string("algo:\n  name: lstm_td3\n  policy_pre_activation_weight: 0.001\n", "l.yaml"));
   CHECK_THROWS_WITH(parse_run_config_string("", "t", {"algo.policy_pre_activation_weight=-1"}),
                     Catch::Matchers::Contains("algo.policy_pre_activation_weight"));
+}
+
+TEST_CASE("a huge config is refused at the value past the budget, before a tree of it is built",
+          "[unit][config]") {
+  // the shape that took 3 GB to parse whole: a dense flow list of nested lists
+  std::string text = "algo:\n  hidden: [";
+  for (int i = 0; i < 60'000; ++i) text += "[1, [2, [3]]], ";
+  text += "1]\n";
+  const std::string e = errors_of_text(text);
+  // the place is the 100,001st value (line 2, far into it), not the document's start
+  CHECK_THAT(e, Catch::Matchers::Matches("t\\.yaml:2:(\\d+): more than 100000 values; a config is far smaller"));
+  const auto col = std::stol(e.substr(std::string("t.yaml:2:").size()));
+  CHECK(col > 100'000);
+  CHECK(static_cast<std::size_t>(col) < text.size() / 2);
+}
+
+TEST_CASE("--set of a plain value ending in ':' is that text, for the key's own check to word", "[unit][config]") {
+  CHECK(errors_of_text("", {"env.obs=position+missing:"}) ==
+        "--set env.obs=position+missing:: env.obs: 'missing:': expected a number after ':'");
+  // numbers in one grammar: no hex floats anywhere
+  CHECK(errors_of_text("", {"algo.tau=0x0.8"}) == "--set algo.tau=0x0.8: algo.tau: expected a number, got 0x0.8");
+  CHECK(errors_of_text("", {"env.obs=position+noise:0x1"}) ==
+        "--set env.obs=position+noise:0x1: env.obs: 'noise:0x1': expected a number after ':'");
 }

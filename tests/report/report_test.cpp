@@ -45,14 +45,20 @@ std::string good_rows() {
   return std::string(kHeader) + "0,-1200,1\n100,-1100,1\n200,-1000,1\n300,-900,1\n";
 }
 
-// the message of collect_runs's error ("" when it does not throw)
+// the message of collect_runs's error, or else the causes of its unreadable runs, one per line
+// ("" when it does not throw and every run is readable)
 std::string collect_error(const std::string& root) {
+  std::vector<report::RunRecord> runs;
   try {
-    report::collect_runs(root, 0.2);
+    runs = report::collect_runs(root, 0.2);
   } catch (const Error& e) {
     return e.what();
   }
-  return "";
+  std::string out;
+  for (const auto& r : runs) {
+    if (r.state == "unreadable") out += (out.empty() ? "" : "\n") + r.problem;
+  }
+  return out;
 }
 
 // the report of `root` into <dir>/report, without plots
@@ -146,27 +152,52 @@ TEST_CASE("report: duplicated, out-of-order and beyond-total_steps rows are erro
   }
 }
 
-TEST_CASE("report: the bad rows of every run are reported together", "[unit][report]") {
+TEST_CASE("report: a run with bad rows is unreadable (its first bad row and a count); the others are scored",
+          "[unit][report]") {
   TempDir dir("report_test");
   const std::string root = dir.path() + "/runs";
   const std::string a = make_run(root, "a", std::string(kHeader) + "0,x,1\n100,-1,1\n100,-1,1\n");
   make_run(root, "b", good_rows(), "finished", 300, 1);
   const std::string c = make_run(root, "c", std::string(kHeader) + "0,nan,1\n", "finished", 300, 2);
   CHECK(collect_error(root) ==
-        a + "/metrics.csv:2: column eval/return_mean: 'x' is not a number\n" + a +
-            "/metrics.csv:4: step 100 repeats the step of line 3 (100): a duplicated or "
-            "out-of-order row\n" +
+        a + "/metrics.csv:2: column eval/return_mean: 'x' is not a number (and 1 more bad rows)\n" +
             c + "/metrics.csv:2: column eval/return_mean: 'nan' is not a finite number");
-  // many bad rows in one file: the first five, then a count
+  const auto runs = report::collect_runs(root, 0.2);
+  REQUIRE(runs.size() == 3);
+  CHECK(runs[1].state == "done");
+  CHECK(runs[1].final_score == Approx(-900.0));
+  CHECK(runs[0].final_evals == 0);
+  // many bad rows in one file: the first, then a count
   std::filesystem::remove_all(root);
   std::string rows = kHeader;
   for (int i = 0; i < 8; ++i) rows += std::to_string(i) + ",bad,1\n";
   const std::string d = make_run(root, "d", rows);
-  const std::string e = collect_error(root);
-  CHECK_THAT(
-      e, Catch::Contains(d + "/metrics.csv:6: column eval/return_mean: 'bad' is not a number\n" +
-                         d + "/metrics.csv: 3 more bad rows"));
-  CHECK_THAT(e, !Catch::Contains("metrics.csv:7:"));
+  CHECK(collect_error(root) == d + "/metrics.csv:2: column eval/return_mean: 'bad' is not a number (and 7 more bad rows)");
+}
+
+TEST_CASE("report: every readable run is reported; unreadable ones are listed with their cause; --strict fails",
+          "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  make_run(root, "Pendulum-v1__td3__s0", good_rows());
+  // a finished run whose last line was cut short, and a run whose config.yaml is garbage
+  const std::string cut = make_run(root, "Pendulum-v1__td3__s1", good_rows() + "300,-9", "finished", 300, 1);
+  const std::string junk = root + "/junk";
+  std::filesystem::create_directories(junk);
+  std::ofstream(junk + "/config.yaml") << std::string("\x01\x02 not: [a config\n");
+  std::ofstream(junk + "/metrics.csv") << good_rows();
+  auto o = options_for(dir, root);
+  const auto written = report::write_report(o);
+  CHECK_FALSE(written.empty());
+  std::ifstream md_file(dir.path() + "/report/results.md");
+  const std::string md((std::istreambuf_iterator<char>(md_file)), std::istreambuf_iterator<char>());
+  CHECK_THAT(md, Catch::Contains("## Runs that could not be read"));
+  CHECK_THAT(md, Catch::Contains("- " + cut + ": " + cut + "/metrics.csv:6: expected 3 comma-separated cells"));
+  CHECK_THAT(md, Catch::Contains("- " + junk + ": "));
+  // the cell lost a seed: scored over the readable one, marked as not finished
+  CHECK_THAT(md, Catch::Contains("not finished: s1 unreadable"));
+  o.strict = true;
+  CHECK_THROWS_WITH(report::write_report(o), Catch::Contains("2 run(s) could not be read"));
 }
 
 TEST_CASE(

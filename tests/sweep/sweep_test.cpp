@@ -1,5 +1,7 @@
 // Sweep expansion (product, order, names, errors), run status from run directories, and the
 // report's scoring.
+#include <sys/stat.h>
+
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -286,6 +288,27 @@ TEST_CASE("run status: pending, running (lock held), done, partial, stopped", "[
   CHECK(s.state == "unreadable");
   CHECK(s.problem == run + "/status.yaml:2: step: expected a step count, got 'lots'");
   CHECK_FALSE(s.finished());
+  // a status.yaml that is there but is not the trainer's: unreadable, never pending
+  const std::vector<std::pair<std::string, std::string>> broken = {
+      {"", "/status.yaml: empty file (expected state: running, finished, interrupted or failed)"},
+      {std::string("\x7f\x45\x4c\x46\x01\x02", 6), "/status.yaml:1: expected 'key: value', got '\\x7fELF\\x01\\x02'"},
+      {"finished\n", "/status.yaml:1: expected 'key: value', got 'finished'"},
+      {std::string(64, '\0'), "/status.yaml: holds NUL bytes: not a status file"},
+      {"step: 100\n", "/status.yaml:1: state: missing (expected state: running, finished, interrupted or failed)"},
+  };
+  for (const auto& [text, message] : broken) {
+    CAPTURE(text.size());
+    std::ofstream(run + "/status.yaml", std::ios::binary | std::ios::trunc) << text;
+    s = sweep::read_status(run, 100);
+    CHECK(s.state == "unreadable");
+    CHECK(s.problem == run + message);
+  }
+  // ... and a status.yaml that is no regular file is refused without being opened for reading
+  std::filesystem::remove(run + "/status.yaml");
+  REQUIRE(::mkfifo((run + "/status.yaml").c_str(), 0644) == 0);
+  s = sweep::read_status(run, 100);
+  CHECK(s.state == "unreadable");
+  CHECK_THAT(s.problem, Catch::Contains("not a regular file"));
 }
 
 TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, partial runs shown apart", "[unit]") {
