@@ -75,4 +75,5 @@ target_link_libraries(caerl PRIVATE caerl_cli caerl_warnings caerl_sanitizers)
 
 install(TARGETS caerl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY envs/assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/caerl/assets FILES_MATCHING PATTERN "*.xml")
-install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/report/plot_curves.py DESTINATION ${CMAKE_INSTALL_DATADIR}/caerl/scripts)
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/report/plot_curves.py ${PROJECT_SOURCE_DIR}/scripts/report/plot_attention.py
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/caerl/scripts)

@@ -41,6 +41,17 @@ struct ParamCount {
   std::int64_t total = 0;       // actor + both critics (targets not counted)
 };
 
+// The self-attention of the actor's observation encoder (CAE-TD3 and its variants): L tokens,
+// one per history step and feature (grid tokens: token t * features + d, t = 0 the oldest of the
+// window's `steps`) or one per step (time tokens)
+struct AttentionLayout {
+  int tokens = 0;
+  int steps = 0;     // N + 1
+  int features = 0;  // the encoded stream's features (variant 1: observation and action)
+  bool grid = true;
+  int heads = 0;
+};
+
 struct AlgoSpec {
   int obs_dim = 0;
   int act_dim = 0;
@@ -72,6 +83,11 @@ class Algorithm {
   virtual void save(std::ostream& os) const = 0;
   virtual void load(std::istream& is) = 0;
   virtual ParamCount params() const = 0;
+  // the actor's observation-encoder attention: its layout (tokens 0: the algorithm has none),
+  // and, while `sink` is set, each act() appends the first attention layer's weights averaged
+  // over the heads, [L, L] row-major (row q: query q's weights over the keys, summing to 1)
+  virtual AttentionLayout attention_layout() const { return {}; }
+  virtual void record_attention(std::vector<float>* /*sink*/);
 };
 
 // the registry (algos/registry.cpp): an unknown name lists the known ones

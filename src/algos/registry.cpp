@@ -55,6 +55,15 @@ UpdateStats Algorithm::update_sequences(const buffer::SequenceBatch& /*batch*/) 
   throw Error(name() + ": trains on windows, not subsequences");
 }
 
+void Algorithm::record_attention(std::vector<float>* /*sink*/) {
+  std::vector<std::string> with;
+  for (const auto& id : algo_ids()) {
+    if (uses_cae_encoder(id)) with.push_back(id);
+  }
+  throw Error(name() + ": its actor has no attention to show; the algorithms whose actor encodes the history with "
+              "attention: " + join(with) + " (and cae_td3's appendix variants)");
+}
+
 int history_length(const config::RunConfig& cfg) {
   const Entry& e = lookup(cfg.algo.name);
   if (cfg.algo.history >= 0) {

@@ -31,6 +31,7 @@
 
 #include "config/schema.h"
 #include "core/error.h"
+#include "nets/cae.h"
 #include "nets/mlp.h"
 
 namespace caerl::algos {
@@ -175,6 +176,36 @@ class Td3Agent final : public Algorithm {
     const auto mask = at::from_blob(const_cast<float*>(in.mask), {1, W}, at::kFloat);
     const auto a = actor_->forward(obs, past, mask).contiguous();  // [1, A]
     std::copy(a.data_ptr<float>(), a.data_ptr<float>() + spec_.act_dim, action);
+    if (attention_sink_ != nullptr && !attention_weights_.empty()) {
+      // [1, H, L, L] -> the mean over the heads [L, L]; each row still sums to 1
+      const auto w = attention_weights_.back().mean(1).contiguous();
+      attention_sink_->insert(attention_sink_->end(), w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
+      attention_weights_.clear();
+    }
+  }
+
+  AttentionLayout attention_layout() const override {
+    auto* enc = actor_->observation_encoder();
+    if (enc == nullptr) return {};
+    const auto& o = enc->options();
+    AttentionLayout l;
+    l.steps = static_cast<int>(o.steps);
+    l.features = static_cast<int>(o.features);
+    l.grid = o.grid_tokens;
+    l.tokens = static_cast<int>(o.grid_tokens ? o.steps * o.features : o.steps);
+    l.heads = static_cast<int>(o.heads);
+    return l;
+  }
+
+  void record_attention(std::vector<float>* sink) override {
+    auto* enc = actor_->observation_encoder();
+    if (enc == nullptr) {
+      Algorithm::record_attention(sink);  // throws, naming the algorithms that have attention
+      return;
+    }
+    attention_sink_ = sink;
+    attention_weights_.clear();
+    enc->record_attention(sink != nullptr ? &attention_weights_ : nullptr);
   }
 
   UpdateStats update(const buffer::Batch& b) override {
@@ -342,6 +373,8 @@ class Td3Agent final : public Algorithm {
   at::Generator gen_;
   std::int64_t updates_ = 0;
   std::unique_ptr<SecondThread> second_;  // train.critic_threads 2, from the first update on
+  std::vector<float>* attention_sink_ = nullptr;  // record_attention()
+  std::vector<torch::Tensor> attention_weights_;
 };
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -16,6 +17,7 @@
 #include "cli/option_checks.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
+#include "core/strings.h"
 #include "core/stop_signal.h"
 #include "sweep/runner.h"
 #include "train/run_lock.h"
@@ -132,10 +134,104 @@ struct EvalArgs {
   int episodes = 0;
   std::string checkpoint;
   std::string trajectory;
+  std::string attention;  // --attention FILE.png
+  std::string python = "/usr/bin/python3";
 };
+
+std::string script_path(const std::string& name) {
+  const std::string in_source = std::string(CAERL_SOURCE_DIR) + "/scripts/report/" + name;
+  if (std::filesystem::exists(in_source)) return in_source;
+  return std::string(CAERL_INSTALL_DATADIR) + "/caerl/scripts/" + name;
+}
+
+// FILE.png -> FILE<suffix> (FILE.csv, FILE.steps.csv)
+std::string beside(const std::string& png, const std::string& suffix) {
+  const std::filesystem::path p(png);
+  return (p.parent_path() / (p.stem().string() + suffix)).string();
+}
+
+// `caerl eval --attention FILE.png`: one deterministic evaluation episode, the actor's attention
+// at every step into FILE.csv (step, query token, its weights over the key tokens), the episode's
+// observations into FILE.steps.csv, and the figure drawn from them
+void write_attention(const EvalArgs& a) {
+  namespace fs = std::filesystem;
+  const std::string csv = beside(a.attention, ".csv"), steps = beside(a.attention, ".steps.csv");
+  for (const auto& f : {a.attention, csv, steps}) {
+    std::error_code ec;
+    CAERL_CHECK(!fs::exists(f, ec) || fs::is_regular_file(f, ec), f, ": exists and is not a file");
+  }
+  train::AttentionRecord rec;
+  const std::string tmp_steps = steps + ".tmp";
+  train::EvalResult e;
+  try {
+    e = train::evaluate_run(a.run_dir, 1, a.checkpoint, tmp_steps, &rec);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp_steps, ec);
+    throw;
+  }
+  const auto& l = rec.layout;
+  const auto L = static_cast<std::size_t>(l.tokens);
+  const std::size_t n_steps = rec.weights.size() / (L * L);
+  // the policy acts from the step after the episode's random prefix (buffer.episode_start
+  // random_prefix: the first N steps), so the recorded steps are the episode's last n_steps
+  const std::size_t first_step = static_cast<std::size_t>(e.length_mean) > n_steps
+                                     ? static_cast<std::size_t>(e.length_mean) - n_steps
+                                     : 0;
+  // key (and query) names: "t-3:obs_0" (grid tokens) or "t-3" (time tokens); variant 1 encodes
+  // the observation and the action together
+  const int obs_features = l.features;
+  std::vector<std::string> names;
+  for (int t = 0; t < l.steps; ++t) {
+    const std::string offset = t + 1 == l.steps ? "t" : "t-" + std::to_string(l.steps - 1 - t);
+    if (!l.grid) {
+      names.push_back(offset);
+      continue;
+    }
+    for (int d = 0; d < obs_features; ++d) names.push_back(offset + ":f" + std::to_string(d));
+  }
+  {
+    std::ofstream out(csv + ".tmp");
+    out << "step,query";
+    for (const auto& n : names) out << "," << n;
+    out << "\n";
+    char buf[32];
+    for (std::size_t s = 0; s < n_steps; ++s) {
+      for (std::size_t q = 0; q < L; ++q) {
+        out << first_step + s << "," << names[q];
+        for (std::size_t k = 0; k < L; ++k) {
+          std::snprintf(buf, sizeof buf, ",%.6g", static_cast<double>(rec.weights[(s * L + q) * L + k]));
+          out << buf;
+        }
+        out << "\n";
+      }
+    }
+    out.close();
+    CAERL_CHECK(!out.fail(), csv, ": write failed (disk full?)");
+  }
+  fs::rename(csv + ".tmp", csv);
+  fs::rename(tmp_steps, steps);
+  std::printf("checkpoint step %lld: one episode, return %.2f (length %.0f); attention of %zu steps -> %s, %s\n",
+              static_cast<long long>(e.checkpoint_step), e.return_mean, e.length_mean, n_steps, csv.c_str(),
+              steps.c_str());
+  const std::string cmd = shell_quote(a.python) + " " + shell_quote(script_path("plot_attention.py")) + " " +
+                          shell_quote(csv) + " " + shell_quote(steps) + " --out " + shell_quote(a.attention) +
+                          " --steps " + std::to_string(l.steps) + " --features " +
+                          std::to_string(l.grid ? obs_features : 1) + " --title " +
+                          shell_quote(rec.algo + ", checkpoint step " + std::to_string(e.checkpoint_step)) +
+                          " >/dev/null";
+  const int rc = std::system(cmd.c_str());
+  CAERL_CHECK(rc == 0, "the plotter failed (", rc, "); the data is in ", csv, " and ", steps,
+              " (draw it with: ", cmd, "; ./scripts/setup.sh installs python3-matplotlib)");
+  std::printf("wrote %s\n", a.attention.c_str());
+}
 
 void run_eval(const EvalArgs& a) {
   algos::set_torch_threads(1);
+  if (!a.attention.empty()) {
+    write_attention(a);
+    return;
+  }
   const auto e = train::evaluate_run(a.run_dir, a.episodes, a.checkpoint, a.trajectory);
   std::printf("checkpoint step %lld: return %.2f +- %.2f over %d episodes (mean length %.1f)\n",
               static_cast<long long>(e.checkpoint_step), e.return_mean, e.return_std, e.episodes,
@@ -172,6 +268,13 @@ void add_train_commands(CLI::App& app) {
                  "Write every step (episode,t,obs_*,action_*,reward) to this CSV file (a new file, or one "
                  "outside the run directory)")
       ->check(non_empty_path());
+  ev->add_option("--attention", e->attention,
+                 "CAE-TD3 family: plot the actor's attention over one deterministic episode to this PNG "
+                 "(the data beside it: FILE.csv, FILE.steps.csv)")
+      ->check(non_empty_path())
+      ->excludes("--trajectory")
+      ->excludes("--episodes");
+  ev->add_option("--python", e->python, "Python with matplotlib, for --attention")->capture_default_str();
   ev->callback([e] { run_eval(*e); });
 }
 

@@ -248,6 +248,12 @@ torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& x, const torch::Te
   // one matmul for q, k, v side by side: qkv [B, L, 3C], then packed_attention -> [B, L, C]; the
   // two in one autograd node (ProjectedAttentionFn), or without a node when no gradient is needed
   torch::Tensor o;
+  if (sink_ != nullptr) {  // the weights are wanted: the same kernel, keeping them (no gradient)
+    torch::NoGradGuard no_grad;
+    auto [out, p] = attention_forward(in_projection(x.contiguous(), in_proj_weight, in_proj_bias), key_mask, heads_, true);
+    sink_->push_back(p);
+    return at::linear(out, out_proj_weight, out_proj_bias);
+  }
   if (at::GradMode::is_enabled() && (x.requires_grad() || in_proj_weight.requires_grad() || in_proj_bias.requires_grad())) {
     o = ProjectedAttentionFn::apply(x, in_proj_weight, in_proj_bias,
                                     optional_mask(key_mask), heads_);
@@ -329,6 +335,11 @@ CaeEncoderImpl::CaeEncoderImpl(const CaeEncoderOptions& o) : o_(o) {
   }
   project_ = register_module("project", torch::nn::Linear(C, o.out));
   out_norm_ = register_module("out_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({o.out})));
+}
+
+void CaeEncoderImpl::record_attention(std::vector<torch::Tensor>* sink) {
+  CAERL_CHECK(!attention_.empty(), "CAE encoder: no attention layer (algo.cae.attention_layers 0)");
+  attention_.front()->record_weights(sink);
 }
 
 torch::Tensor CaeEncoderImpl::conv_features(const torch::Tensor& x) {

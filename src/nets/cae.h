@@ -37,9 +37,13 @@ class SelfAttentionImpl : public torch::nn::Module {
   // x [B, L, C], additive key mask [B, L] (0 or -1e9; undefined: none) -> [B, L, C]
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& key_mask);
   torch::Tensor in_proj_weight, in_proj_bias, out_proj_weight, out_proj_bias;
+  // while set, every forward appends its attention weights [B, heads, L, L] (no gradient)
+  void record_weights(std::vector<torch::Tensor>* sink) { sink_ = sink; }
+  std::int64_t heads() const { return heads_; }
 
  private:
   std::int64_t channels_, heads_;
+  std::vector<torch::Tensor>* sink_ = nullptr;
 };
 
 // per head h (channels h*dh .. h*dh+dh-1): softmax(q k^T / sqrt(dh) + mask) v, for the packed
@@ -62,6 +66,8 @@ class CaeEncoderImpl : public torch::nn::Module {
   // step 1 alone: the depthwise-separable convolution + ReLU, x [B, T, D] -> [B, T, D, C]
   torch::Tensor conv_features(const torch::Tensor& x);
   const CaeEncoderOptions& options() const { return o_; }
+  // the first attention layer's weights [B, heads, L, L] of every forward while set (null: off)
+  void record_attention(std::vector<torch::Tensor>* sink);
 
  private:
   CaeEncoderOptions o_;
@@ -101,6 +107,7 @@ class CaeActor : public ActorBase {
   torch::Tensor replay_window(const torch::Tensor& obs, const torch::Tensor& act,
                               const torch::Tensor& mask) override;
   std::int64_t encoder_params() const;
+  CaeEncoderImpl* observation_encoder() override { return encoder_.get(); }
 
  private:
   // variant 2: all N + 1 actions [B, W, A]

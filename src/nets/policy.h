@@ -12,8 +12,13 @@
 
 namespace caerl::nets {
 
+class CaeEncoderImpl;
+
 class ActorBase : public torch::nn::Module {
  public:
+  // the encoder of the observation history when the actor has one with attention (CAE-TD3), for
+  // `caerl eval --attention`; null otherwise
+  virtual CaeEncoderImpl* observation_encoder() { return nullptr; }
   // algo.policy_pre_activation_weight w (rlkit's DDPG/TD3 option of that name): the actor loss
   // gains w * mean_b sum_k u_bk^2 over the tanh pre-activations u [B, K] of the actions, which
   // pulls a saturated tanh (whose float32 gradient is exactly 0) back where the critic's gradient

@@ -692,7 +692,7 @@ TrainResult train(const config::RunConfig& cfg, const TrainOptions& opts) {
 }
 
 EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::string& checkpoint,
-                        const std::string& trajectory) {
+                        const std::string& trajectory, AttentionRecord* attention) {
   const std::string cfg_path = run_config_path(run_dir);
   const config::RunConfig cfg = config::load_saved_run_config(cfg_path, {});
   const std::string ckpt_path = checkpoint.empty() ? latest_checkpoint_path(run_dir) : checkpoint;
@@ -710,6 +710,11 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
   auto algo = algos::make_algorithm(cfg, {env->obs_dim(), env->act_dim()});
   std::istringstream is(c.sections.at("algo"));
   algo->load(is);
+  if (attention != nullptr) {
+    algo->record_attention(&attention->weights);
+    attention->layout = algo->attention_layout();
+    attention->algo = cfg.algo.name;
+  }
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> traj(nullptr, std::fclose);
   if (!trajectory.empty()) {
     // a new file, or one outside the run directory: never the run's own results or checkpoints

@@ -5,7 +5,9 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <vector>
 
+#include "algos/algorithm.h"
 #include "config/schema.h"
 
 namespace caerl::train {
@@ -43,8 +45,15 @@ struct EvalResult {
 // evaluates the policy of a checkpoint (default: run_dir/checkpoints/latest.ckpt), the same
 // episodes as the run's own evaluations; trajectory non-empty: every step written there as CSV
 // (episode,t,obs_*,action_*,reward)
+// attention non-null: the actor's attention at every step of the episodes (algos::Algorithm::
+// record_attention; throws, naming the algorithms that have it, for one without)
+struct AttentionRecord {
+  algos::AttentionLayout layout;
+  std::vector<float> weights;  // per step, [L, L]
+  std::string algo;
+};
 EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::string& checkpoint,
-                        const std::string& trajectory = "");
+                        const std::string& trajectory = "", AttentionRecord* attention = nullptr);
 
 // the checkpoint of a run directory that `--resume` continues from
 std::string latest_checkpoint_path(const std::string& run_dir);

@@ -223,3 +223,50 @@ TEST_CASE("an algorithm refuses another algorithm's checkpoint, or one of other 
   CHECK_THROWS_WITH(algos::make_algorithm(small_config("rmf"), {kObs, kAct})->load(junk),
                     Catch::Contains("checkpoint does not fit this rmf agent: "));
 }
+
+TEST_CASE("the actor's attention: recorded while asked for, each query's weights summing to 1; "
+          "algorithms without it say which have it",
+          "[unit][algos]") {
+  for (const auto& algo : every_algorithm()) {
+    CAPTURE(algo);
+    const auto cfg = small_config(algo);
+    auto agent = algos::make_algorithm(cfg, {kObs, kAct});
+    const int W = agent->history() + 1;
+    std::vector<float> obs(static_cast<std::size_t>(W * kObs), 0.3f), past(static_cast<std::size_t>((W - 1) * kAct), 0.1f),
+        mask(static_cast<std::size_t>(W), 1.0f), prev(kAct, 0.1f), action(kAct);
+    if (!algos::uses_cae_encoder(cfg.algo.name)) {
+      CHECK(agent->attention_layout().tokens == 0);
+      std::vector<float> sink;
+      CHECK_THROWS_WITH(agent->record_attention(&sink), Catch::Contains("no attention to show") &&
+                                                            Catch::Contains("cae_td3, cae_td3_fo"));
+      continue;
+    }
+    const auto l = agent->attention_layout();
+    const int features = algo == "cae_td3/1" ? kObs + kAct : kObs;  // variant 1 encodes both
+    CHECK(l.steps == W);
+    CHECK(l.features == features);
+    CHECK(l.tokens == W * features);
+    std::vector<float> sink;
+    agent->record_attention(&sink);
+    mask[0] = 0.0f;  // an episode's first steps: padded positions get no weight
+    for (int step = 0; step < 3; ++step) {
+      obs[static_cast<std::size_t>(step)] = 0.1f * static_cast<float>(step);
+      agent->act({obs.data(), past.data(), mask.data(), prev.data(), 0.0f}, action.data(), algos::ActContext::kEval);
+    }
+    const auto L = static_cast<std::size_t>(l.tokens);
+    REQUIRE(sink.size() == 3 * L * L);
+    for (std::size_t row = 0; row < 3 * L; ++row) {
+      double sum = 0.0;
+      for (std::size_t k = 0; k < L; ++k) sum += sink[row * L + k];
+      CHECK(sum == Approx(1.0).margin(1e-5));
+      // keys of the padded oldest step (tokens 0 .. features - 1) get nothing
+      for (std::size_t k = 0; k < static_cast<std::size_t>(features); ++k) CHECK(sink[row * L + k] < 1e-6f);
+    }
+    // recording changes nothing the policy does
+    agent->record_attention(nullptr);
+    std::vector<float> again(kAct);
+    agent->act({obs.data(), past.data(), mask.data(), prev.data(), 0.0f}, again.data(), algos::ActContext::kEval);
+    CHECK(again == action);
+    CHECK(sink.size() == 3 * L * L);
+  }
+}

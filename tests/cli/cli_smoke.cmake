@@ -127,6 +127,26 @@ expect_match("${err}" "runs/garbled/status.yaml:1: state: expected running, fini
 run(TRUE ${CAERL} report "${WORK}/runs" --out "${WORK}/garbled_report" --no-plots)
 expect_match("${err}" "runs/garbled/status.yaml:1: state: .*shown as unreadable, not scored")
 
+# the attention figure of a CAE-TD3 run: PNG, weights CSV (each query's row sums to 1), steps CSV;
+# an algorithm without attention is refused naming those that have it
+file(WRITE "${WORK}/cae.yaml" "env: {id: Pendulum-v1, obs: position}\nalgo: {name: cae_td3, cae: {channels: 8, heads: 2}}\n"
+     "train: {total_steps: 120, start_steps: 100, batch_size: 8, checkpoint_every: 120}\neval: {every: 120, episodes: 1}\n")
+run(TRUE ${CAERL} train "${WORK}/cae.yaml" --out "${WORK}/cae_run" --quiet)
+run(TRUE ${CAERL} eval "${WORK}/cae_run" --attention "${WORK}/att.png")
+foreach(f att.png att.csv att.steps.csv)
+  if(NOT EXISTS "${WORK}/${f}")
+    message(FATAL_ERROR "eval --attention did not write ${f}:\n${out}\n${err}")
+  endif()
+endforeach()
+file(STRINGS "${WORK}/att.csv" att_rows)
+list(GET att_rows 0 att_header)
+expect_match("${att_header}" "^step,query,t-3:f0,t-3:f1,t-2:f0,.*,t:f1$")
+list(GET att_rows 1 att_first)
+expect_match("${att_first}" "^3,t-3:f0,")  # the policy acts after the random prefix of N = 3 steps
+run(FALSE ${CAERL} eval "${WORK}/runs/garbled" --attention "${WORK}/no.png")
+run(FALSE ${CAERL} eval "${WORK}/cae_run" --attention "${WORK}/att2.png" --episodes 2)
+expect_match("${err}" "--attention excludes --episodes|--episodes excludes --attention")
+
 # bench env prints the overhead line
 run(TRUE ${CAERL} bench env --env InvertedPendulum-v4 --steps 2000 --rounds 1)
 expect_match("${out}" "InvertedPendulum-v4 overhead [0-9.]+x")
