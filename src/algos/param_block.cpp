@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "nets/mlp.h"
 
 namespace caerl::algos {
 
@@ -119,16 +120,7 @@ void polyak(ParamBlock& target, const ParamBlock& online, double tau) {
   } else {
     target.data().mul_(1.0 - tau).add_(online.data(), tau);
   }
-  auto tb = target.module().buffers();
-  const auto ob = online.module().buffers();
-  CAERL_CHECK(tb.size() == ob.size(), "polyak: buffer lists differ");
-  for (std::size_t i = 0; i < tb.size(); ++i) {
-    if (tau >= 1.0 || !tb[i].is_floating_point()) {
-      tb[i].copy_(ob[i]);
-    } else {
-      tb[i].mul_(1.0 - tau).add_(ob[i], tau);
-    }
-  }
+  nets::polyak_buffers(target.module(), online.module(), tau);
 }
 
 }  // namespace caerl::algos

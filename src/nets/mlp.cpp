@@ -174,6 +174,11 @@ void polyak(torch::nn::Module& target, const torch::nn::Module& online, double t
       tp[i].mul_(1.0 - tau).add_(op[i], tau);
     }
   }
+  polyak_buffers(target, online, tau);
+}
+
+void polyak_buffers(torch::nn::Module& target, const torch::nn::Module& online, double tau) {
+  torch::NoGradGuard no_grad;
   auto tb = target.buffers();
   const auto ob = online.buffers();
   TORCH_CHECK(tb.size() == ob.size(), "polyak: buffer lists differ");

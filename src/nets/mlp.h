@@ -38,6 +38,8 @@ std::vector<torch::Tensor> forward_mlps(const torch::Tensor& x, const std::vecto
 
 // target <- tau * online + (1 - tau) * target over parameters and buffers (tau = 1: hard copy)
 void polyak(torch::nn::Module& target, const torch::nn::Module& online, double tau);
+// the same over the buffers alone (integer buffers are copied)
+void polyak_buffers(torch::nn::Module& target, const torch::nn::Module& online, double tau);
 std::int64_t count_params(const torch::nn::Module& m);
 
 }  // namespace caerl::nets

@@ -214,8 +214,14 @@ namespace {
 
 // the last `n` lines of a file
 std::string tail(const std::string& path, std::size_t n) {
-  std::ifstream f(path);
-  if (!f) return "  (no " + path + ")\n";
+  std::optional<std::string> text;
+  try {
+    text = read_file_if_exists(path, "", 64ull << 20);
+  } catch (const Error& e) {
+    return "  (" + std::string(e.what()) + ")\n";
+  }
+  if (!text) return "  (no " + path + ")\n";
+  std::istringstream f(*text);
   std::deque<std::string> lines;
   std::string line;
   while (std::getline(f, line)) {
@@ -549,7 +555,8 @@ std::map<std::string, std::set<std::string>> queued_plans(const fs::path& dir, c
   std::map<std::string, std::set<std::string>> out;
   std::set<std::string> jobs;
   {
-    std::ifstream ids(dir / "job_ids.txt");
+    // the sweep root's own files, read as every file caerl reads: regular files only
+    std::istringstream ids(read_file_if_exists((dir / "job_ids.txt").string(), "", 16ull << 20).value_or(""));
     for (std::string line; std::getline(ids, line);) {
       if (!trim(line).empty()) jobs.insert(trim(line));
     }
@@ -586,7 +593,7 @@ std::map<std::string, std::set<std::string>> queued_plans(const fs::path& dir, c
     if (end == id.c_str() + us + 1 || index < 0) continue;  // "123_[0-4]": a range squeue did not expand
     auto [it, fresh] = runs_of.try_emplace(job);
     if (fresh) {
-      std::ifstream f(dir / (job + ".runs"));
+      std::istringstream f(read_file_if_exists((dir / (job + ".runs")).string(), "", 64ull << 20).value_or(""));
       for (std::string name, plan; f >> name >> plan;) it->second.emplace_back(name, plan);
     }
     if (static_cast<std::size_t>(index) >= it->second.size()) continue;
