@@ -13,6 +13,7 @@ packages=(
   libcli11-dev            # command line
   catch2                  # tests (v2)
   python3-torch python3-numpy python3-matplotlib  # Python reference benchmarks and plots (/usr/bin/python3)
+  time procps             # the tests: /usr/bin/time (memory bounds), pgrep (orphaned runs)
 )
 
 missing=()
