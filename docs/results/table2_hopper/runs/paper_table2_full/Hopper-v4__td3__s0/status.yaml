@@ -1,6 +1,6 @@
 state: running
-step: 283000
+step: 527000
 total_steps: 1000000
-steps_per_s: 124.532
-last_eval_return: 821.648
-last_eval_step: 280000
+steps_per_s: 141.76
+last_eval_return: 3251.36
+last_eval_step: 525000

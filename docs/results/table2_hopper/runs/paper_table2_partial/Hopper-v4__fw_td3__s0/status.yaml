@@ -1,6 +1,6 @@
 state: running
-step: 269000
+step: 513000
 total_steps: 1000000
-steps_per_s: 125.152
-last_eval_return: 506.341
-last_eval_step: 265000
+steps_per_s: 209.552
+last_eval_return: 285.277
+last_eval_step: 510000
