@@ -1,6 +1,6 @@
 state: running
-step: 527000
+step: 662000
 total_steps: 1000000
-steps_per_s: 141.76
-last_eval_return: 3251.36
-last_eval_step: 525000
+steps_per_s: 107.234
+last_eval_return: 3273.87
+last_eval_step: 660000

@@ -1,6 +1,6 @@
 state: running
-step: 513000
+step: 650000
 total_steps: 1000000
-steps_per_s: 209.552
-last_eval_return: 285.277
-last_eval_step: 510000
+steps_per_s: 103.525
+last_eval_return: 847.756
+last_eval_step: 650000
