@@ -1,6 +1,6 @@
 state: running
-step: 787000
+step: 926000
 total_steps: 1000000
-steps_per_s: 280.879
-last_eval_return: 3409.53
-last_eval_step: 785000
+steps_per_s: 187.408
+last_eval_return: 2496.18
+last_eval_step: 925000
