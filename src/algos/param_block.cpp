@@ -88,8 +88,10 @@ void BlockAdam::adopt() {
       s.exp_avg_sq(v);
     }
   }
+  states_.clear();
   for (const auto& p : params) {  // states created above take the step count of the loaded ones
-    static_cast<torch::optim::AdamParamState&>(*states.at(key_of(p))).step(step_);
+    states_.push_back(static_cast<torch::optim::AdamParamState*>(states.at(key_of(p)).get()));
+    states_.back()->step(step_);
   }
 }
 
@@ -98,9 +100,7 @@ void BlockAdam::step() {
   torch::NoGradGuard no_grad;
   const auto& o = static_cast<const torch::optim::AdamOptions&>(opt_->param_groups().at(0).options());
   ++step_;
-  for (const auto& p : block_->params()) {
-    static_cast<torch::optim::AdamParamState&>(*opt_->state().at(key_of(p))).step(step_);
-  }
+  for (auto* s : states_) s->step(step_);  // kept for the checkpoint (torch's Adam archive)
   const double beta1 = std::get<0>(o.betas()), beta2 = std::get<1>(o.betas());
   const double bias_correction1 = 1 - std::pow(beta1, step_);
   const double bias_correction2 = 1 - std::pow(beta2, step_);

@@ -58,6 +58,8 @@ class BlockAdam {
  private:
   ParamBlock* block_;
   std::unique_ptr<torch::optim::Adam> opt_;
+  // opt_'s per-parameter states, in the block's order (owned by opt_; refreshed by adopt())
+  std::vector<torch::optim::AdamParamState*> states_;
   torch::Tensor exp_avg_, exp_avg_sq_;
   std::int64_t step_ = 0;
 };
