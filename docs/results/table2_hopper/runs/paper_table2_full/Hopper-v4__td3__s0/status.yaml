@@ -1,6 +1,6 @@
 state: running
-step: 926000
+step: 933000
 total_steps: 1000000
-steps_per_s: 187.408
-last_eval_return: 2496.18
-last_eval_step: 925000
+steps_per_s: 3.09019
+last_eval_return: 1862.87
+last_eval_step: 930000

@@ -1,6 +1,6 @@
 state: running
-step: 917000
+step: 924000
 total_steps: 1000000
-steps_per_s: 212.32
-last_eval_return: 901.748
-last_eval_step: 915000
+steps_per_s: 3.08185
+last_eval_return: 934.045
+last_eval_step: 920000
