@@ -207,7 +207,76 @@ void pick_top(MatmulCount& c) {
   }
 }
 
+// ---- the op timer (see update_bench.h) --------------------------------------------------------
+
+struct TimedScope : at::ObserverContext {
+  bool top = false;
+  Clock::time_point t0;
+};
+
+std::mutex g_time_mutex;            // guards g_times
+OpBreakdown* g_times = nullptr;     // the breakdown being taken, null when none
+thread_local int t_time_depth = 0;  // scopes open on this thread
+
+// "torch::autograd::CppNode<caerl::nets::(anonymous namespace)::AttentionFn>" -> "AttentionFn (backward)"
+std::string scope_name(const at::RecordFunction& fn) {
+  std::string name = fn.name();
+  const std::string node = "torch::autograd::CppNode<";
+  if (name.rfind(node, 0) == 0 && name.back() == '>') {
+    name = name.substr(node.size(), name.size() - node.size() - 1) + " (backward)";
+  }
+  for (const std::string noise : {"caerl::nets::(anonymous namespace)::", "caerl::algos::(anonymous namespace)::",
+                                  "autograd::engine::evaluate_function: "}) {
+    for (auto at = name.find(noise); at != std::string::npos; at = name.find(noise)) name.erase(at, noise.size());
+  }
+  return name;
+}
+
+std::unique_ptr<at::ObserverContext> on_time_start(const at::RecordFunction& /*fn*/) {
+  auto ctx = std::make_unique<TimedScope>();
+  ctx->top = t_time_depth++ == 0;
+  if (ctx->top) ctx->t0 = Clock::now();
+  return ctx;
+}
+
+void on_time_end(const at::RecordFunction& fn, at::ObserverContext* ctx_in) {
+  --t_time_depth;
+  auto* ctx = static_cast<TimedScope*>(ctx_in);
+  if (ctx == nullptr || !ctx->top) return;
+  const double s = std::chrono::duration<double>(Clock::now() - ctx->t0).count();
+  const std::string name = scope_name(fn);
+  std::lock_guard<std::mutex> lock(g_time_mutex);
+  if (g_times == nullptr) return;
+  auto& t = g_times->by_op[name];
+  ++t.calls;
+  t.seconds += s;
+}
+
 }  // namespace
+
+OpBreakdown time_top_level_ops(const std::function<void()>& fn, int updates) {
+  OpBreakdown b;
+  b.updates = updates;
+  {
+    std::lock_guard<std::mutex> lock(g_time_mutex);
+    CAERL_CHECK(g_times == nullptr, "time_top_level_ops: a breakdown is already running");
+    g_times = &b;
+  }
+  t_time_depth = 0;
+  const auto handle = at::addGlobalCallback(at::RecordFunctionCallback(&on_time_start, &on_time_end));
+  struct Remove {  // also when fn throws
+    at::CallbackHandle handle;
+    ~Remove() {
+      at::removeCallback(handle);
+      std::lock_guard<std::mutex> lock(g_time_mutex);
+      g_times = nullptr;
+    }
+  } remove{handle};
+  const auto t0 = Clock::now();
+  fn();
+  b.total_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return b;
+}
 
 MatmulCount count_matmul_flops(const std::function<void()>& fn) {
   MatmulCount c;
@@ -383,6 +452,14 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
     rounds();
     r.blas_updates_per_s = median(both);
     r.blas_mm_1024_gflops = measure_matmul_gflops(1024, 1024, 1024);
+  }
+  if (o.breakdown) {
+    r.breakdown = time_top_level_ops([&] {
+      for (int i = 0; i < o.updates; ++i) {
+        sample();
+        update();
+      }
+    }, o.updates);
   }
   r.mm_256_gflops = measure_matmul_gflops(256, 256, 256);
   if (r.count.top_m > 0) {

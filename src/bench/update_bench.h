@@ -54,6 +54,24 @@ MatmulCount count_matmul_flops(const std::function<void()>& fn);
 double measure_matmul_gflops(std::int64_t m, std::int64_t k, std::int64_t n, std::int64_t batch = 1,
                              int trials = 5);
 
+// ---- where an update's time goes, by top-level op ----------------------------------------------
+//
+// A RecordFunction callback (no inputs) times every outermost scope on its thread: the aten ops
+// the code calls, the autograd nodes the backward runs (with the ops inside them), the named
+// scopes of the hand-written kernels. Time outside them is the code between ops (tensor
+// bookkeeping, the autograd engine's own work). The callback itself costs ~1 us per scope, so
+// the figures are for proportions, not for the rate.
+struct OpTime {
+  std::int64_t calls = 0;
+  double seconds = 0.0;
+};
+struct OpBreakdown {
+  int updates = 0;
+  double total_s = 0.0;                 // the updates' wall time under the callback
+  std::map<std::string, OpTime> by_op;  // outermost scope name -> calls, inclusive time
+};
+OpBreakdown time_top_level_ops(const std::function<void()>& fn, int updates);
+
 // ---- the benchmark ---------------------------------------------------------------------------
 
 struct UpdateBenchOptions {
@@ -66,6 +84,7 @@ struct UpdateBenchOptions {
   std::string python;  // interpreter for the reference ("" = skip)
   std::string script_dir;  // scripts/bench
   std::vector<std::string> sets;  // config overrides (--set)
+  bool breakdown = false;  // also time `updates` updates by top-level op (OpBreakdown)
 };
 
 struct UpdateBenchResult {
@@ -93,6 +112,7 @@ struct UpdateBenchResult {
   std::string gemm;
   double blas_updates_per_s = 0.0;
   double blas_mm_1024_gflops = 0.0;
+  OpBreakdown breakdown;  // when asked for (updates 0 otherwise)
 };
 
 UpdateBenchResult bench_update(const UpdateBenchOptions& o);

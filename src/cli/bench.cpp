@@ -151,6 +151,37 @@ void print_blas(const char* indent, double onednn_rate, double blas_rate, double
               indent, blas_rate, blas_mm, onednn_rate / blas_rate);
 }
 
+// the outermost scopes by time, per update, and what is left between them
+void print_breakdown(const bench::OpBreakdown& b) {
+  const double per = 1e3 / b.updates;
+  std::vector<std::pair<std::string, bench::OpTime>> ops(b.by_op.begin(), b.by_op.end());
+  std::sort(ops.begin(), ops.end(), [](const auto& x, const auto& y) { return x.second.seconds > y.second.seconds; });
+  double in_ops = 0.0;
+  for (const auto& [name, t] : ops) in_ops += t.seconds;
+  std::printf("where an update's time goes (%d updates, sample included, timed by outermost op: forward ops, "
+              "autograd nodes with the ops inside them; the timer adds ~1 us per op): %.2f ms per update\n",
+              b.updates, b.total_s * per);
+  std::printf("| op or autograd node | calls per update | ms per update | share |\n|---|---|---|---|\n");
+  const std::size_t shown = std::min<std::size_t>(ops.size(), 30);
+  double rest = 0.0;
+  std::int64_t rest_calls = 0;
+  for (std::size_t i = 0; i < ops.size(); ++i) {
+    const auto& [name, t] = ops[i];
+    if (i >= shown) {
+      rest += t.seconds, rest_calls += t.calls;
+      continue;
+    }
+    std::printf("| %s | %.1f | %.3f | %.1f%% |\n", name.c_str(), static_cast<double>(t.calls) / b.updates,
+                t.seconds * per, 100.0 * t.seconds / b.total_s);
+  }
+  if (rest > 0.0) {
+    std::printf("| %zu other ops | %.1f | %.3f | %.1f%% |\n", ops.size() - shown,
+                static_cast<double>(rest_calls) / b.updates, rest * per, 100.0 * rest / b.total_s);
+  }
+  std::printf("| outside any op (code between ops, the autograd engine) | | %.3f | %.1f%% |\n",
+              (b.total_s - in_ops) * per, 100.0 * (b.total_s - in_ops) / b.total_s);
+}
+
 void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
   algos::set_torch_threads(1);
   const auto r = bench::bench_update(o);
@@ -177,6 +208,7 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
   print_achieved("", r.gflop_per_update(), r.updates_per_s, r.mm_1024_gflops, r.mm_256_gflops);
   print_count(r);
   print_blas("", r.updates_per_s, r.blas_updates_per_s, r.blas_mm_1024_gflops);
+  if (r.breakdown.updates > 0) print_breakdown(r.breakdown);
   if (r.python_updates_per_s > 0) {
     std::printf("%s", r.python_line.c_str());
     std::printf("ratio caerl/python: %.2fx\n", r.updates_per_s / r.python_updates_per_s);
@@ -288,6 +320,8 @@ void add_bench_command(CLI::App& app) {
   upd->add_option("--updates", u->updates, "Updates per round")->capture_default_str()->check(positive_integer());
   upd->add_option("--rounds", u->rounds, "Rounds (median reported)")->capture_default_str()->check(positive_integer());
   upd->add_option("--python", u->python, "Python interpreter with torch for the reference ('' = skip)")->capture_default_str();
+  upd->add_flag("--breakdown", u->breakdown,
+                "Also time --updates updates by outermost op and autograd node, and print where the time goes");
   auto fingerprint = std::make_shared<bool>(false);
   upd->add_flag("--fingerprint", *fingerprint, "Machine-readable rate and warm-up losses (internal)")
       ->group("");

@@ -199,3 +199,32 @@ TEST_CASE("python reference: skipped, saying why, when --set changes what it doe
         "(no ratio)");
   CHECK(r.batch == 32);
 }
+
+TEST_CASE("op timer: outermost scopes only, autograd nodes named, the callback removed", "[unit][bench]") {
+  REQUIRE_FALSE(at::hasGlobalCallbacks());
+  const auto w = leaf({8, 8});
+  const auto x = at::randn({4, 8});
+  const auto b = bench::time_top_level_ops([&] {
+    for (int i = 0; i < 3; ++i) {
+      // aten::linear dispatches aten::t and aten::addmm/matmul inside it: only linear is timed
+      at::linear(x, w).sum().backward();
+    }
+  }, 3);
+  CHECK_FALSE(at::hasGlobalCallbacks());
+  CHECK(b.updates == 3);
+  CHECK(b.total_s > 0.0);
+  REQUIRE(b.by_op.count("aten::linear") == 1);
+  CHECK(b.by_op.at("aten::linear").calls == 3);
+  CHECK(b.by_op.count("aten::t") == 0);  // nested inside linear
+  double in_ops = 0.0;
+  bool backward_node = false;
+  for (const auto& [name, t] : b.by_op) {
+    in_ops += t.seconds;
+    if (name.find("Backward") != std::string::npos) backward_node = true;
+  }
+  CHECK(backward_node);
+  CHECK(in_ops <= b.total_s);
+  // also removed when the timed code throws
+  CHECK_THROWS_AS(bench::time_top_level_ops([] { throw std::runtime_error("boom"); }, 1), std::runtime_error);
+  CHECK_FALSE(at::hasGlobalCallbacks());
+}
