@@ -1,6 +1,6 @@
-state: running
-step: 933000
+state: finished
+step: 1000000
 total_steps: 1000000
-steps_per_s: 3.09019
-last_eval_return: 1862.87
-last_eval_step: 930000
+steps_per_s: 164.111
+last_eval_return: 3537.18
+last_eval_step: 1000000

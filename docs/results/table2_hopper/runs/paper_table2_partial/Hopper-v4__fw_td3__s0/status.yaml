@@ -1,6 +1,6 @@
-state: running
-step: 924000
+state: finished
+step: 1000000
 total_steps: 1000000
-steps_per_s: 3.08185
-last_eval_return: 934.045
-last_eval_step: 920000
+steps_per_s: 208.941
+last_eval_return: 1049.99
+last_eval_step: 1000000
