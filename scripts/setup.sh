@@ -14,6 +14,7 @@ packages=(
   catch2                  # tests (v2)
   python3-torch python3-numpy python3-matplotlib  # Python reference benchmarks and plots (/usr/bin/python3)
   time procps             # the tests: /usr/bin/time (memory bounds), pgrep (orphaned runs)
+  clang-format git        # the tests: the layout check (scripts/check/format.sh) over the tracked files
 )
 
 missing=()

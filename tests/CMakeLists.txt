@@ -56,6 +56,10 @@ caerl_catch_test(behaviour "[behaviour]~[slow]" "behaviour")
 caerl_catch_test(behaviour_slow "[slow]" "behaviour;slow")
 caerl_catch_test(algos_smoke "[smoke]" "smoke")
 
+# every tracked C++ file laid out as .clang-format says
+add_test(NAME format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/format.sh)
+set_tests_properties(format PROPERTIES LABELS "format;unit")
+
 # CLI smoke tests: the real binary, real files
 add_test(NAME cli_smoke
   COMMAND ${CMAKE_COMMAND} -DCAERL=$<TARGET_FILE:caerl> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_smoke

@@ -12,10 +12,10 @@
 #include <cstdlib>
 #include <vector>
 
-extern "C" int dnnl_sgemm(char, char, std::int64_t, std::int64_t, std::int64_t, float, const float*,
-                          std::int64_t, const float*, std::int64_t, float, float*, std::int64_t);
-extern "C" void cblas_sgemm(int, int, int, int, int, int, float, const float*, int, const float*, int,
-                            float, float*, int);
+extern "C" int dnnl_sgemm(char, char, std::int64_t, std::int64_t, std::int64_t, float, const float*, std::int64_t,
+                          const float*, std::int64_t, float, float*, std::int64_t);
+extern "C" void cblas_sgemm(int, int, int, int, int, int, float, const float*, int, const float*, int, float, float*,
+                            int);
 extern "C" void omp_set_num_threads(int);
 
 int main(int argc, char** argv) {

@@ -71,8 +71,8 @@ class Algorithm {
   virtual void act(const ActInput& in, float* action, ActContext ctx = ActContext::kTrain) = 0;
   // a step taken without asking the policy (warm-up, random prefix): recurrent algorithms
   // advance their acting state as if they had acted; the default does nothing
-  virtual void observe(const ActInput& /*in*/, const float* /*action_taken*/,
-                       ActContext /*ctx*/ = ActContext::kTrain) {}
+  virtual void observe(const ActInput& /*in*/, const float* /*action_taken*/, ActContext /*ctx*/ = ActContext::kTrain) {
+  }
   virtual UpdateStats update(const buffer::Batch& batch) = 0;
   // > 0: the algorithm trains on subsequences of this length (update_sequences) instead of
   // windows (update)

@@ -28,10 +28,10 @@ nets::CaeNetOptions cae_net_options(const config::RunConfig& cfg, const AlgoSpec
   o.encoder.out = c.feature_dim;
   o.action_history = c.action_history && cfg.algo.name != "cae_td3_fo";
   o.variant = static_cast<int>(c.variant);
-  CAERL_CHECK(c.channels % c.heads == 0, "algo.cae.heads (", c.heads, ") must divide algo.cae.channels (",
-              c.channels, ")");
-  CAERL_CHECK(o.variant == 0 || cfg.algo.name == "cae_td3",
-              "algo.cae.variant applies to cae_td3 only (", cfg.algo.name, " has variant 0)");
+  CAERL_CHECK(c.channels % c.heads == 0, "algo.cae.heads (", c.heads, ") must divide algo.cae.channels (", c.channels,
+              ")");
+  CAERL_CHECK(o.variant == 0 || cfg.algo.name == "cae_td3", "algo.cae.variant applies to cae_td3 only (", cfg.algo.name,
+              " has variant 0)");
   return o;
 }
 
@@ -39,8 +39,7 @@ std::unique_ptr<Algorithm> make_cae_td3(const config::RunConfig& cfg, const Algo
   const nets::CaeNetOptions o = cae_net_options(cfg, spec, history);
   return make_td3_agent(
       cfg.algo.name, history, spec, [o] { return std::make_shared<nets::CaeActor>(o); },
-      [o] { return std::make_shared<nets::CaeTwinCritic>(o); }, td3_options(cfg),
-      static_cast<std::uint64_t>(cfg.seed));
+      [o] { return std::make_shared<nets::CaeTwinCritic>(o); }, td3_options(cfg), static_cast<std::uint64_t>(cfg.seed));
 }
 
 }  // namespace caerl::algos

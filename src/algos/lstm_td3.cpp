@@ -1,16 +1,16 @@
 // lstm_td3 (Meng et al. 2021): the one TD3 core with LSTM-TD3's networks (nets/lstm_td3.h),
 // sized by algo.lstm.* (algo.hidden is not used).
+#include "nets/lstm_td3.h"
+
 #include <memory>
 
 #include "algos/td3_core.h"
 #include "config/schema.h"
 #include "core/error.h"
-#include "nets/lstm_td3.h"
 
 namespace caerl::algos {
 
-std::unique_ptr<Algorithm> make_lstm_td3(const config::RunConfig& cfg, const AlgoSpec& spec,
-                                         int history) {
+std::unique_ptr<Algorithm> make_lstm_td3(const config::RunConfig& cfg, const AlgoSpec& spec, int history) {
   const config::LstmTd3Config& l = cfg.algo.lstm;
   nets::LstmTd3NetOptions actor;
   actor.obs_dim = spec.obs_dim;

@@ -1,12 +1,12 @@
 #include "algos/param_block.h"
 
+#include <cmath>
+#include <string>
+
 #include <ATen/ops/empty.h>
 #include <ATen/ops/zeros.h>
 #include <c10/util/string_utils.h>
 #include <torch/utils.h>
-
-#include <cmath>
-#include <string>
 
 #include "core/error.h"
 #include "nets/mlp.h"
@@ -79,8 +79,8 @@ void BlockAdam::adopt() {
     auto& s = static_cast<torch::optim::AdamParamState&>(*it->second);
     if (first) step_ = s.step();
     first = false;
-    CAERL_CHECK(s.step() == step_, "optimiser state: parameters at different step counts (", s.step(), " and ",
-                step_, ")");
+    CAERL_CHECK(s.step() == step_, "optimiser state: parameters at different step counts (", s.step(), " and ", step_,
+                ")");
     if (s.exp_avg().data_ptr() != m.data_ptr()) {
       m.copy_(s.exp_avg());
       v.copy_(s.exp_avg_sq());

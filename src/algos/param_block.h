@@ -7,12 +7,12 @@
 // Internal to src/algos (includes torch).
 #pragma once
 
-#include <torch/nn/module.h>
-#include <torch/optim/adam.h>
-
 #include <cstdint>
 #include <memory>
 #include <vector>
+
+#include <torch/nn/module.h>
+#include <torch/optim/adam.h>
 
 namespace caerl::algos {
 

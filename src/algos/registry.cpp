@@ -10,8 +10,7 @@
 
 namespace caerl::algos {
 
-std::unique_ptr<Algorithm> make_flat_td3(const config::RunConfig& cfg, const AlgoSpec& spec,
-                                         int history);
+std::unique_ptr<Algorithm> make_flat_td3(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
 std::unique_ptr<Algorithm> make_cae_td3(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
 std::unique_ptr<Algorithm> make_lstm_td3(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
 std::unique_ptr<Algorithm> make_rmf(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
@@ -26,12 +25,10 @@ struct Entry {
 
 const std::vector<Entry>& table() {
   static const std::vector<Entry> entries = {
-      {"td3", 0, make_flat_td3},
-      {"fw_td3", 2, make_flat_td3},  // a window of 3 observations
-      {"cae_td3", 3, make_cae_td3},
-      {"cae_td3_fo", 3, make_cae_td3},
+      {"td3", 0, make_flat_td3},      {"fw_td3", 2, make_flat_td3},  // a window of 3 observations
+      {"cae_td3", 3, make_cae_td3},   {"cae_td3_fo", 3, make_cae_td3},
       {"lstm_td3", 5, make_lstm_td3},  // memory length 5 (the reference command line)
-      {"rmf", 0, make_rmf},  // the RNN state holds the past; acting sees o_t only
+      {"rmf", 0, make_rmf},            // the RNN state holds the past; acting sees o_t only
   };
   return entries;
 }
@@ -60,8 +57,10 @@ void Algorithm::record_attention(std::vector<float>* /*sink*/) {
   for (const auto& id : algo_ids()) {
     if (uses_cae_encoder(id)) with.push_back(id);
   }
-  throw Error(name() + ": its actor has no attention to show; the algorithms whose actor encodes the history with "
-              "attention: " + join(with) + " (and cae_td3's appendix variants)");
+  throw Error(name() +
+              ": its actor has no attention to show; the algorithms whose actor encodes the history with "
+              "attention: " +
+              join(with) + " (and cae_td3's appendix variants)");
 }
 
 int history_length(const config::RunConfig& cfg) {

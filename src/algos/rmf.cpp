@@ -8,6 +8,16 @@
 // (3) y_k = r_k + gamma (1 - done_k) min_i Q'_i(h'_{k+1}, pi'(h'_{k+1}) + eps),
 // (4) actor loss -min(Q1, Q2)(h_k, pi(h_k)) (pomdp-baselines; -Q1 with actor_loss_min_q: false),
 // both averaged over the valid (mask 1) positions.
+#include "nets/rmf.h"
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <limits>
+#include <malloc.h>
+#include <memory>
+#include <ostream>
+
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/ops/cat.h>
 #include <ATen/ops/from_blob.h>
@@ -22,20 +32,10 @@
 #include <torch/serialize/output-archive.h>
 #include <torch/utils.h>
 
-#include <malloc.h>
-
-#include <algorithm>
-#include <cmath>
-#include <istream>
-#include <limits>
-#include <memory>
-#include <ostream>
-
 #include "algos/td3_core.h"
 #include "config/schema.h"
 #include "core/error.h"
 #include "nets/mlp.h"
-#include "nets/rmf.h"
 
 namespace caerl::algos {
 
@@ -81,9 +81,7 @@ nets::RmfOptions rmf_options(const config::RunConfig& cfg, const AlgoSpec& spec)
 class RmfAgent final : public Algorithm {
  public:
   RmfAgent(const nets::RmfOptions& net, const Td3Options& o, int seq_len, std::uint64_t seed)
-      : spec_{static_cast<int>(net.obs_dim), static_cast<int>(net.act_dim)},
-        o_(o),
-        seq_len_(seq_len) {
+      : spec_{static_cast<int>(net.obs_dim), static_cast<int>(net.act_dim)}, o_(o), seq_len_(seq_len) {
     keep_freed_memory();
     torch::manual_seed(seed);
     actor_ = nets::RmfActor(net);
@@ -94,10 +92,8 @@ class RmfAgent final : public Algorithm {
     nets::polyak(*critic_target_, *critic_, 1.0);
     for (auto& p : actor_target_->parameters()) p.set_requires_grad(false);
     for (auto& p : critic_target_->parameters()) p.set_requires_grad(false);
-    actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(),
-                                                      torch::optim::AdamOptions(o.actor_lr));
-    critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(),
-                                                       torch::optim::AdamOptions(o.critic_lr));
+    actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), torch::optim::AdamOptions(o.actor_lr));
+    critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(o.critic_lr));
     gen_ = at::make_generator<at::CPUGeneratorImpl>(seed ^ 0x5DEECE66DULL);
     for (auto& s : state_) s = actor_->initial_state(1);
   }
@@ -149,21 +145,19 @@ class RmfAgent final : public Algorithm {
     Tensor y;
     {
       torch::NoGradGuard no_grad;
-      const Tensor obs_ext = at::cat({obs.slice(1, 0, 1), next_obs}, 1);             // [B, L+1, D]
-      const Tensor act_ext = at::cat({prev_act.slice(1, 0, 1), act}, 1);             // [B, L+1, A]
-      const Tensor rew_ext = at::cat({prev_reward.slice(1, 0, 1), reward}, 1);       // [B, L+1, 1]
-      const Tensor noise = (at::randn({B, L, A}, gen_, at::kFloat) * o_.policy_noise)
-                               .clamp(-o_.noise_clip, o_.noise_clip);
-      const Tensor a_next =
-          (actor_target_->forward(obs_ext, act_ext, rew_ext, 1) + noise).clamp(-1.0, 1.0);
+      const Tensor obs_ext = at::cat({obs.slice(1, 0, 1), next_obs}, 1);        // [B, L+1, D]
+      const Tensor act_ext = at::cat({prev_act.slice(1, 0, 1), act}, 1);        // [B, L+1, A]
+      const Tensor rew_ext = at::cat({prev_reward.slice(1, 0, 1), reward}, 1);  // [B, L+1, 1]
+      const Tensor noise =
+          (at::randn({B, L, A}, gen_, at::kFloat) * o_.policy_noise).clamp(-o_.noise_clip, o_.noise_clip);
+      const Tensor a_next = (actor_target_->forward(obs_ext, act_ext, rew_ext, 1) + noise).clamp(-1.0, 1.0);
       const auto [q1t, q2t] = critic_target_->forward(obs_ext, act_ext, rew_ext, a_next, 1);
       y = reward + o_.gamma * (1.0 - done) * at::min(q1t, q2t);  // [B, L, 1]
     }
 
     // critic loss: both heads' squared errors, summed over valid positions, / number of them
     const auto [q1, q2] = critic_->forward(obs, prev_act, prev_reward, act);  // [B, L, 1]
-    const Tensor critic_loss =
-        ((q1 - y).square() * mask).sum() / valid + ((q2 - y).square() * mask).sum() / valid;
+    const Tensor critic_loss = ((q1 - y).square() * mask).sum() / valid + ((q2 - y).square() * mask).sum() / valid;
     critic_opt_->zero_grad();
     critic_loss.backward();
     UpdateStats s;
@@ -245,10 +239,15 @@ class RmfAgent final : public Algorithm {
   Td3State td3_state() const {
     // save_td3_state reads through these pointers; load_td3_state writes through them
     auto* self = const_cast<RmfAgent*>(this);
-    return {"rmf", self->actor_.ptr().get(), self->actor_target_.ptr().get(),
-            self->critic_.ptr().get(),     self->critic_target_.ptr().get(),
-            self->actor_opt_.get(),        self->critic_opt_.get(),
-            &self->gen_,                   &self->updates_};
+    return {"rmf",
+            self->actor_.ptr().get(),
+            self->actor_target_.ptr().get(),
+            self->critic_.ptr().get(),
+            self->critic_target_.ptr().get(),
+            self->actor_opt_.get(),
+            self->critic_opt_.get(),
+            &self->gen_,
+            &self->updates_};
   }
 
   AlgoSpec spec_;

@@ -8,8 +8,7 @@
 
 namespace caerl::algos {
 
-std::unique_ptr<Algorithm> make_flat_td3(const config::RunConfig& cfg, const AlgoSpec& spec,
-                                         int history) {
+std::unique_ptr<Algorithm> make_flat_td3(const config::RunConfig& cfg, const AlgoSpec& spec, int history) {
   nets::FlatOptions o;
   o.obs_dim = spec.obs_dim;
   o.act_dim = spec.act_dim;

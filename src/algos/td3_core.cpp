@@ -2,7 +2,17 @@
 // (3) the critic target y = r + gamma * min_i Q'_i(s̄_{t+1}, [a_{t-N+1..t}, pi'(s̄_{t+1}) + eps]),
 // (4) the actor loss -Q1(s̄_t, [a_{t-N..t-1}, pi(s̄_t)]). With N = 0 this is plain TD3.
 #include "algos/td3_core.h"
-#include "algos/param_block.h"
+
+#include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <istream>
+#include <limits>
+#include <mutex>
+#include <ostream>
+#include <thread>
+#include <tuple>
 
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
@@ -18,17 +28,7 @@
 #include <torch/serialize/output-archive.h>
 #include <torch/utils.h>
 
-#include <cmath>
-#include <condition_variable>
-#include <exception>
-#include <functional>
-#include <istream>
-#include <limits>
-#include <mutex>
-#include <ostream>
-#include <thread>
-#include <tuple>
-
+#include "algos/param_block.h"
 #include "config/schema.h"
 #include "core/error.h"
 #include "nets/cae.h"
@@ -357,9 +357,15 @@ class Td3Agent final : public Algorithm {
   Td3State state() const {
     // the archive functions read through these pointers; load() writes through them
     auto* self = const_cast<Td3Agent*>(this);
-    return {name_, self->actor_.get(), self->actor_target_.get(), self->critic_.get(),
-            self->critic_target_.get(), &self->actor_opt_->optimizer(),  &self->critic_opt_->optimizer(),
-            &self->gen_,             &self->updates_};
+    return {name_,
+            self->actor_.get(),
+            self->actor_target_.get(),
+            self->critic_.get(),
+            self->critic_target_.get(),
+            &self->actor_opt_->optimizer(),
+            &self->critic_opt_->optimizer(),
+            &self->gen_,
+            &self->updates_};
   }
 
   std::string name_;
@@ -372,23 +378,20 @@ class Td3Agent final : public Algorithm {
   std::unique_ptr<BlockAdam> actor_opt_, critic_opt_;
   at::Generator gen_;
   std::int64_t updates_ = 0;
-  std::unique_ptr<SecondThread> second_;  // train.critic_threads 2, from the first update on
+  std::unique_ptr<SecondThread> second_;          // train.critic_threads 2, from the first update on
   std::vector<float>* attention_sink_ = nullptr;  // record_attention()
   std::vector<torch::Tensor> attention_weights_;
 };
 
 }  // namespace
 
-std::unique_ptr<Algorithm> make_td3_agent(std::string name, int history, AlgoSpec spec,
-                                          ActorFactory make_actor, CriticFactory make_critic,
-                                          const Td3Options& options, std::uint64_t seed) {
-  return std::make_unique<Td3Agent>(std::move(name), history, spec, make_actor, make_critic,
-                                    options, seed);
+std::unique_ptr<Algorithm> make_td3_agent(std::string name, int history, AlgoSpec spec, ActorFactory make_actor,
+                                          CriticFactory make_critic, const Td3Options& options, std::uint64_t seed) {
+  return std::make_unique<Td3Agent>(std::move(name), history, spec, make_actor, make_critic, options, seed);
 }
 
 namespace {
-void save_module(torch::serialize::OutputArchive& ar, const std::string& key,
-                 const torch::nn::Module& m) {
+void save_module(torch::serialize::OutputArchive& ar, const std::string& key, const torch::nn::Module& m) {
   torch::serialize::OutputArchive sub;
   m.save(sub);
   ar.write(key, sub);

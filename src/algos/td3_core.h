@@ -18,7 +18,7 @@ class Optimizer;
 namespace torch::serialize {
 class InputArchive;
 class OutputArchive;
-}
+}  // namespace torch::serialize
 
 namespace caerl::algos {
 
@@ -29,9 +29,9 @@ struct Td3Options {
   double critic_lr = 3e-4;
   double policy_noise = 0.2;  // target smoothing noise std (actions in [-1, 1])
   double noise_clip = 0.5;
-  int policy_delay = 2;       // critic updates per actor + target update
-  bool actor_loss_min_q = false;  // RMF: -min(Q1, Q2) instead of -Q1
-  int critic_threads = 1;         // 2: Q1 and Q2 (forward and backward) on two threads
+  int policy_delay = 2;                       // critic updates per actor + target update
+  bool actor_loss_min_q = false;              // RMF: -min(Q1, Q2) instead of -Q1
+  int critic_threads = 1;                     // 2: Q1 and Q2 (forward and backward) on two threads
   double policy_pre_activation_weight = 0.0;  // nets::ActorBase::set_pre_activation_weight
 };
 
@@ -42,9 +42,8 @@ using CriticFactory = std::function<std::shared_ptr<nets::TwinCriticBase>()>;
 
 // builds online and target networks from the factories (targets hard-copied from the online
 // ones), seeded from `seed`
-std::unique_ptr<Algorithm> make_td3_agent(std::string name, int history, AlgoSpec spec,
-                                          ActorFactory make_actor, CriticFactory make_critic,
-                                          const Td3Options& options, std::uint64_t seed);
+std::unique_ptr<Algorithm> make_td3_agent(std::string name, int history, AlgoSpec spec, ActorFactory make_actor,
+                                          CriticFactory make_critic, const Td3Options& options, std::uint64_t seed);
 
 // The state every TD3-family agent checkpoints: the four networks, both optimisers, the target
 // noise generator and the update counter, under fixed keys of one archive (agents add their own

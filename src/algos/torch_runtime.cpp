@@ -1,9 +1,9 @@
 #include "algos/torch_runtime.h"
 
-#include <ATen/Parallel.h>
-
 #include <fstream>
 #include <string>
+
+#include <ATen/Parallel.h>
 
 namespace caerl::algos {
 
@@ -36,8 +36,8 @@ std::string blas_library() {
 
 bool blas_is_reference() {
   const std::string lib = blas_library();
-  return !lib.empty() && lib.find("openblas") == std::string::npos &&
-         lib.find("mkl") == std::string::npos && lib.find("blis") == std::string::npos;
+  return !lib.empty() && lib.find("openblas") == std::string::npos && lib.find("mkl") == std::string::npos &&
+         lib.find("blis") == std::string::npos;
 }
 
 }  // namespace caerl::algos

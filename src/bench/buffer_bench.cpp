@@ -18,8 +18,8 @@ double resident_mb() {
   return 0.0;
 }
 
-BufferBenchResult bench_buffer(std::int64_t steps, int obs_dim, int act_dim,
-                               const std::vector<int>& histories, int batch) {
+BufferBenchResult bench_buffer(std::int64_t steps, int obs_dim, int act_dim, const std::vector<int>& histories,
+                               int batch) {
   BufferBenchResult r;
   r.steps = steps;
   r.obs_dim = obs_dim;

@@ -19,8 +19,8 @@ struct BufferBenchResult {
   std::vector<Sample> samples;  // batch 256
 };
 
-BufferBenchResult bench_buffer(std::int64_t steps, int obs_dim, int act_dim,
-                               const std::vector<int>& histories, int batch);
+BufferBenchResult bench_buffer(std::int64_t steps, int obs_dim, int act_dim, const std::vector<int>& histories,
+                               int batch);
 
 // this process's resident set size in MB (10^6 bytes; VmRSS)
 double resident_mb();

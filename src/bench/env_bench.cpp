@@ -1,11 +1,11 @@
 #include "bench/env_bench.h"
 
-#include <mujoco/mujoco.h>
-
 #include <algorithm>
 #include <chrono>
 #include <limits>
 #include <vector>
+
+#include <mujoco/mujoco.h>
 
 #include "core/error.h"
 #include "envs/agent_env.h"
@@ -18,9 +18,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // episode start states and lengths of one pass, for the raw replay
 struct Episodes {
@@ -30,8 +28,7 @@ struct Episodes {
 };
 
 // one timed pass of Env::step over the action sequence; optionally records the episodes
-double run_env(envs::Env& env, const std::vector<double>& actions, long steps, std::uint64_t seed,
-               Episodes* record) {
+double run_env(envs::Env& env, const std::vector<double>& actions, long steps, std::uint64_t seed, Episodes* record) {
   const auto na = static_cast<std::size_t>(env.spec().act_dim);
   env.seed(seed);
   const auto t0 = Clock::now();
@@ -60,8 +57,8 @@ double run_env(envs::Env& env, const std::vector<double>& actions, long steps, s
 
 // the same trajectory with nothing but MuJoCo calls: per episode mj_resetData + state + mj_forward,
 // per step ctrl + frame_skip x mj_step; episode ends at the recorded step counts
-double run_raw(const mjModel* m, int frame_skip, const std::vector<double>& actions,
-               const Episodes& episodes, std::vector<double>* final_state) {
+double run_raw(const mjModel* m, int frame_skip, const std::vector<double>& actions, const Episodes& episodes,
+               std::vector<double>* final_state) {
   mjData* d = mj_makeData(m);
   const auto nu = static_cast<std::size_t>(m->nu);
   const auto nq = static_cast<std::size_t>(m->nq);
@@ -122,11 +119,10 @@ EnvBenchResult bench_env(const std::string& id, long steps, int rounds, std::uin
   for (int r = 0; r < rounds; ++r) {
     best_env = std::min(best_env, run_env(*env, actions, steps, seed, nullptr));
     if (menv) {
-      best_raw = std::min(best_raw,
-                          run_raw(menv->model(), menv->frame_skip(), actions, episodes, &raw_final));
+      best_raw = std::min(best_raw, run_raw(menv->model(), menv->frame_skip(), actions, episodes, &raw_final));
       // the comparison is only fair on the very same trajectory
-      CAERL_CHECK(raw_final == episodes.final_state,
-                  "bench env: the raw replay of ", id, " diverged from the env's trajectory");
+      CAERL_CHECK(raw_final == episodes.final_state, "bench env: the raw replay of ", id,
+                  " diverged from the env's trajectory");
     }
     const auto t0 = Clock::now();
     agent.reset();

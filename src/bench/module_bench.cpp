@@ -1,15 +1,15 @@
 #include "bench/module_bench.h"
 
-#include <ATen/ops/ones.h>
-#include <ATen/ops/randn.h>
-#include <torch/autograd.h>
-
 #include <chrono>
 #include <functional>
 #include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
+
+#include <ATen/ops/ones.h>
+#include <ATen/ops/randn.h>
+#include <torch/autograd.h>
 
 #include "bench/median.h"
 #include "nets/cae.h"
@@ -23,9 +23,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double max_abs(const torch::Tensor& a, const torch::Tensor& b) {
-  return (a - b).abs().max().item<double>();
-}
+double max_abs(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<double>(); }
 
 // one side of a comparison: a forward pass from x (a leaf that requires grad) to the output
 using Forward = std::function<torch::Tensor(const torch::Tensor& x)>;
@@ -61,8 +59,8 @@ ModuleBenchRow compare(std::string module, std::string shape, const Forward& sto
 }
 
 // CAE-TD3's attention: B windows of L grid tokens of C channels, H heads, no padded step
-ModuleBenchRow attention(const char* which, std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H,
-                         int reps, int rounds) {
+ModuleBenchRow attention(const char* which, std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H, int reps,
+                         int rounds) {
   nets::SelfAttention ours(C, H);
   auto stock = nets::stock_attention(ours, C, H);
   const auto x = at::randn({B, L, C});
@@ -115,8 +113,8 @@ std::vector<ModuleBenchRow> bench_modules(int reps, int rounds) {
   // N = 3 (4 steps), C = 32 in 4 heads, batch 256; LSTM-TD3: pre-LSTM 128, LSTM 128, history 5,
   // batch 100; RMF: embeddings 32 + 16 + 16 into a GRU of 128, 64 subsequences of 64 steps
   return {attention("observation encoder", 256, 4 * 5, 32, 4, reps, rounds),
-          attention("action encoder", 256, 4 * 3, 32, 4, reps, rounds),
-          lstm(100, 5, 128, 128, reps, rounds), gru(64, 64, 64, 128, reps, rounds)};
+          attention("action encoder", 256, 4 * 3, 32, 4, reps, rounds), lstm(100, 5, 128, 128, reps, rounds),
+          gru(64, 64, 64, 128, reps, rounds)};
 }
 
 }  // namespace caerl::bench

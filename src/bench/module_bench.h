@@ -9,8 +9,8 @@
 namespace caerl::bench {
 
 struct ModuleBenchRow {
-  std::string module;  // what is compared, e.g. "attention (CAE-TD3 observation encoder)"
-  std::string shape;   // the sizes it ran at
+  std::string module;                    // what is compared, e.g. "attention (CAE-TD3 observation encoder)"
+  std::string shape;                     // the sizes it ran at
   double stock_ms = 0.0, ours_ms = 0.0;  // median forward + backward time
   double out_diff = 0.0;                 // largest |difference| of the outputs
   double grad_diff = 0.0;                // ... of the input gradients

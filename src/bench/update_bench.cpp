@@ -1,15 +1,6 @@
 #include "bench/update_bench.h"
 
-#include <ATen/CPUGeneratorImpl.h>
-#include <ATen/core/ivalue.h>
-#include <ATen/ops/bmm.h>
-#include <ATen/ops/empty.h>
-#include <ATen/ops/mm.h>
-#include <ATen/record_function.h>
-#include <sys/wait.h>
-
 #include <algorithm>
-#include <iterator>
 #include <array>
 #include <charconv>
 #include <chrono>
@@ -17,18 +8,27 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <iterator>
 #include <memory>
 #include <mutex>
+#include <sys/wait.h>
 #include <vector>
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <ATen/core/ivalue.h>
+#include <ATen/ops/bmm.h>
+#include <ATen/ops/empty.h>
+#include <ATen/ops/mm.h>
+#include <ATen/record_function.h>
 
 #include "algos/algorithm.h"
 #include "algos/ids.h"
 #include "bench/median.h"
 #include "buffer/replay_buffer.h"
-#include "core/gemm.h"
 #include "config/schema.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
+#include "core/gemm.h"
 #include "core/rng.h"
 #include "core/strings.h"
 #include "envs/agent_env.h"
@@ -68,10 +68,10 @@ void fill(buffer::ReplayBuffer& buf, envs::AgentEnv& env, long steps, Rng& rng) 
 
 struct ProductMarker : at::ObserverContext {};  // returned for counted ops: their end lowers depth
 
-std::mutex g_count_mutex;            // guards g_count (callbacks may run on autograd threads)
-MatmulCount* g_count = nullptr;      // the count being taken, null when none
+std::mutex g_count_mutex;        // guards g_count (callbacks may run on autograd threads)
+MatmulCount* g_count = nullptr;  // the count being taken, null when none
 at::CallbackHandle g_handle = at::INVALID_CALLBACK_HANDLE;
-thread_local int t_depth = 0;        // counted product ops open on this thread
+thread_local int t_depth = 0;  // counted product ops open on this thread
 
 std::vector<std::int64_t> tensor_sizes(const at::RecordFunction& fn, std::size_t i) {
   const auto in = fn.inputs();
@@ -105,14 +105,22 @@ Product product_of(const std::string& op, const at::RecordFunction& fn) {
     const auto x = tensor_sizes(fn, a), y = tensor_sizes(fn, b2);
     if (x.size() == 1 && y.size() == 1) p = {"mm", 1, x[0], 1, y[0]};
   };
-  if (op == "mm") mat(0, 1);
-  else if (op == "addmm" || op == "_addmm_activation") mat(1, 2);
-  else if (op == "bmm") batched(0, 1);
-  else if (op == "baddbmm" || op == "addbmm") batched(1, 2);
-  else if (op == "mv") matvec(0, 1);
-  else if (op == "addmv") matvec(1, 2);
-  else if (op == "outer" || op == "ger") outer(0, 1);
-  else if (op == "addr") outer(1, 2);
+  if (op == "mm")
+    mat(0, 1);
+  else if (op == "addmm" || op == "_addmm_activation")
+    mat(1, 2);
+  else if (op == "bmm")
+    batched(0, 1);
+  else if (op == "baddbmm" || op == "addbmm")
+    batched(1, 2);
+  else if (op == "mv")
+    matvec(0, 1);
+  else if (op == "addmv")
+    matvec(1, 2);
+  else if (op == "outer" || op == "ger")
+    outer(0, 1);
+  else if (op == "addr")
+    outer(1, 2);
   else if (op == "dot" || op == "vdot") {
     const auto x = tensor_sizes(fn, 0);
     if (x.size() == 1) p = {"mm", 1, 1, x[0], 1};
@@ -181,8 +189,10 @@ std::unique_ptr<at::ObserverContext> on_start(const at::RecordFunction& fn) {
       const std::string key = std::strcmp(p.kind, "bmm") == 0
                                   ? "bmm " + std::to_string(p.b) + "x[" + dims(p.m, p.k, p.n) + "]"
                                   : "mm " + dims(p.m, p.k, p.n);
-      add(c, "aten::" + op, key, 2.0 * static_cast<double>(p.b) * static_cast<double>(p.m) *
-                                     static_cast<double>(p.k) * static_cast<double>(p.n), false);
+      add(c, "aten::" + op, key,
+          2.0 * static_cast<double>(p.b) * static_cast<double>(p.m) * static_cast<double>(p.k) *
+              static_cast<double>(p.n),
+          false);
     }
   }
   return std::make_unique<ProductMarker>();
@@ -454,12 +464,14 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
     r.blas_mm_1024_gflops = measure_matmul_gflops(1024, 1024, 1024);
   }
   if (o.breakdown) {
-    r.breakdown = time_top_level_ops([&] {
-      for (int i = 0; i < o.updates; ++i) {
-        sample();
-        update();
-      }
-    }, o.updates);
+    r.breakdown = time_top_level_ops(
+        [&] {
+          for (int i = 0; i < o.updates; ++i) {
+            sample();
+            update();
+          }
+        },
+        o.updates);
   }
   r.mm_256_gflops = measure_matmul_gflops(256, 256, 256);
   if (r.count.top_m > 0) {
@@ -467,14 +479,15 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
   }
 
   const bool lstm = o.algo == "lstm_td3";  // its own script: histories of N steps, reference sizes
-  const bool rmf = o.algo == "rmf";  // pomdp-baselines' recurrent TD3 on subsequences of L steps
+  const bool rmf = o.algo == "rmf";        // pomdp-baselines' recurrent TD3 on subsequences of L steps
   // CAE-TD3 (and -FO: no action encoder): windows of N + 1 steps of obs_dim, the main design
   const bool cae = algos::uses_cae_encoder(o.algo);
   bool run_python = !o.python.empty() && (o.algo == "td3" || o.algo == "fw_td3" || lstm || rmf || cae);
-  const std::string script =
-      (std::filesystem::path(o.script_dir) /
-       (lstm ? "lstm_td3_update.py" : rmf ? "rmf_update.py" : cae ? "cae_td3_update.py" : "td3_update.py"))
-          .string();
+  const std::string script = (std::filesystem::path(o.script_dir) / (lstm  ? "lstm_td3_update.py"
+                                                                     : rmf ? "rmf_update.py"
+                                                                     : cae ? "cae_td3_update.py"
+                                                                           : "td3_update.py"))
+                                 .string();
   if (run_python && cae && !std::filesystem::exists(script)) {
     r.python_note = "python: no reference for " + o.algo + " yet (" + script + " not found): skipped";
     run_python = false;
@@ -499,16 +512,13 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
   if (run_python) {
     CAERL_CHECK(std::filesystem::exists(script), "bench: Python reference not found at ", script);
     // FW-TD3 is TD3 on the concatenated window: the same update with (N + 1) * obs_dim inputs
-    const std::string cmd = shell_quote(o.python) + " " + shell_quote(script) + " --obs-dim " +
-                            std::to_string((lstm || cae ? 1 : N + 1) * r.obs_dim) + " --act-dim " +
-                            std::to_string(r.act_dim) + " --batch " + std::to_string(r.batch) +
-                            (lstm || cae ? " --history " + std::to_string(N) : std::string()) +
-                            (cae && !(cfg.algo.cae.action_history && o.algo != "cae_td3_fo")
-                                 ? " --no-action-history"
-                                 : "") +
-                            (rmf ? " --seq-len " + std::to_string(L) : std::string()) +
-                            " --updates " + std::to_string(o.updates) + " --rounds " +
-                            std::to_string(o.rounds) + " 2>&1";
+    const std::string cmd =
+        shell_quote(o.python) + " " + shell_quote(script) + " --obs-dim " +
+        std::to_string((lstm || cae ? 1 : N + 1) * r.obs_dim) + " --act-dim " + std::to_string(r.act_dim) +
+        " --batch " + std::to_string(r.batch) + (lstm || cae ? " --history " + std::to_string(N) : std::string()) +
+        (cae && !(cfg.algo.cae.action_history && o.algo != "cae_td3_fo") ? " --no-action-history" : "") +
+        (rmf ? " --seq-len " + std::to_string(L) : std::string()) + " --updates " + std::to_string(o.updates) +
+        " --rounds " + std::to_string(o.rounds) + " 2>&1";
     // each script names its own update in its rate line (td3_update.py serves td3 and fw_td3)
     const std::string name = lstm ? "lstm_td3" : rmf ? "rmf" : cae ? "cae_td3" : "td3";
     r.python_updates_per_s = run_python_reference(cmd, name, r.python_line);

@@ -29,10 +29,10 @@ struct FlopTally {
 };
 
 struct MatmulCount {
-  double flops = 0.0;         // everything: aten products + hand-written kernels
-  double custom_flops = 0.0;  // of which hand-written kernels (the CAE attention)
-  std::int64_t products = 0;  // counted product calls (aten ops and kernel passes)
-  std::map<std::string, FlopTally> by_op;  // "aten::mm", "cae attention forward (hand-written)"...
+  double flops = 0.0;                         // everything: aten products + hand-written kernels
+  double custom_flops = 0.0;                  // of which hand-written kernels (the CAE attention)
+  std::int64_t products = 0;                  // counted product calls (aten ops and kernel passes)
+  std::map<std::string, FlopTally> by_op;     // "aten::mm", "cae attention forward (hand-written)"...
   std::map<std::string, FlopTally> by_shape;  // "mm 256x256x256" (m x k x n), "bmm 2x[...]"
   // product-like ops seen that the counter has no formula for (e.g. convolutions): not counted
   std::map<std::string, std::int64_t> uncounted;
@@ -51,8 +51,7 @@ MatmulCount count_matmul_flops(const std::function<void()>& fn);
 // fp32 GFLOP/s of at::mm [m, k] x [k, n] (batch > 1: at::bmm of that many), best of `trials`
 // timed trials (each long enough to time: repeated products into a preallocated output), in
 // the current torch thread setting
-double measure_matmul_gflops(std::int64_t m, std::int64_t k, std::int64_t n, std::int64_t batch = 1,
-                             int trials = 5);
+double measure_matmul_gflops(std::int64_t m, std::int64_t k, std::int64_t n, std::int64_t batch = 1, int trials = 5);
 
 // ---- where an update's time goes, by top-level op ----------------------------------------------
 //
@@ -78,24 +77,24 @@ struct UpdateBenchOptions {
   std::string algo = "td3";
   std::string env = "Hopper-v4";
   std::string obs = "full";
-  int batch = 0;       // 0: the algorithm's default
-  int updates = 200;   // per round
+  int batch = 0;      // 0: the algorithm's default
+  int updates = 200;  // per round
   int rounds = 5;
-  std::string python;  // interpreter for the reference ("" = skip)
-  std::string script_dir;  // scripts/bench
+  std::string python;             // interpreter for the reference ("" = skip)
+  std::string script_dir;         // scripts/bench
   std::vector<std::string> sets;  // config overrides (--set)
-  bool breakdown = false;  // also time `updates` updates by top-level op (OpBreakdown)
+  bool breakdown = false;         // also time `updates` updates by top-level op (OpBreakdown)
 };
 
 struct UpdateBenchResult {
-  double updates_per_s = 0.0;        // sample + update, median over rounds
-  double update_only_per_s = 0.0;    // update alone
-  double sample_us = 0.0;            // one batch
-  double python_updates_per_s = 0.0; // 0 when not run
+  double updates_per_s = 0.0;         // sample + update, median over rounds
+  double update_only_per_s = 0.0;     // update alone
+  double sample_us = 0.0;             // one batch
+  double python_updates_per_s = 0.0;  // 0 when not run
   std::string python_line;
-  std::string python_note;           // why no Python reference ran, when it was asked for
+  std::string python_note;  // why no Python reference ran, when it was asked for
   int batch = 0, obs_dim = 0, act_dim = 0, history = 0;
-  int critic_threads = 1;  // train.critic_threads of the benchmarked config
+  int critic_threads = 1;             // train.critic_threads of the benchmarked config
   std::vector<double> warmup_losses;  // critic losses of the 20 seeded warm-up updates
 
   // matrix products of the last `counted_updates` warm-up updates (a whole number of

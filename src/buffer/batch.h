@@ -9,17 +9,17 @@
 namespace caerl::buffer {
 
 struct Batch {
-  int batch = 0;    // B
-  int window = 0;   // W = N + 1
+  int batch = 0;   // B
+  int window = 0;  // W = N + 1
   int obs_dim = 0;
   int act_dim = 0;
-  std::vector<float> obs;        // [B, W, obs_dim]  o_{t-N..t}; zeros where mask is 0
-  std::vector<float> act;        // [B, W, act_dim]  a_{t-N..t}; a_t is the action taken
-  std::vector<float> mask;       // [B, W]           1 where the window position is real
-  std::vector<float> reward;     // [B]              r_t
-  std::vector<float> done;       // [B]              1 if the step terminated (no bootstrap)
-  std::vector<float> next_obs;   // [B, W, obs_dim]  o_{t-N+1..t+1}
-  std::vector<float> next_mask;  // [B, W]
+  std::vector<float> obs;           // [B, W, obs_dim]  o_{t-N..t}; zeros where mask is 0
+  std::vector<float> act;           // [B, W, act_dim]  a_{t-N..t}; a_t is the action taken
+  std::vector<float> mask;          // [B, W]           1 where the window position is real
+  std::vector<float> reward;        // [B]              r_t
+  std::vector<float> done;          // [B]              1 if the step terminated (no bootstrap)
+  std::vector<float> next_obs;      // [B, W, obs_dim]  o_{t-N+1..t+1}
+  std::vector<float> next_mask;     // [B, W]
   std::vector<std::int64_t> index;  // [B] global step index of each sample (tests, debugging)
 
   void resize(int b, int w, int od, int ad) {
@@ -46,14 +46,14 @@ struct SequenceBatch {
   int length = 0;  // L
   int obs_dim = 0;
   int act_dim = 0;
-  std::vector<float> obs;       // [B, L, obs_dim]
-  std::vector<float> next_obs;  // [B, L, obs_dim]
-  std::vector<float> act;       // [B, L, act_dim]
-  std::vector<float> prev_act;  // [B, L, act_dim]  a_{k-1}, zeros at the subsequence's first step
-  std::vector<float> reward;    // [B, L]
+  std::vector<float> obs;          // [B, L, obs_dim]
+  std::vector<float> next_obs;     // [B, L, obs_dim]
+  std::vector<float> act;          // [B, L, act_dim]
+  std::vector<float> prev_act;     // [B, L, act_dim]  a_{k-1}, zeros at the subsequence's first step
+  std::vector<float> reward;       // [B, L]
   std::vector<float> prev_reward;  // [B, L]
-  std::vector<float> done;      // [B, L]
-  std::vector<float> mask;      // [B, L]  1 for real steps, 0 past the episode's end
+  std::vector<float> done;         // [B, L]
+  std::vector<float> mask;         // [B, L]  1 for real steps, 0 past the episode's end
 };
 
 }  // namespace caerl::buffer

@@ -1,13 +1,12 @@
 #include "buffer/replay_buffer.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstring>
-#include <new>
-#include <string>
 #include <istream>
+#include <new>
 #include <ostream>
+#include <string>
+#include <unistd.h>
 
 #include "core/error.h"
 
@@ -36,18 +35,17 @@ std::int64_t slots_for(std::int64_t capacity) {
 }  // namespace
 
 ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, std::int64_t capacity)
-    : obs_dim_(obs_dim),
-      act_dim_(act_dim),
-      capacity_(capacity),
-      slots_(slots_for(capacity)) {
+    : obs_dim_(obs_dim), act_dim_(act_dim), capacity_(capacity), slots_(slots_for(capacity)) {
   CAERL_CHECK(obs_dim > 0 && act_dim > 0, "replay buffer: dimensions must be positive");
   // what it will take, before taking it: a capacity typo should be an error naming the key, not
   // std::bad_alloc (or the machine swapping)
   const double need = storage_bytes(slots_, obs_dim_, act_dim_);
   const double ram = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
   CAERL_CHECK(ram <= 0 || need <= ram, "buffer.capacity ", capacity, ": the replay buffer would need ",
-              need / (1 << 30), " GiB (", obs_dim_, " + ", act_dim_, " floats per step), more than this "
-              "machine's ", ram / (1 << 30), " GiB of memory");
+              need / (1 << 30), " GiB (", obs_dim_, " + ", act_dim_,
+              " floats per step), more than this "
+              "machine's ",
+              ram / (1 << 30), " GiB of memory");
   const auto n = static_cast<std::size_t>(slots_);
   try {
     obs_.assign(n * static_cast<std::size_t>(obs_dim_), 0.0f);
@@ -61,17 +59,14 @@ ReplayBuffer::ReplayBuffer(int obs_dim, int act_dim, std::int64_t capacity)
   }
 }
 
-std::size_t ReplayBuffer::bytes() const {
-  return static_cast<std::size_t>(storage_bytes(slots_, obs_dim_, act_dim_));
-}
+std::size_t ReplayBuffer::bytes() const { return static_cast<std::size_t>(storage_bytes(slots_, obs_dim_, act_dim_)); }
 
 std::int64_t ReplayBuffer::size() const { return stored_; }
 
 void ReplayBuffer::write_obs(std::int64_t g, const float* obs, std::int32_t t_in_episode) {
   const std::size_t s = slot(g);
   if (flags_[s] & kHasStep) --stored_;  // overwriting the oldest step of the ring
-  std::memcpy(&obs_[s * static_cast<std::size_t>(obs_dim_)], obs,
-              sizeof(float) * static_cast<std::size_t>(obs_dim_));
+  std::memcpy(&obs_[s * static_cast<std::size_t>(obs_dim_)], obs, sizeof(float) * static_cast<std::size_t>(obs_dim_));
   flags_[s] = 0;
   t_in_ep_[s] = t_in_episode;
 }
@@ -82,16 +77,14 @@ void ReplayBuffer::start_episode(const float* obs0) {
   in_episode_ = true;
 }
 
-void ReplayBuffer::add_step(const float* action, float reward, bool terminated, bool truncated,
-                            const float* next_obs) {
+void ReplayBuffer::add_step(const float* action, float reward, bool terminated, bool truncated, const float* next_obs) {
   CAERL_CHECK(in_episode_, "replay buffer: add_step() without start_episode()");
   const std::int64_t g = head_ - 1;  // the slot holding the current observation
   const std::size_t s = slot(g);
   std::memcpy(&act_[s * static_cast<std::size_t>(act_dim_)], action,
               sizeof(float) * static_cast<std::size_t>(act_dim_));
   reward_[s] = reward;
-  flags_[s] = static_cast<std::uint8_t>(kHasStep | (terminated ? kTerminated : 0) |
-                                        (truncated ? kTruncated : 0));
+  flags_[s] = static_cast<std::uint8_t>(kHasStep | (terminated ? kTerminated : 0) | (truncated ? kTruncated : 0));
   write_obs(head_, next_obs, t_in_ep_[s] + 1);
   ++head_;
   ++steps_;
@@ -129,8 +122,8 @@ void ReplayBuffer::sample(int batch, int history, EpisodeStart mode, Rng& rng, B
     std::int64_t g;
     int h;
     do {
-      CAERL_CHECK(++tries <= max_tries, "replay buffer: no sampleable window with history ", history,
-                  " (", size(), " steps stored; with random_prefix, episodes must be longer than N)");
+      CAERL_CHECK(++tries <= max_tries, "replay buffer: no sampleable window with history ", history, " (", size(),
+                  " steps stored; with random_prefix, episodes must be longer than N)");
       g = lo + static_cast<std::int64_t>(rng.below(static_cast<std::uint64_t>(n)));
       h = available_history(g, history, mode);
     } while (h < 0);
@@ -239,8 +232,8 @@ T get(std::istream& is) {
 
 // writes/reads the ring range [lo, hi) of an array with `width` elements per slot
 template <class T>
-void put_range(std::ostream& os, const std::vector<T>& a, std::size_t width, std::int64_t lo,
-               std::int64_t hi, std::int64_t slots) {
+void put_range(std::ostream& os, const std::vector<T>& a, std::size_t width, std::int64_t lo, std::int64_t hi,
+               std::int64_t slots) {
   for (std::int64_t g = lo; g < hi;) {
     const std::int64_t s = g % slots;
     const std::int64_t run = std::min(hi - g, slots - s);
@@ -250,8 +243,8 @@ void put_range(std::ostream& os, const std::vector<T>& a, std::size_t width, std
   }
 }
 template <class T>
-void get_range(std::istream& is, std::vector<T>& a, std::size_t width, std::int64_t lo,
-               std::int64_t hi, std::int64_t slots) {
+void get_range(std::istream& is, std::vector<T>& a, std::size_t width, std::int64_t lo, std::int64_t hi,
+               std::int64_t slots) {
   for (std::int64_t g = lo; g < hi;) {
     const std::int64_t s = g % slots;
     const std::int64_t run = std::min(hi - g, slots - s);
@@ -290,16 +283,15 @@ void ReplayBuffer::load(std::istream& is) {
   CAERL_CHECK(get<std::uint32_t>(is) == kVersion, "replay buffer: unsupported format version");
   const int od = get<int>(is), ad = get<int>(is);
   const auto cap = get<std::int64_t>(is);
-  CAERL_CHECK(od == obs_dim_ && ad == act_dim_ && cap == capacity_,
-              "replay buffer: checkpoint holds obs_dim ", od, ", act_dim ", ad, ", capacity ", cap,
-              "; this run has ", obs_dim_, ", ", act_dim_, ", ", capacity_);
+  CAERL_CHECK(od == obs_dim_ && ad == act_dim_ && cap == capacity_, "replay buffer: checkpoint holds obs_dim ", od,
+              ", act_dim ", ad, ", capacity ", cap, "; this run has ", obs_dim_, ", ", act_dim_, ", ", capacity_);
   head_ = get<std::int64_t>(is);
   steps_ = get<std::int64_t>(is);
   stored_ = get<std::int64_t>(is);
   in_episode_ = get<std::uint8_t>(is) != 0;
   CAERL_CHECK(head_ >= 0 && steps_ >= 0 && stored_ >= 0 && stored_ <= head_ && stored_ <= slots_ && steps_ <= head_,
-              "replay buffer: inconsistent counters in the checkpoint (head ", head_, ", steps ", steps_,
-              ", stored ", stored_, ", ", slots_, " slots)");
+              "replay buffer: inconsistent counters in the checkpoint (head ", head_, ", steps ", steps_, ", stored ",
+              stored_, ", ", slots_, " slots)");
   const std::int64_t lo = oldest();
   get_range(is, obs_, static_cast<std::size_t>(obs_dim_), lo, head_, slots_);
   get_range(is, act_, static_cast<std::size_t>(act_dim_), lo, head_, slots_);

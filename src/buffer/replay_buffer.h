@@ -43,8 +43,7 @@ class ReplayBuffer {
   // begins an episode with its first observation
   void start_episode(const float* obs0);
   // the step from the current observation: a_t, r_t, flags, then o_{t+1}
-  void add_step(const float* action, float reward, bool terminated, bool truncated,
-                const float* next_obs);
+  void add_step(const float* action, float reward, bool terminated, bool truncated, const float* next_obs);
 
   // uniform over the sampleable steps; N = history (window W = N + 1)
   void sample(int batch, int history, EpisodeStart mode, Rng& rng, Batch& out) const;
@@ -73,14 +72,14 @@ class ReplayBuffer {
 
   int obs_dim_, act_dim_;
   std::int64_t capacity_, slots_;
-  std::vector<float> obs_;      // [slots, obs_dim]
-  std::vector<float> act_;      // [slots, act_dim]
-  std::vector<float> reward_;   // [slots]
-  std::vector<std::uint8_t> flags_;      // [slots]
-  std::vector<std::int32_t> t_in_ep_;    // [slots]
-  std::int64_t head_ = 0;       // next global slot to write
-  std::int64_t steps_ = 0;      // steps ever added
-  std::int64_t stored_ = 0;     // steps in the ring now
+  std::vector<float> obs_;             // [slots, obs_dim]
+  std::vector<float> act_;             // [slots, act_dim]
+  std::vector<float> reward_;          // [slots]
+  std::vector<std::uint8_t> flags_;    // [slots]
+  std::vector<std::int32_t> t_in_ep_;  // [slots]
+  std::int64_t head_ = 0;              // next global slot to write
+  std::int64_t steps_ = 0;             // steps ever added
+  std::int64_t stored_ = 0;            // steps in the ring now
   bool in_episode_ = false;
 };
 

@@ -1,7 +1,4 @@
 // `caerl bench ...`: benchmarks that report ratios measured side by side in one run.
-#include <CLI/CLI.hpp>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,8 +6,11 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <unistd.h>
 #include <utility>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "algos/ids.h"
 #include "algos/torch_runtime.h"
@@ -38,21 +38,19 @@ struct EnvBenchArgs {
 
 void run_env_bench(const EnvBenchArgs& a) {
   const std::vector<std::string> ids = a.env_id.empty() ? envs::env_ids() : std::vector{a.env_id};
-  std::printf("env steps per round: %ld, rounds: %d (fastest round reported), random actions\n",
-              a.steps, a.rounds);
-  std::printf("%-20s %6s %14s %14s %14s %16s %9s\n", "env", "frames", "env steps/s",
-              "agent steps/s", "raw steps/s", "raw mj_step/s", "overhead");
+  std::printf("env steps per round: %ld, rounds: %d (fastest round reported), random actions\n", a.steps, a.rounds);
+  std::printf("%-20s %6s %14s %14s %14s %16s %9s\n", "env", "frames", "env steps/s", "agent steps/s", "raw steps/s",
+              "raw mj_step/s", "overhead");
   std::vector<bench::EnvBenchResult> results;
   for (const auto& id : ids) {
     const auto r = bench::bench_env(id, a.steps, a.rounds, a.seed);
     results.push_back(r);
     if (r.frame_skip > 0) {
-      std::printf("%-20s %6d %14.0f %14.0f %14.0f %16.0f %8.3fx\n", r.id.c_str(), r.frame_skip,
-                  r.env_steps_per_s, r.agent_steps_per_s, r.raw_env_steps_per_s, r.mj_steps_per_s,
-                  r.overhead);
+      std::printf("%-20s %6d %14.0f %14.0f %14.0f %16.0f %8.3fx\n", r.id.c_str(), r.frame_skip, r.env_steps_per_s,
+                  r.agent_steps_per_s, r.raw_env_steps_per_s, r.mj_steps_per_s, r.overhead);
     } else {
-      std::printf("%-20s %6s %14.0f %14.0f %14s %16s %9s\n", r.id.c_str(), "-", r.env_steps_per_s,
-                  r.agent_steps_per_s, "-", "-", "n/a");
+      std::printf("%-20s %6s %14.0f %14.0f %14s %16s %9s\n", r.id.c_str(), "-", r.env_steps_per_s, r.agent_steps_per_s,
+                  "-", "-", "n/a");
     }
     std::fflush(stdout);
   }
@@ -103,9 +101,10 @@ UnsetRun run_unset_child(const bench::UpdateBenchOptions& o) {
 // measured matmul rate (105.2 GFLOP/s, 1024^3 sgemm, 1 thread; 256x256x256: 88.1 GFLOP/s)"
 void print_achieved(const char* indent, double gflop, double updates_per_s, double mm_1024, double mm_256) {
   const double achieved = gflop * updates_per_s;
-  std::printf("%smatrix products: %.3f GFLOP per update (counted) -> %.1f GFLOP/s achieved = %.0f%% of the "
-              "measured matmul rate (%.1f GFLOP/s, 1024^3 sgemm, 1 thread; 256x256x256: %.1f GFLOP/s)\n",
-              indent, gflop, achieved, mm_1024 > 0 ? 100.0 * achieved / mm_1024 : 0.0, mm_1024, mm_256);
+  std::printf(
+      "%smatrix products: %.3f GFLOP per update (counted) -> %.1f GFLOP/s achieved = %.0f%% of the "
+      "measured matmul rate (%.1f GFLOP/s, 1024^3 sgemm, 1 thread; 256x256x256: %.1f GFLOP/s)\n",
+      indent, gflop, achieved, mm_1024 > 0 ? 100.0 * achieved / mm_1024 : 0.0, mm_1024, mm_256);
 }
 
 // what the count consists of: per op, the hand-written kernels, the largest shape
@@ -124,9 +123,10 @@ void print_count(const bench::UpdateBenchResult& r) {
   }
   std::printf("\n");
   if (c.custom_flops > 0) {
-    std::printf("  of which %.3f GFLOP in the hand-written attention kernel (nets/attention_kernels.cpp, no aten op: "
-                "4*B*L^2*C forward, 8*B*L^2*C backward, added explicitly)\n",
-                c.custom_flops * per / 1e9);
+    std::printf(
+        "  of which %.3f GFLOP in the hand-written attention kernel (nets/attention_kernels.cpp, no aten op: "
+        "4*B*L^2*C forward, 8*B*L^2*C backward, added explicitly)\n",
+        c.custom_flops * per / 1e9);
   }
   if (!c.top_shape.empty()) {
     std::printf("  largest product shape: %s (m x k x n), %.0f%% of the FLOPs; sgemm at that shape: %.1f GFLOP/s\n",
@@ -146,9 +146,10 @@ void print_count(const bench::UpdateBenchResult& r) {
 // 1024^3 sgemm 107.3 GFLOP/s; oneDNN/BLAS 1.52x"
 void print_blas(const char* indent, double onednn_rate, double blas_rate, double blas_mm) {
   if (blas_rate <= 0) return;
-  std::printf("%sthe same update on LibTorch's BLAS route (CAERL_GEMM=blas), this process: %.1f updates/s, "
-              "1024^3 sgemm %.1f GFLOP/s; oneDNN / BLAS: %.2fx\n",
-              indent, blas_rate, blas_mm, onednn_rate / blas_rate);
+  std::printf(
+      "%sthe same update on LibTorch's BLAS route (CAERL_GEMM=blas), this process: %.1f updates/s, "
+      "1024^3 sgemm %.1f GFLOP/s; oneDNN / BLAS: %.2fx\n",
+      indent, blas_rate, blas_mm, onednn_rate / blas_rate);
 }
 
 // the outermost scopes by time, per update, and what is left between them
@@ -158,9 +159,10 @@ void print_breakdown(const bench::OpBreakdown& b) {
   std::sort(ops.begin(), ops.end(), [](const auto& x, const auto& y) { return x.second.seconds > y.second.seconds; });
   double in_ops = 0.0;
   for (const auto& [name, t] : ops) in_ops += t.seconds;
-  std::printf("where an update's time goes (%d updates, sample included, timed by outermost op: forward ops, "
-              "autograd nodes with the ops inside them; the timer adds ~1 us per op): %.2f ms per update\n",
-              b.updates, b.total_s * per);
+  std::printf(
+      "where an update's time goes (%d updates, sample included, timed by outermost op: forward ops, "
+      "autograd nodes with the ops inside them; the timer adds ~1 us per op): %.2f ms per update\n",
+      b.updates, b.total_s * per);
   std::printf("| op or autograd node | calls per update | ms per update | share |\n|---|---|---|---|\n");
   const std::size_t shown = std::min<std::size_t>(ops.size(), 30);
   double rest = 0.0;
@@ -187,10 +189,10 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
   const auto r = bench::bench_update(o);
   if (fingerprint) {
     std::printf("fingerprint-blas %.3f %.3f\n", r.blas_updates_per_s, r.blas_mm_1024_gflops);
-    std::printf("fingerprint-rate %.3f\nfingerprint-python %.3f\nfingerprint-flops %.17g\n"
-                "fingerprint-matmul %.3f %.3f\nfingerprint-losses",
-                r.updates_per_s, r.python_updates_per_s, r.gflop_per_update(), r.mm_1024_gflops,
-                r.mm_256_gflops);
+    std::printf(
+        "fingerprint-rate %.3f\nfingerprint-python %.3f\nfingerprint-flops %.17g\n"
+        "fingerprint-matmul %.3f %.3f\nfingerprint-losses",
+        r.updates_per_s, r.python_updates_per_s, r.gflop_per_update(), r.mm_1024_gflops, r.mm_256_gflops);
     for (double l : r.warmup_losses) std::printf(" %.17g", l);
     std::printf("\n");
     return;
@@ -198,10 +200,10 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
   std::printf("BLAS: %s\n", algos::blas_library().c_str());
   std::printf("GEMM: %s\n", r.gemm.c_str());
   std::printf("%s on %s (%s): obs %d, act %d, history N = %d, batch %d, %d rounds of %d updates, 1 thread%s\n",
-              o.algo.c_str(), o.env.c_str(), o.obs.c_str(), r.obs_dim, r.act_dim, r.history, r.batch,
-              o.rounds, o.updates, r.critic_threads > 1 ? " (the twin critics on 2: train.critic_threads)" : "");
-  std::printf("caerl %s: %.1f updates/s (sample + update; update alone %.1f/s)\n", o.algo.c_str(),
-              r.updates_per_s, r.update_only_per_s);
+              o.algo.c_str(), o.env.c_str(), o.obs.c_str(), r.obs_dim, r.act_dim, r.history, r.batch, o.rounds,
+              o.updates, r.critic_threads > 1 ? " (the twin critics on 2: train.critic_threads)" : "");
+  std::printf("caerl %s: %.1f updates/s (sample + update; update alone %.1f/s)\n", o.algo.c_str(), r.updates_per_s,
+              r.update_only_per_s);
   const double update_us = 1e6 / r.update_only_per_s;
   std::printf("sampling: %.1f us per batch = %.2f%% of one update (%.0f us)\n", r.sample_us,
               100.0 * r.sample_us / update_us, update_us);
@@ -225,14 +227,14 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
     const UnsetRun u = run_unset_child(o);
     double worst = u.losses.size() == r.warmup_losses.size() ? 0.0 : 1.0;
     for (std::size_t i = 0; i < u.losses.size() && i < r.warmup_losses.size(); ++i) {
-      worst = std::max(worst, std::abs(u.losses[i] - r.warmup_losses[i]) /
-                                  std::max(1e-12, std::abs(r.warmup_losses[i])));
+      worst =
+          std::max(worst, std::abs(u.losses[i] - r.warmup_losses[i]) / std::max(1e-12, std::abs(r.warmup_losses[i])));
     }
     std::printf("with OPENBLAS_CORETYPE=%s OPENBLAS_L2_SIZE=%s unset (second measurement, this command):\n",
                 core ? core : "", l2 ? l2 : "");
     if (worst < 1e-3 && u.updates_per_s > 0) {
-      std::printf("  numerics agree (max relative difference of %zu warm-up critic losses: %.2g)\n",
-                  u.losses.size(), worst);
+      std::printf("  numerics agree (max relative difference of %zu warm-up critic losses: %.2g)\n", u.losses.size(),
+                  worst);
       std::printf("  caerl %s: %.1f updates/s\n", o.algo.c_str(), u.updates_per_s);
       print_achieved("  ", u.gflop_per_update, u.updates_per_s, u.mm_1024, u.mm_256);
       print_blas("  ", u.updates_per_s, u.blas_updates_per_s, u.blas_mm_1024);
@@ -253,8 +255,7 @@ void add_bench_command(CLI::App& app) {
   bench->require_subcommand(1);
 
   auto a = std::make_shared<EnvBenchArgs>();
-  auto* env = bench->add_subcommand(
-      "env", "Env steps/s against the raw mj_step calls of the same trajectory");
+  auto* env = bench->add_subcommand("env", "Env steps/s against the raw mj_step calls of the same trajectory");
   env->add_option("--env", a->env_id, "Environment id (default: all)")->check(one_of(envs::env_ids()));
   env->add_option("--steps", a->steps, "Env steps per round")->capture_default_str()->check(positive_integer());
   env->add_option("--rounds", a->rounds, "Timed rounds per side")->capture_default_str()->check(positive_integer());
@@ -266,13 +267,14 @@ void add_bench_command(CLI::App& app) {
   auto* buf = bench->add_subcommand("buffer", "Resident memory of a full replay buffer and window sampling cost");
   buf->add_option("--steps", *steps, "Steps stored")->capture_default_str()->check(positive_integer());
   buf->add_option("--dims", *dims, "obs_dim act_dim (default: Ant-v4 full observation)")
-      ->expected(2)->capture_default_str();
+      ->expected(2)
+      ->capture_default_str();
   buf->callback([steps, dims] {
     const auto r = bench::bench_buffer(*steps, (*dims)[0], (*dims)[1], {0, 3, 5, 64}, 256);
-    std::printf("replay buffer: %lld steps of obs %d + act %d float32\n", static_cast<long long>(r.steps),
-                r.obs_dim, r.act_dim);
-    std::printf("allocated %.1f MB; resident %.1f MB before, %.1f MB after filling (+%.1f MB)\n",
-                r.allocated_mb, r.rss_before_mb, r.rss_after_mb, r.rss_after_mb - r.rss_before_mb);
+    std::printf("replay buffer: %lld steps of obs %d + act %d float32\n", static_cast<long long>(r.steps), r.obs_dim,
+                r.act_dim);
+    std::printf("allocated %.1f MB; resident %.1f MB before, %.1f MB after filling (+%.1f MB)\n", r.allocated_mb,
+                r.rss_before_mb, r.rss_after_mb, r.rss_after_mb - r.rss_before_mb);
     for (const auto& s : r.samples) {
       std::printf("sample batch 256, history N = %d: %.1f us\n", s.history, s.us_per_batch);
     }
@@ -280,19 +282,24 @@ void add_bench_command(CLI::App& app) {
 
   auto reps = std::make_shared<int>(10), rounds = std::make_shared<int>(5);
   auto* mod = bench->add_subcommand(
-      "modules", "The hand-written attention, LSTM and GRU against torch::nn's, forward + backward at the algorithms' sizes");
-  mod->add_option("--reps", *reps, "Forward + backward passes per timed round")->capture_default_str()->check(positive_integer());
+      "modules",
+      "The hand-written attention, LSTM and GRU against torch::nn's, forward + backward at the algorithms' sizes");
+  mod->add_option("--reps", *reps, "Forward + backward passes per timed round")
+      ->capture_default_str()
+      ->check(positive_integer());
   mod->add_option("--rounds", *rounds, "Rounds, stock and ours alternating (median reported)")
       ->capture_default_str()
       ->check(positive_integer());
   mod->callback([reps, rounds] {
     algos::set_torch_threads(1);
     std::printf("BLAS: %s\nGEMM: %s\n", algos::blas_library().c_str(), gemm::describe().c_str());
-    std::printf("forward + backward of a random linear functional of the output, same weights and inputs, 1 thread; "
-                "median of %d rounds of %d\n\n",
-                *rounds, *reps);
-    std::printf("| module | sizes | torch::nn (ms) | caerl (ms) | speed-up | max output diff | max input-gradient diff |\n"
-                "|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "forward + backward of a random linear functional of the output, same weights and inputs, 1 thread; "
+        "median of %d rounds of %d\n\n",
+        *rounds, *reps);
+    std::printf(
+        "| module | sizes | torch::nn (ms) | caerl (ms) | speed-up | max output diff | max input-gradient diff |\n"
+        "|---|---|---|---|---|---|---|\n");
     std::string disagree;
     for (const auto& r : bench::bench_modules(*reps, *rounds)) {
       std::printf("| %s | %s | %.3f | %.3f | %.2fx | %.1e | %.1e |\n", r.module.c_str(), r.shape.c_str(), r.stock_ms,
@@ -313,18 +320,19 @@ void add_bench_command(CLI::App& app) {
       ->check(one_of(envs::env_ids()));
   upd->add_option("--obs", u->obs, "Observation model")->capture_default_str()->check(observation_model());
   upd->add_option("--batch", u->batch, "Batch size (default: the algorithm's)")->check(positive_integer());
-  upd->add_option("--set", u->sets, "Config override for the algorithm, e.g. --set algo.cae.channels=16 (the Python reference "
+  upd->add_option("--set", u->sets,
+                  "Config override for the algorithm, e.g. --set algo.cae.channels=16 (the Python reference "
                   "mirrors only algo.history, algo.rmf.seq_len, algo.cae.action_history and train.batch_size; "
                   "with any other key it is skipped)")
       ->allow_extra_args(false);
   upd->add_option("--updates", u->updates, "Updates per round")->capture_default_str()->check(positive_integer());
   upd->add_option("--rounds", u->rounds, "Rounds (median reported)")->capture_default_str()->check(positive_integer());
-  upd->add_option("--python", u->python, "Python interpreter with torch for the reference ('' = skip)")->capture_default_str();
+  upd->add_option("--python", u->python, "Python interpreter with torch for the reference ('' = skip)")
+      ->capture_default_str();
   upd->add_flag("--breakdown", u->breakdown,
                 "Also time --updates updates by outermost op and autograd node, and print where the time goes");
   auto fingerprint = std::make_shared<bool>(false);
-  upd->add_flag("--fingerprint", *fingerprint, "Machine-readable rate and warm-up losses (internal)")
-      ->group("");
+  upd->add_flag("--fingerprint", *fingerprint, "Machine-readable rate and warm-up losses (internal)")->group("");
   upd->callback([u, fingerprint] { run_update_bench(*u, *fingerprint); });
 }
 

@@ -1,13 +1,13 @@
 // caerl: the command line. Subcommands live in cli/*.cpp; errors become one line on stderr.
-#include <malloc.h>
-#include <spdlog/spdlog.h>
-
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <malloc.h>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
 
 #include "cli/commands.h"
 #include "core/error.h"

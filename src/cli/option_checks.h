@@ -10,9 +10,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -65,14 +65,12 @@ CLI::Validator integer_check(Ok ok, const std::string& expected, const std::stri
 
 // an integer >= 1
 inline CLI::Validator positive_integer() {
-  return checks_detail::integer_check([](std::int64_t v) { return v >= 1; }, "a positive integer",
-                                      "POSITIVE");
+  return checks_detail::integer_check([](std::int64_t v) { return v >= 1; }, "a positive integer", "POSITIVE");
 }
 
 // an integer >= 0
 inline CLI::Validator non_negative_integer() {
-  return checks_detail::integer_check([](std::int64_t v) { return v >= 0; }, "an integer >= 0",
-                                      "NONNEGATIVE");
+  return checks_detail::integer_check([](std::int64_t v) { return v >= 0; }, "an integer >= 0", "NONNEGATIVE");
 }
 
 // a seed: an integer in [0, 2^63 - 1], the range of the config's `seed`
@@ -96,8 +94,7 @@ inline CLI::Validator positive_number() {
 
 // a finite number in [lo, hi] (NaN rejected)
 inline CLI::Validator number_in(double lo, double hi) {
-  const std::string range =
-      "[" + checks_detail::bound_text(lo) + ", " + checks_detail::bound_text(hi) + "]";
+  const std::string range = "[" + checks_detail::bound_text(lo) + ", " + checks_detail::bound_text(hi) + "]";
   return CLI::Validator(
       [lo, hi, range](std::string& s) -> std::string {
         double v = 0.0;

@@ -1,9 +1,10 @@
 // `caerl params` and `caerl algos`: parameter counts under the CAE-TD3 paper's Table 3 rule.
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "algos/algorithm.h"
 #include "algos/ids.h"
@@ -55,18 +56,17 @@ config::RunConfig row_config(const ParamsArgs& a, const std::string& id) {
   const auto cfg = config::parse_run_config_string("", "params", sets);
   if (cfg.algo.name != id) {
     throw Error(sets_writing(a.sets, "algo.name"),
-                a.algo.empty()
-                    ? "algo.name " + cfg.algo.name + ": choose the algorithm with --algo " + cfg.algo.name +
-                          " (without --algo, params lists every algorithm)"
-                    : "algo.name " + cfg.algo.name + " conflicts with --algo " + id +
-                          "; choose the algorithm with --algo only");
+                a.algo.empty() ? "algo.name " + cfg.algo.name + ": choose the algorithm with --algo " + cfg.algo.name +
+                                     " (without --algo, params lists every algorithm)"
+                               : "algo.name " + cfg.algo.name + " conflicts with --algo " + id +
+                                     "; choose the algorithm with --algo only");
   }
   const auto check = [&](const std::string& key, const std::string& got, const std::string& option,
                          const std::string& want, bool given) {
     if (got == want) return;
     throw Error(sets_writing(a.sets, key), key + " " + got + " conflicts with " + option + " " + want +
-                                               (given ? "" : " (the default)") + "; choose it with " + option +
-                                               " " + got + " instead");
+                                               (given ? "" : " (the default)") + "; choose it with " + option + " " +
+                                               got + " instead");
   };
   check("env.id", cfg.env.id, "--env", a.env, a.env_given);
   check("env.obs", cfg.env.obs, "--obs", a.obs, a.obs_given);
@@ -86,21 +86,22 @@ void run_params(const ParamsArgs& a) {
     const long paper = paper_count(id);
     char paper_text[32] = "-";
     if (paper > 0 && a.env == "Hopper-v4" && a.obs == "position") {
-      std::snprintf(paper_text, sizeof paper_text, "%ld (%+.1f%%)", paper,
-                    100.0 * (static_cast<double>(p.paper_rule) - static_cast<double>(paper)) / static_cast<double>(paper));
+      std::snprintf(
+          paper_text, sizeof paper_text, "%ld (%+.1f%%)", paper,
+          100.0 * (static_cast<double>(p.paper_rule) - static_cast<double>(paper)) / static_cast<double>(paper));
     }
     char row[160];
     std::snprintf(row, sizeof row, "%-12s %8d %14lld %14lld %12s\n", id.c_str(), algo->history(),
                   static_cast<long long>(p.paper_rule), static_cast<long long>(p.total), paper_text);
     rows.push_back(row);
   }
-  std::printf("%s, observation '%s' (%d dims), action %d dims\n", a.env.c_str(), a.obs.c_str(),
-              model.dim(), spec.act_dim);
-  std::printf("%-12s %8s %14s %14s %12s\n", "algorithm", "history", "paper rule", "actor+critics",
-              "paper (T3)");
+  std::printf("%s, observation '%s' (%d dims), action %d dims\n", a.env.c_str(), a.obs.c_str(), model.dim(),
+              spec.act_dim);
+  std::printf("%-12s %8s %14s %14s %12s\n", "algorithm", "history", "paper rule", "actor+critics", "paper (T3)");
   for (const auto& row : rows) std::fputs(row.c_str(), stdout);
-  std::printf("paper rule: actor + one critic (their encoders, MLPs and normalisation layers), "
-              "as in the CAE-TD3 paper's Table 3; actor+critics: actor and both critics (targets not counted)\n");
+  std::printf(
+      "paper rule: actor + one critic (their encoders, MLPs and normalisation layers), "
+      "as in the CAE-TD3 paper's Table 3; actor+critics: actor and both critics (targets not counted)\n");
 }
 
 }  // namespace

@@ -1,11 +1,12 @@
 // `caerl report RUNS_DIR [--out DIR]`: tables (Markdown, LaTeX), CSV and learning-curve figures.
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <memory>
 #include <string>
+
+#include <CLI/CLI.hpp>
 
 #include "algos/torch_runtime.h"
 #include "cli/commands.h"
@@ -28,21 +29,20 @@ std::string default_plot_script() {
 void add_report_command(CLI::App& app) {
   auto o = std::make_shared<report::ReportOptions>();
   o->plot_script = default_plot_script();
-  auto* cmd = app.add_subcommand(
-      "report", "Paper-style results from run directories: results.md/.tex (mean +- std over seeds "
-                "of the final-20% evaluation return, the paper's values beside), cost table, "
-                "learning-curve PNGs");
-  cmd->add_option("runs_dir", o->runs_dir, "Directory holding run directories (searched recursively)")
-      ->required();
+  auto* cmd = app.add_subcommand("report",
+                                 "Paper-style results from run directories: results.md/.tex (mean +- std over seeds "
+                                 "of the final-20% evaluation return, the paper's values beside), cost table, "
+                                 "learning-curve PNGs");
+  cmd->add_option("runs_dir", o->runs_dir, "Directory holding run directories (searched recursively)")->required();
   cmd->add_option("--out", o->out_dir, "Where the report goes (default: RUNS_DIR/report)")->check(non_empty_path());
-  cmd->add_option("--final-fraction", o->final_fraction,
-                  "Share of the training steps at the end that scores a run")
+  cmd->add_option("--final-fraction", o->final_fraction, "Share of the training steps at the end that scores a run")
       ->check(number_in(0.01, 1.0))
       ->capture_default_str();
   cmd->add_option("--smooth", o->smooth, "Moving average over this many evaluations in the plots")
       ->check(positive_integer())
       ->capture_default_str();
-  cmd->add_flag("--no-plots", [o](std::int64_t) { o->plots = false; }, "Write the tables and CSV only");
+  cmd->add_flag(
+      "--no-plots", [o](std::int64_t) { o->plots = false; }, "Write the tables and CSV only");
   cmd->add_flag("--strict", o->strict,
                 "Exit with status 1 when a run cannot be read (the report of the readable runs is still written; "
                 "default: such runs are listed, on stderr and in results.md, and the exit status is 0)");

@@ -1,5 +1,4 @@
 // `caerl envs` and `caerl rollout`.
-#include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +7,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
 #include "cli/option_checks.h"
@@ -31,12 +32,12 @@ std::string bounds_text(const envs::EnvSpec& s) {
 }
 
 void print_envs() {
-  std::printf("%-20s %5s %9s %9s %4s %10s %8s %6s\n", "id", "full", "position", "velocity", "act",
-              "act bounds", "dt (s)", "limit");
+  std::printf("%-20s %5s %9s %9s %4s %10s %8s %6s\n", "id", "full", "position", "velocity", "act", "act bounds",
+              "dt (s)", "limit");
   for (const auto& id : envs::env_ids()) {
     const envs::EnvSpec& s = envs::env_spec(id);
-    std::printf("%-20s %5d %9d %9d %4d %10s %8g %6d\n", id.c_str(), s.obs_dim, s.position.size,
-                s.velocity.size, s.act_dim, bounds_text(s).c_str(), s.dt, s.max_episode_steps);
+    std::printf("%-20s %5d %9d %9d %4d %10s %8g %6d\n", id.c_str(), s.obs_dim, s.position.size, s.velocity.size,
+                s.act_dim, bounds_text(s).c_str(), s.dt, s.max_episode_steps);
   }
 }
 
@@ -70,8 +71,8 @@ std::vector<std::vector<double>> read_actions(const std::string& path, int act_d
       // the number grammar of every caerl input: decimal, no hex floats (nan and inf are read
       // to be named by the range check)
       CAERL_CHECK(parse_double(f, v), where, ": column ", i + 1, ": '", printable(f), "' is not a decimal number");
-      CAERL_CHECK(std::isfinite(v) && v >= -1.0 && v <= 1.0, where, ": column ", i + 1,
-                  ": action ", f, " is outside [-1, 1]");
+      CAERL_CHECK(std::isfinite(v) && v >= -1.0 && v <= 1.0, where, ": column ", i + 1, ": action ", f,
+                  " is outside [-1, 1]");
       row.push_back(v);
     }
     rows.push_back(std::move(row));
@@ -106,13 +107,11 @@ void run_rollout(const RolloutArgs& a) {
   if (!a.actions_file.empty()) file_actions = read_actions(a.actions_file, na);
   long steps = a.steps;
   if (steps < 0) {
-    steps = file_actions.empty() ? static_cast<long>(agent.env().spec().max_episode_steps) *
-                                       std::max(1, a.episodes)
+    steps = file_actions.empty() ? static_cast<long>(agent.env().spec().max_episode_steps) * std::max(1, a.episodes)
                                  : static_cast<long>(file_actions.size());
   }
-  CAERL_CHECK(file_actions.empty() || steps <= static_cast<long>(file_actions.size()),
-              a.actions_file, ": --steps ", steps, " but the file has only ",
-              file_actions.size(), " action rows");
+  CAERL_CHECK(file_actions.empty() || steps <= static_cast<long>(file_actions.size()), a.actions_file, ": --steps ",
+              steps, " but the file has only ", file_actions.size(), " action rows");
 
   std::error_code same_ec;
   CAERL_CHECK(a.actions_file.empty() || !std::filesystem::equivalent(a.actions_file, a.out, same_ec), a.out,
@@ -156,8 +155,8 @@ void add_envs_command(CLI::App& app) {
 
 void add_rollout_command(CLI::App& app) {
   auto a = std::make_shared<RolloutArgs>();
-  auto* cmd = app.add_subcommand(
-      "rollout", "Step one environment and write t,reward,terminated,truncated,obs_* per step (CSV)");
+  auto* cmd = app.add_subcommand("rollout",
+                                 "Step one environment and write t,reward,terminated,truncated,obs_* per step (CSV)");
   cmd->add_option("--env", a->env_id, "Environment id (see `caerl envs`)")->required();
   cmd->add_option("--obs", a->obs, "Observation model: full|position|velocity[+flicker:P][+noise:S][+missing:P]")
       ->capture_default_str()
@@ -166,8 +165,7 @@ void add_rollout_command(CLI::App& app) {
       ->capture_default_str()
       ->check(seed_integer());
   cmd->add_flag("--no-reset-noise", a->no_reset_noise, "Start from the exact initial state");
-  auto* act = cmd->add_option("--actions", a->actions_file,
-                              "CSV file: row k holds the action at step k, in [-1, 1]");
+  auto* act = cmd->add_option("--actions", a->actions_file, "CSV file: row k holds the action at step k, in [-1, 1]");
   auto* pol = cmd->add_option("--policy", a->policy, "Built-in policy instead of --actions")
                   ->check(CLI::IsMember({"random", "zero"}));
   act->excludes(pol);

@@ -1,5 +1,4 @@
 // `caerl sweep FILE.yaml` (local processes or a Slurm job array) and `caerl sweep status FILE.yaml`.
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <csignal>
@@ -9,6 +8,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
 #include "cli/option_checks.h"
@@ -53,8 +54,7 @@ sweep::Sweep expand(const SweepArgs& a) {
 void print_plan(const sweep::Sweep& s, const std::string& root) {
   std::printf("%s: %zu runs (configs checked) -> %s\n", s.file.c_str(), s.runs.size(), root.c_str());
   for (const auto& r : s.runs) {
-    std::printf("  %-48s %9lld steps  %s\n", r.name.c_str(),
-                static_cast<long long>(r.config.train.total_steps),
+    std::printf("  %-48s %9lld steps  %s\n", r.name.c_str(), static_cast<long long>(r.config.train.total_steps),
                 r.assignments.empty() ? "" : join(r.assignments, " ").c_str());
   }
 }
@@ -68,8 +68,8 @@ void run_sweep(const SweepArgs& a) {
   if (!a.account.empty()) s.slurm.account = a.account;
   s.slurm.extra.insert(s.slurm.extra.end(), a.sbatch_extra.begin(), a.sbatch_extra.end());
   const std::string root = a.out.empty() ? sweep::default_root(s) : a.out;
-  CAERL_CHECK(a.backend == "local" || a.backend == "slurm", "sweep: --backend is local or slurm, got '",
-              a.backend, "'");
+  CAERL_CHECK(a.backend == "local" || a.backend == "slurm", "sweep: --backend is local or slurm, got '", a.backend,
+              "'");
   // before anything is written: configs/ must never hold settings the run directories were not
   // trained with (queued Slurm tasks read them)
   sweep::check_no_conflicts(s, root);
@@ -122,8 +122,8 @@ void sweep_status(const SweepArgs& a) {
     problem += st.back().state == "failed" || st.back().state == "stopped" || st.back().state == "unreadable";
   }
   std::printf("%s -> %s\n%s", s.file.c_str(), root.c_str(), sweep::format_status_table(s, st).c_str());
-  std::printf("%d/%zu done, %d running, %d failed, stopped or unreadable, %zu not finished\n", done,
-              s.runs.size(), running, problem, s.runs.size() - static_cast<std::size_t>(done));
+  std::printf("%d/%zu done, %d running, %d failed, stopped or unreadable, %zu not finished\n", done, s.runs.size(),
+              running, problem, s.runs.size() - static_cast<std::size_t>(done));
   for (const auto& c : conflicts) std::printf("other config: %s\n", c.c_str());
   for (const auto& x : st) {
     if (x.state == "unreadable") std::printf("unreadable: %s\n", x.problem.c_str());
@@ -133,14 +133,17 @@ void sweep_status(const SweepArgs& a) {
 void add_common(CLI::App* cmd, SweepArgs& a) {
   cmd->add_option("--out", a.out, "The sweep's root: one run directory per run (default: runs/<experiment>)")
       ->check(non_empty_path());
-  cmd->add_option("--set", a.sets, "Override a config key in every run, e.g. --set train.total_steps=20000 "
-                                   "(repeatable)")
+  cmd->add_option("--set", a.sets,
+                  "Override a config key in every run, e.g. --set train.total_steps=20000 "
+                  "(repeatable)")
       ->allow_extra_args(false);  // one value per --set: a later FILE.yaml stays positional
-  cmd->add_option("--budget", a.budget, "Scale every run's steps (total, start, eval/checkpoint/log "
-                                        "intervals) by this factor, e.g. 0.01 for a smoke run")
+  cmd->add_option("--budget", a.budget,
+                  "Scale every run's steps (total, start, eval/checkpoint/log "
+                  "intervals) by this factor, e.g. 0.01 for a smoke run")
       ->check(positive_number());
-  cmd->add_option("--only", a.only, "Only the runs whose name matches this shell glob, e.g. "
-                                    "'Pendulum-v1__*__s[012]' (repeatable)")
+  cmd->add_option("--only", a.only,
+                  "Only the runs whose name matches this shell glob, e.g. "
+                  "'Pendulum-v1__*__s[012]' (repeatable)")
       ->allow_extra_args(false);
 }
 
@@ -148,13 +151,14 @@ void add_common(CLI::App* cmd, SweepArgs& a) {
 
 void add_sweep_commands(CLI::App& app) {
   auto a = std::make_shared<SweepArgs>();
-  auto* cmd = app.add_subcommand(
-      "sweep", "Run a sweep file (algorithms x envs x seeds x any keys) as local processes or a "
-               "Slurm job array; re-running resumes (docs/experiments.md)");
+  auto* cmd = app.add_subcommand("sweep",
+                                 "Run a sweep file (algorithms x envs x seeds x any keys) as local processes or a "
+                                 "Slurm job array; re-running resumes (docs/experiments.md)");
   cmd->add_option("file", a->file, "Sweep file (YAML: a run config plus a sweep: section)");
-  cmd->add_option("--jobs,-j", a->jobs, "Runs at a time (local: default as many as the cores hold, a run taking "
-                                        "train.threads x train.critic_threads of them; slurm: "
-                                        "each job array's %N limit, default none)")
+  cmd->add_option("--jobs,-j", a->jobs,
+                  "Runs at a time (local: default as many as the cores hold, a run taking "
+                  "train.threads x train.critic_threads of them; slurm: "
+                  "each job array's %N limit, default none)")
       ->check(non_negative_integer());
   cmd->add_flag("--dry-run", a->dry_run, "Expand and check every run's config, list the runs, run nothing");
   cmd->add_option("--backend", a->backend, "local (child processes) or slurm (sbatch job array)")
@@ -166,23 +170,27 @@ void add_sweep_commands(CLI::App& app) {
   cmd->add_option("--time", a->time, "slurm: time limit per task, e.g. 48:00:00 (overrides sweep.slurm.time)");
   cmd->add_option("--partition", a->partition, "slurm: partition (overrides sweep.slurm.partition)");
   cmd->add_option("--account", a->account, "slurm: account (overrides sweep.slurm.account)");
-  cmd->add_option("--sbatch", a->sbatch_extra, "slurm: one more #SBATCH option, e.g. --sbatch=--qos=long "
-                                               "(repeatable; added to sweep.slurm.extra)");
-  cmd->add_option("--refresh", a->refresh, "Seconds between status tables when output is not a "
-                                           "terminal (state changes are always printed)")
+  cmd->add_option("--sbatch", a->sbatch_extra,
+                  "slurm: one more #SBATCH option, e.g. --sbatch=--qos=long "
+                  "(repeatable; added to sweep.slurm.extra)");
+  cmd->add_option("--refresh", a->refresh,
+                  "Seconds between status tables when output is not a "
+                  "terminal (state changes are always printed)")
       ->check(positive_number());
   add_common(cmd, *a);
 
   auto sa = std::make_shared<SweepArgs>();
-  auto* status = cmd->add_subcommand("status", "Where every run of a sweep stands, read from the run "
-                                               "directories (any backend)");
+  auto* status = cmd->add_subcommand("status",
+                                     "Where every run of a sweep stands, read from the run "
+                                     "directories (any backend)");
   status->add_option("file", sa->file, "Sweep file")->required();
   add_common(status, *sa);
   status->callback([sa] { sweep_status(*sa); });
 
   cmd->callback([a, cmd] {
     if (cmd->got_subcommand("status")) return;
-    CAERL_CHECK(!a->file.empty(), "sweep: give a sweep file (caerl sweep FILE.yaml), or `caerl sweep status FILE.yaml`");
+    CAERL_CHECK(!a->file.empty(),
+                "sweep: give a sweep file (caerl sweep FILE.yaml), or `caerl sweep status FILE.yaml`");
     run_sweep(*a);
   });
 }

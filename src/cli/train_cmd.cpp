@@ -1,24 +1,24 @@
 // `caerl train` and `caerl eval`.
-#include <spdlog/spdlog.h>
-
-#include <CLI/CLI.hpp>
 #include <atomic>
 #include <cstdio>
-#include <filesystem>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
 #include "algos/torch_runtime.h"
-#include "core/gemm.h"
 #include "cli/commands.h"
 #include "cli/option_checks.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
-#include "core/strings.h"
+#include "core/gemm.h"
 #include "core/stop_signal.h"
+#include "core/strings.h"
 #include "sweep/runner.h"
 #include "train/run_lock.h"
 #include "train/trainer.h"
@@ -32,11 +32,12 @@ std::atomic<bool> g_stop{false};
 void check_blas() {
   const std::string lib = algos::blas_library();
   if (gemm::backend() == gemm::Backend::kBlas && algos::blas_is_reference()) {
-    spdlog::warn("BLAS in use is '{}', the reference implementation: training will be ~40x slower. "
-                 "Install libopenblas0-openmp (./scripts/setup.sh does) and select it with "
-                 "update-alternatives --set libblas.so.3-x86_64-linux-gnu "
-                 "/usr/lib/x86_64-linux-gnu/openblas-openmp/libblas.so.3",
-                 lib);
+    spdlog::warn(
+        "BLAS in use is '{}', the reference implementation: training will be ~40x slower. "
+        "Install libopenblas0-openmp (./scripts/setup.sh does) and select it with "
+        "update-alternatives --set libblas.so.3-x86_64-linux-gnu "
+        "/usr/lib/x86_64-linux-gnu/openblas-openmp/libblas.so.3",
+        lib);
   }
 }
 
@@ -62,7 +63,8 @@ void run_train(const TrainArgs& a) {
   // the set-up already means "stop"), so no handler interrupts the computation
   const StopSignal stop_signal(&g_stop);
   // usage errors (exit 2, as CLI11's own)
-  if (a.config.empty() && a.resume.empty()) throw CLI::ValidationError("train", "give CONFIG.yaml, or --resume RUN_DIR");
+  if (a.config.empty() && a.resume.empty())
+    throw CLI::ValidationError("train", "give CONFIG.yaml, or --resume RUN_DIR");
   config::RunConfig cfg;
   train::TrainOptions opts;
   train::RunDirLock run_lock;  // held from the checks below to the end of training
@@ -100,19 +102,22 @@ void run_train(const TrainArgs& a) {
       // for the same run: never over the results of another config (an unreadable config.yaml
       // counts as another) ...
       const std::string conflict = sweep::config_conflict(opts.run_dir, cfg, "command");
-      CAERL_CHECK(conflict.empty(), opts.run_dir, ": holds a run of a different config and no checkpoint; "
-                  "refusing to overwrite it: choose another --out (", conflict, ")");
+      CAERL_CHECK(conflict.empty(), opts.run_dir,
+                  ": holds a run of a different config and no checkpoint; "
+                  "refusing to overwrite it: choose another --out (",
+                  conflict, ")");
       // ... nor over results whose config.yaml is gone ...
       // (a start that failed before its first step, e.g. on a full disk, left at most the
       // header lines: no results, and the same command starts it again)
       const fs::path metrics = fs::path(opts.run_dir) / "metrics.csv";
-      CAERL_CHECK(fs::exists(fs::path(opts.run_dir) / "config.yaml") || !holds_rows(metrics.string()),
-                  metrics.string(), ": results without a config.yaml beside them; refusing to overwrite "
+      CAERL_CHECK(fs::exists(fs::path(opts.run_dir) / "config.yaml") || !holds_rows(metrics.string()), metrics.string(),
+                  ": results without a config.yaml beside them; refusing to overwrite "
                   "them: choose another --out");
       // ... and never over a finished run whose checkpoints were removed, or one whose
       // status.yaml cannot be read
       const sweep::RunStatus st = sweep::read_status(opts.run_dir, cfg.train.total_steps, true);
-      CAERL_CHECK(st.problem.empty(), st.problem, "; refusing to train over this run directory: "
+      CAERL_CHECK(st.problem.empty(), st.problem,
+                  "; refusing to train over this run directory: "
                   "fix or remove status.yaml, or choose another --out");
       CAERL_CHECK(!st.finished(), opts.run_dir,
                   ": holds a finished run (status.yaml) without checkpoints; refusing to train it "
@@ -124,9 +129,9 @@ void run_train(const TrainArgs& a) {
   algos::set_torch_threads(static_cast<int>(cfg.train.threads));
   check_blas();
   const train::TrainResult r = train::train(cfg, opts);
-  if (r.interrupted) throw Error("train: interrupted at step " + std::to_string(r.steps) +
-                                 " (checkpoint written; resume with `caerl train --resume " +
-                                 opts.run_dir + "`)");
+  if (r.interrupted)
+    throw Error("train: interrupted at step " + std::to_string(r.steps) +
+                " (checkpoint written; resume with `caerl train --resume " + opts.run_dir + "`)");
 }
 
 struct EvalArgs {
@@ -175,9 +180,8 @@ void write_attention(const EvalArgs& a) {
   const std::size_t n_steps = rec.weights.size() / (L * L);
   // the policy acts from the step after the episode's random prefix (buffer.episode_start
   // random_prefix: the first N steps), so the recorded steps are the episode's last n_steps
-  const std::size_t first_step = static_cast<std::size_t>(e.length_mean) > n_steps
-                                     ? static_cast<std::size_t>(e.length_mean) - n_steps
-                                     : 0;
+  const std::size_t first_step =
+      static_cast<std::size_t>(e.length_mean) > n_steps ? static_cast<std::size_t>(e.length_mean) - n_steps : 0;
   // key (and query) names: "t-3:obs_0" (grid tokens) or "t-3" (time tokens); variant 1 encodes
   // the observation and the action together
   const int obs_features = l.features;
@@ -214,15 +218,14 @@ void write_attention(const EvalArgs& a) {
   std::printf("checkpoint step %lld: one episode, return %.2f (length %.0f); attention of %zu steps -> %s, %s\n",
               static_cast<long long>(e.checkpoint_step), e.return_mean, e.length_mean, n_steps, csv.c_str(),
               steps.c_str());
-  const std::string cmd = shell_quote(a.python) + " " + shell_quote(script_path("plot_attention.py")) + " " +
-                          shell_quote(csv) + " " + shell_quote(steps) + " --out " + shell_quote(a.attention) +
-                          " --steps " + std::to_string(l.steps) + " --features " +
-                          std::to_string(l.grid ? obs_features : 1) + " --title " +
-                          shell_quote(rec.algo + ", checkpoint step " + std::to_string(e.checkpoint_step)) +
-                          " >/dev/null";
+  const std::string cmd =
+      shell_quote(a.python) + " " + shell_quote(script_path("plot_attention.py")) + " " + shell_quote(csv) + " " +
+      shell_quote(steps) + " --out " + shell_quote(a.attention) + " --steps " + std::to_string(l.steps) +
+      " --features " + std::to_string(l.grid ? obs_features : 1) + " --title " +
+      shell_quote(rec.algo + ", checkpoint step " + std::to_string(e.checkpoint_step)) + " >/dev/null";
   const int rc = std::system(cmd.c_str());
-  CAERL_CHECK(rc == 0, "the plotter failed (", rc, "); the data is in ", csv, " and ", steps,
-              " (draw it with: ", cmd, "; ./scripts/setup.sh installs python3-matplotlib)");
+  CAERL_CHECK(rc == 0, "the plotter failed (", rc, "); the data is in ", csv, " and ", steps, " (draw it with: ", cmd,
+              "; ./scripts/setup.sh installs python3-matplotlib)");
   std::printf("wrote %s\n", a.attention.c_str());
 }
 
@@ -234,8 +237,7 @@ void run_eval(const EvalArgs& a) {
   }
   const auto e = train::evaluate_run(a.run_dir, a.episodes, a.checkpoint, a.trajectory);
   std::printf("checkpoint step %lld: return %.2f +- %.2f over %d episodes (mean length %.1f)\n",
-              static_cast<long long>(e.checkpoint_step), e.return_mean, e.return_std, e.episodes,
-              e.length_mean);
+              static_cast<long long>(e.checkpoint_step), e.return_mean, e.return_std, e.episodes, e.length_mean);
 }
 
 }  // namespace
@@ -252,16 +254,14 @@ void add_train_commands(CLI::App& app) {
       ->excludes(out)
       ->check(non_empty_path());
   cmd->add_flag("--quiet", a->quiet, "Progress to log.txt only");
-  cmd->add_option("--plan", a->plan,
-                  "For caerl sweep: start only if CONFIG still holds the settings with this plan id")
+  cmd->add_option("--plan", a->plan, "For caerl sweep: start only if CONFIG still holds the settings with this plan id")
       ->excludes("--resume");
   cmd->callback([a] { run_train(*a); });
 
   auto e = std::make_shared<EvalArgs>();
   auto* ev = app.add_subcommand("eval", "Evaluate the policy of a run's checkpoint (deterministic)");
   ev->add_option("run_dir", e->run_dir, "Run directory")->required();
-  ev->add_option("--episodes", e->episodes, "Episodes (default: the run's eval.episodes)")
-      ->check(positive_integer());
+  ev->add_option("--episodes", e->episodes, "Episodes (default: the run's eval.episodes)")->check(positive_integer());
   ev->add_option("--checkpoint", e->checkpoint, "Checkpoint file (default: checkpoints/latest.ckpt)")
       ->check(non_empty_path());
   ev->add_option("--trajectory", e->trajectory,

@@ -33,8 +33,8 @@ bool NumberCheck::holds(double v) const {
 
 std::string NumberCheck::describe() const {
   if (lo_ && hi_) {
-    return std::string("in ") + (lo_open_ ? "(" : "[") + format_double(*lo_) + ", " +
-           format_double(*hi_) + (hi_open_ ? ")" : "]");
+    return std::string("in ") + (lo_open_ ? "(" : "[") + format_double(*lo_) + ", " + format_double(*hi_) +
+           (hi_open_ ? ")" : "]");
   }
   if (lo_) return (lo_open_ ? "> " : ">= ") + format_double(*lo_);
   if (hi_) return (hi_open_ ? "< " : "<= ") + format_double(*hi_);
@@ -87,8 +87,8 @@ std::string IdentifierCheck::operator()(const std::string& v) const {
   const char* expected = "expected a non-empty name of letters, digits, '_', '.', '-'";
   if (v.empty()) return std::string(expected) + ", got an empty string";
   for (char ch : v) {
-    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') ||
-                    (ch >= '0' && ch <= '9') || ch == '_' || ch == '.' || ch == '-';
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' ||
+                    ch == '.' || ch == '-';
     if (!ok) return std::string(expected) + ", got '" + v + "'";
   }
   // it becomes a directory name
@@ -125,9 +125,12 @@ ChoiceCheck one_of_algo_ids() { return ChoiceCheck(algos::algo_ids()); }
 EachPositiveCheck each_positive() { return {}; }
 std::string SbatchCheck::describe() const {
   switch (kind_) {
-    case Kind::kWord: return "a non-empty value without spaces or line breaks";
-    case Kind::kOptionalWord: return "a value without spaces or line breaks";
-    case Kind::kLine: return "each an sbatch option ('--qos=long') without line breaks";
+    case Kind::kWord:
+      return "a non-empty value without spaces or line breaks";
+    case Kind::kOptionalWord:
+      return "a value without spaces or line breaks";
+    case Kind::kLine:
+      return "each an sbatch option ('--qos=long') without line breaks";
   }
   return "";
 }

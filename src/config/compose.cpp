@@ -1,9 +1,4 @@
 // Composition: YAML files (with include:) and --set overrides into one located tree.
-#include <yaml-cpp/depthguard.h>
-#include <yaml-cpp/eventhandler.h>
-#include <yaml-cpp/parser.h>
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cstdint>
@@ -12,6 +7,11 @@
 #include <fstream>
 #include <sstream>
 #include <utility>
+
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+#include <yaml-cpp/yaml.h>
 
 #include "config/yaml_tree.h"
 #include "core/strings.h"
@@ -43,10 +43,14 @@ Tree::Entry* Tree::find(const std::string& key) {
 
 std::string Tree::describe() const {
   switch (kind) {
-    case Kind::kNull: return "null";
-    case Kind::kMap: return "a map";
-    case Kind::kList: return items.empty() ? "an empty list" : "a list";
-    case Kind::kScalar: break;
+    case Kind::kNull:
+      return "null";
+    case Kind::kMap:
+      return "a map";
+    case Kind::kList:
+      return items.empty() ? "an empty list" : "a list";
+    case Kind::kScalar:
+      break;
   }
   std::string shown = text.size() > 60 ? text.substr(0, 57) + "..." : text;
   return plain ? shown : "\"" + shown + "\"";
@@ -74,9 +78,7 @@ std::string join_path(const std::string& prefix, const std::string& key) {
   return prefix.empty() ? key : prefix + "." + key;
 }
 
-Source source_of(const YAML::Mark& m, const std::string& file) {
-  return Source{file, m.line, m.column};
-}
+Source source_of(const YAML::Mark& m, const std::string& file) { return Source{file, m.line, m.column}; }
 
 // the values a node expands to, counted up to `limit` (then limit + 1). yaml-cpp keeps an alias
 // as a second reference to its anchor's node, so nested aliases ("billion laughs") make a few
@@ -122,7 +124,8 @@ bool too_large(const YAML::Node& n, const std::string& file, Diagnostics& d) {
 }
 
 // yaml-cpp's parser stops at a recursion depth of 2000 (DepthGuard), ~500 levels of nesting
-const char* const kTooDeep = "YAML syntax error: lists or maps nested too deep for yaml-cpp (~500 levels); a config is far shallower";
+const char* const kTooDeep =
+    "YAML syntax error: lists or maps nested too deep for yaml-cpp (~500 levels); a config is far shallower";
 
 // Nesting deeper than this is refused where it passes the limit (yaml-cpp's own limit, ~500
 // levels, reports the place it gave up, often the end of a line)
@@ -191,8 +194,7 @@ bool over_limits(const std::string& text, const std::string& name, std::size_t b
 constexpr int kMaxFilesRead = 1'000;
 
 // the located copy of a yaml-cpp node; `path` names it in messages
-Tree convert(const YAML::Node& n, const std::string& file, const std::string& path,
-             Diagnostics& d) {
+Tree convert(const YAML::Node& n, const std::string& file, const std::string& path, Diagnostics& d) {
   Tree t;
   t.where = source_of(n.Mark(), file);
   switch (n.Type()) {
@@ -221,8 +223,7 @@ Tree convert(const YAML::Node& n, const std::string& file, const std::string& pa
         const std::string key = it->first.Scalar();
         const std::string key_path = join_path(path, key);
         if (const Tree::Entry* first = t.find(key)) {
-          d.add(key_at, key_path,
-                "duplicate key (first set at line " + std::to_string(first->key_at.line + 1) + ")");
+          d.add(key_at, key_path, "duplicate key (first set at line " + std::to_string(first->key_at.line + 1) + ")");
           continue;
         }
         Tree::Entry e{key, key_at, convert(it->second, file, key_path, d)};
@@ -359,7 +360,8 @@ class Composer {
         d_.add(*from, "include",
                "more than " + std::to_string(kMaxFilesRead) +
                    " files read for one config (a file included from several places in a deep chain of "
-                   "includes?); not reading '" + path + "' or any file after it");
+                   "includes?); not reading '" +
+                   path + "' or any file after it");
       }
       return Tree::map(Source{path});
     }
@@ -400,8 +402,8 @@ class Composer {
     try {
       docs = YAML::LoadAll(text);
     } catch (const std::bad_alloc&) {
-      d_.add(Source{name}, "", "out of memory while parsing it (" + std::to_string(text.size()) +
-                                   " bytes); a config is far smaller");
+      d_.add(Source{name}, "",
+             "out of memory while parsing it (" + std::to_string(text.size()) + " bytes); a config is far smaller");
       return Tree::map(Source{name});
     } catch (const YAML::DeepRecursion& e) {  // its message is yaml-cpp's "bad file"
       d_.add(source_of(e.mark, name), "", kTooDeep);
@@ -415,15 +417,15 @@ class Composer {
           if (text[j] == '\t') tab_indent = true;
         }
       }
-      d_.add(source_of(e.mark, name), "",
-             "YAML syntax error: " + e.msg + (tab_indent ? " (the file indents with tabs: YAML allows spaces only)" : ""));
+      d_.add(
+          source_of(e.mark, name), "",
+          "YAML syntax error: " + e.msg + (tab_indent ? " (the file indents with tabs: YAML allows spaces only)" : ""));
       return Tree::map(Source{name});
     }
     // YAML::Load would drop every document after the first without a word
     if (docs.size() > 1) {
       d_.add(source_of(docs[1].Mark(), name), "",
-             "expected one YAML document, got " + std::to_string(docs.size()) +
-                 " (a second '---'?)");
+             "expected one YAML document, got " + std::to_string(docs.size()) + " (a second '---'?)");
     }
     const YAML::Node node = docs.empty() ? YAML::Node() : docs[0];
     if (too_large(node, name, d_, values_read_) || check_quotes(node, text, name, d_)) return Tree::map(Source{name});
@@ -492,17 +494,14 @@ class Composer {
 
 }  // namespace
 
-Tree compose_file(const std::string& path, Diagnostics& d) {
-  return Composer(d).file(path, nullptr);
-}
+Tree compose_file(const std::string& path, Diagnostics& d) { return Composer(d).file(path, nullptr); }
 
 Tree compose_string(const std::string& yaml_text, const std::string& name, Diagnostics& d) {
   d.open(name);
   return Composer(d).text_tree(yaml_text, name);
 }
 
-bool set_value(Tree& root, const std::string& key, Tree value, const Source& where,
-               Diagnostics& d) {
+bool set_value(Tree& root, const std::string& key, Tree value, const Source& where, Diagnostics& d) {
   const std::vector<std::string> parts = split(key, '.');
   bool well_formed = true;
   for (const auto& p : parts) well_formed = well_formed && !p.empty();

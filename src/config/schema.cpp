@@ -19,9 +19,7 @@ void resolve(RunConfig& c) {
   }
 }
 
-bool operator==(const RunConfig& a, const RunConfig& b) {
-  return to_yaml(a, false) == to_yaml(b, false);
-}
+bool operator==(const RunConfig& a, const RunConfig& b) { return to_yaml(a, false) == to_yaml(b, false); }
 
 bool operator!=(const RunConfig& a, const RunConfig& b) { return !(a == b); }
 

@@ -27,8 +27,7 @@ struct EnvConfig {
   template <class V>
   void visit(V& v) {
     v.field("id", id, "environment id, Gymnasium's verbatim (caerl envs)", one_of_env_ids());
-    v.field("obs", obs,
-            "observation model: full|position|velocity[+flicker:P][+noise:S][+missing:P]",
+    v.field("obs", obs, "observation model: full|position|velocity[+flicker:P][+noise:S][+missing:P]",
             observation_model());
     v.field("assets", assets, "directory of the MJCF assets (empty: $CAERL_ASSETS or built-in)");
   }
@@ -36,17 +35,17 @@ struct EnvConfig {
 
 // the CAE history encoder of CAE-TD3 (docs/algorithms/cae_td3.md)
 struct CaeConfig {
-  std::int64_t channels = 32;        // C: channels per grid cell after the pointwise conv
-  std::int64_t kernel_time = 3;      // depthwise conv along time (each filter sees one column)
-  std::int64_t kernel_feature = 3;   // depthwise conv along the feature axis (one row)
-  std::int64_t heads = 4;            // attention heads (channels % heads == 0)
+  std::int64_t channels = 32;       // C: channels per grid cell after the pointwise conv
+  std::int64_t kernel_time = 3;     // depthwise conv along time (each filter sees one column)
+  std::int64_t kernel_feature = 3;  // depthwise conv along the feature axis (one row)
+  std::int64_t heads = 4;           // attention heads (channels % heads == 0)
   std::int64_t attention_layers = 1;
-  std::string tokens = "grid";       // grid: T*D tokens (both axes); time: T tokens
+  std::string tokens = "grid";         // grid: T*D tokens (both axes); time: T tokens
   std::string positional = "learned";  // learned | none
-  std::string pooling = "mean";      // mean | max over tokens
-  std::int64_t feature_dim = 64;     // the compact history feature (Linear + LayerNorm)
-  bool action_history = true;        // false: CAE-TD3-FO (observation history only)
-  std::int64_t variant = 0;          // 0: the paper's main design; 1-3: appendix variants
+  std::string pooling = "mean";        // mean | max over tokens
+  std::int64_t feature_dim = 64;       // the compact history feature (Linear + LayerNorm)
+  bool action_history = true;          // false: CAE-TD3-FO (observation history only)
+  std::int64_t variant = 0;            // 0: the paper's main design; 1-3: appendix variants
 
   template <class V>
   void visit(V& v) {
@@ -57,12 +56,12 @@ struct CaeConfig {
     v.field("attention_layers", attention_layers, "self-attention blocks", positive());
     v.field("tokens", tokens, "attention tokens: grid (every time x feature cell) or time (one per step)",
             one_of({"grid", "time"}));
-    v.field("positional", positional, "positional information: learned embedding or none",
-            one_of({"learned", "none"}));
+    v.field("positional", positional, "positional information: learned embedding or none", one_of({"learned", "none"}));
     v.field("pooling", pooling, "pooling over tokens to one vector", one_of({"mean", "max"}));
     v.field("feature_dim", feature_dim, "size of the history feature (Linear + LayerNorm after pooling)", positive());
     v.field("action_history", action_history, "critics encode past actions (false: CAE-TD3-FO); variant 0 only");
-    v.field("variant", variant, "0: main design; 1: one joint obs-action encoder in each network; 2: actor emits "
+    v.field("variant", variant,
+            "0: main design; 1: one joint obs-action encoder in each network; 2: actor emits "
             "N+1 actions, no action encoder; 3: as 2 with the actor emitting a_t only, critic without action history",
             in_range(0.0, 3.0));
   }
@@ -95,15 +94,15 @@ struct LstmTd3Config {
 
 // RMF: Ni et al.'s recurrent model-free TD3, "separate" actor and critic
 struct RmfConfig {
-  std::string rnn = "gru";          // gru | lstm
+  std::string rnn = "gru";  // gru | lstm
   std::int64_t hidden = 128;
   std::int64_t obs_embed = 32;
-  std::int64_t action_embed = 16;   // 0 removes the previous action from the RNN input
-  std::int64_t reward_embed = 16;   // 0 removes the previous reward
-  std::int64_t shortcut = 32;       // actor's current-observation shortcut
+  std::int64_t action_embed = 16;  // 0 removes the previous action from the RNN input
+  std::int64_t reward_embed = 16;  // 0 removes the previous reward
+  std::int64_t shortcut = 32;      // actor's current-observation shortcut
   std::vector<std::int64_t> heads = {256, 256};
-  std::int64_t seq_len = 64;        // sampled subsequence length
-  bool actor_loss_min_q = true;     // -min(Q1, Q2) as in pomdp-baselines (false: -Q1)
+  std::int64_t seq_len = 64;     // sampled subsequence length
+  bool actor_loss_min_q = true;  // -min(Q1, Q2) as in pomdp-baselines (false: -Q1)
 
   template <class V>
   void visit(V& v) {
@@ -145,19 +144,16 @@ struct AlgoConfig {
   void visit(V& v) {
     v.field("name", name, "algorithm id (caerl algos)", one_of_algo_ids());
     v.field("hidden", hidden, "hidden layer sizes of the actor and critic MLPs", each_positive());
-    v.field("history", history,
-            "history length N (the agent sees the last N+1 observations); -1: algorithm default",
+    v.field("history", history, "history length N (the agent sees the last N+1 observations); -1: algorithm default",
             in_range(-1.0, 10000.0));
     v.field("gamma", gamma, "discount factor", in_range(0.0, 1.0, Bounds::kClosed));
-    v.field("tau", tau, "Polyak averaging rate of the target networks",
-            in_range(0.0, 1.0, Bounds::kLeftOpen));
+    v.field("tau", tau, "Polyak averaging rate of the target networks", in_range(0.0, 1.0, Bounds::kLeftOpen));
     v.field("actor_lr", actor_lr, "Adam learning rate of the actor", positive());
     v.field("critic_lr", critic_lr, "Adam learning rate of the critics", positive());
     v.field("policy_noise", policy_noise, "std of the target policy smoothing noise", at_least(0.0));
     v.field("noise_clip", noise_clip, "clip of the target policy smoothing noise", at_least(0.0));
     v.field("policy_delay", policy_delay, "critic updates per actor and target update", in_range(1.0, 1e6));
-    v.field("exploration_noise", exploration_noise, "std of the Gaussian exploration noise",
-            at_least(0.0));
+    v.field("exploration_noise", exploration_noise, "std of the Gaussian exploration noise", at_least(0.0));
     v.field("policy_pre_activation_weight", policy_pre_activation_weight,
             "weight of mean_b sum_k u^2 over the actor's tanh pre-activations u in the actor loss "
             "(keeps the tanh out of saturation; not rmf)",
@@ -207,8 +203,7 @@ struct TrainConfig {
             "1, or 2: the twin critics run concurrently on two threads (td3, fw_td3, cae_td3, "
             "cae_td3_fo; the same results bit for bit; the run then uses 2 x threads cores)",
             in_range(1.0, 2.0));
-    v.field("checkpoint_every", checkpoint_every, "environment steps between checkpoints",
-            positive());
+    v.field("checkpoint_every", checkpoint_every, "environment steps between checkpoints", positive());
     v.field("log_every", log_every, "environment steps between progress lines", positive());
   }
 };
@@ -236,8 +231,7 @@ struct RunConfig {
   template <class V>
   void visit(V& v) {
     v.field("seed", seed, "run seed; every random stream is derived from it", at_least(0));
-    v.field("experiment", experiment, "experiment name: runs/<experiment>/<env>__<algo>__s<seed>/",
-            identifier());
+    v.field("experiment", experiment, "experiment name: runs/<experiment>/<env>__<algo>__s<seed>/", identifier());
     v.section("env", env, "environment and observation model");
     v.section("algo", algo, "algorithm and its hyperparameters");
     v.section("buffer", buffer, "replay buffer");

@@ -2,8 +2,6 @@
 // collected.
 #include "config/yaml_reader.h"
 
-#include "config/presets.h"
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -14,6 +12,7 @@
 #include <utility>
 
 #include "algos/ids.h"
+#include "config/presets.h"
 #include "config/yaml_tree.h"
 #include "core/strings.h"
 
@@ -24,9 +23,7 @@ std::string Source::str() const {
   return file + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1);
 }
 
-std::string Diagnostic::str() const {
-  return where.str() + ": " + (path.empty() ? "" : path + ": ") + message;
-}
+std::string Diagnostic::str() const { return where.str() + ": " + (path.empty() ? "" : path + ": ") + message; }
 
 namespace {
 
@@ -68,9 +65,7 @@ void Diagnostics::throw_if_any() const {
   });
   // a file included along two paths reports its syntax errors once
   sorted.erase(std::unique(sorted.begin(), sorted.end(),
-                           [](const Diagnostic& a, const Diagnostic& b) {
-                             return a.str() == b.str();
-                           }),
+                           [](const Diagnostic& a, const Diagnostic& b) { return a.str() == b.str(); }),
                sorted.end());
   throw ConfigError(std::move(sorted));
 }
@@ -205,13 +200,11 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
   const auto& cae = c.algo.cae;
   if (algos::uses_cae_encoder(c.algo.name) && cae.heads > 0 && cae.channels % cae.heads != 0) {
     d.add(at({"algo", "cae", "heads"}, {"algo", "cae", "channels"}), "algo.cae.heads",
-          "must divide algo.cae.channels (" + std::to_string(cae.channels) + "), got " +
-              std::to_string(cae.heads));
+          "must divide algo.cae.channels (" + std::to_string(cae.channels) + "), got " + std::to_string(cae.heads));
   }
   if (algos::uses_cae_encoder(c.algo.name) && cae.variant != 0 && c.algo.name != "cae_td3") {
     d.add(at({"algo", "cae", "variant"}, {"algo", "name"}), "algo.cae.variant",
-          "the appendix variants are cae_td3's; " + c.algo.name + " has variant 0, got " +
-              std::to_string(cae.variant));
+          "the appendix variants are cae_td3's; " + c.algo.name + " has variant 0, got " + std::to_string(cae.variant));
   } else if (c.algo.name == "cae_td3" && (cae.variant == 1 || cae.variant == 2) && !cae.action_history) {
     d.add(at({"algo", "cae", "action_history"}, {"algo", "cae", "variant"}), "algo.cae.action_history",
           "false applies to variant 0 (variant " + std::to_string(cae.variant) +
@@ -224,13 +217,13 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
   }
   if (c.train.critic_threads > 1 && !algos::has_independent_critics(c.algo.name)) {
     d.add(at({"train", "critic_threads"}, {"algo", "name"}), "train.critic_threads",
-          "2 needs two critics that share nothing (" + algos_where(algos::has_independent_critics) + "); " + c.algo.name +
-              "'s do not, got " + std::to_string(c.train.critic_threads));
+          "2 needs two critics that share nothing (" + algos_where(algos::has_independent_critics) + "); " +
+              c.algo.name + "'s do not, got " + std::to_string(c.train.critic_threads));
   }
   if (c.algo.policy_pre_activation_weight > 0.0 && !algos::uses_td3_core(c.algo.name)) {
     d.add(at({"algo", "policy_pre_activation_weight"}, {"algo", "name"}), "algo.policy_pre_activation_weight",
-          "applies to the TD3-core actors (" + algos_where(algos::uses_td3_core) + "), not to " + c.algo.name + ", got " +
-              format_double(c.algo.policy_pre_activation_weight));
+          "applies to the TD3-core actors (" + algos_where(algos::uses_td3_core) + "), not to " + c.algo.name +
+              ", got " + format_double(c.algo.policy_pre_activation_weight));
   }
   // a window of N + 1 steps (a subsequence of seq_len) must fit in the buffer, or sampling fails
   // at the first update
@@ -264,8 +257,7 @@ void apply_preset(detail::Tree& t, detail::Diagnostics& d) {
   t = std::move(base);
 }
 
-RunConfig finish(detail::Tree t, const std::vector<std::string>& sets, detail::Diagnostics& d,
-                 bool presets = true) {
+RunConfig finish(detail::Tree t, const std::vector<std::string>& sets, detail::Diagnostics& d, bool presets = true) {
   RunConfig c;
   detail::finish_run_config(std::move(t), sets, d, c, presets);
   d.throw_if_any();
@@ -273,8 +265,8 @@ RunConfig finish(detail::Tree t, const std::vector<std::string>& sets, detail::D
 }
 }  // namespace
 
-bool detail::finish_run_config(Tree t, const std::vector<std::string>& sets, Diagnostics& d,
-                               RunConfig& out, bool presets) {
+bool detail::finish_run_config(Tree t, const std::vector<std::string>& sets, Diagnostics& d, RunConfig& out,
+                               bool presets) {
   const std::size_t before = d.size();
   apply_sets(t, sets, d);
   if (presets) apply_preset(t, d);

@@ -17,9 +17,9 @@ namespace caerl::config {
 
 // where a value was written: a position in a file, or a `--set` argument (no position)
 struct Source {
-  std::string file;  // "experiments/x.yaml", or "--set algo.tau=1.5"
-  int line = -1;     // 0-based, as yaml-cpp's Mark; -1: none
-  int column = -1;   // 0-based
+  std::string file;         // "experiments/x.yaml", or "--set algo.tau=1.5"
+  int line = -1;            // 0-based, as yaml-cpp's Mark; -1: none
+  int column = -1;          // 0-based
   std::string str() const;  // "experiments/x.yaml:14:7" (1-based), or `file` alone
 };
 

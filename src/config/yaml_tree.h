@@ -88,15 +88,13 @@ std::string run_check(const C& check, const std::optional<T>& v) {
 
 // an optional field's "absent": null, ~, an empty value or a plain `auto`
 inline bool is_auto(const Tree& t) {
-  return t.kind == Tree::Kind::kNull ||
-         (t.kind == Tree::Kind::kScalar && t.plain && t.text == "auto");
+  return t.kind == Tree::Kind::kNull || (t.kind == Tree::Kind::kScalar && t.plain && t.text == "auto");
 }
 
 // visits one map of the tree: each field the struct lists is read (if present) and checked
 class Reader {
  public:
-  Reader(const Tree& map, std::string prefix, Diagnostics& d)
-      : map_(map), prefix_(std::move(prefix)), d_(d) {}
+  Reader(const Tree& map, std::string prefix, Diagnostics& d) : map_(map), prefix_(std::move(prefix)), d_(d) {}
 
   template <class T>
   void field(const char* name, T& ref, const char* doc) {
@@ -141,8 +139,7 @@ class Reader {
     candidates.insert(candidates.end(), also.begin(), also.end());
     for (const auto& e : map_.entries) {
       if (std::find(known_.begin(), known_.end(), e.key) != known_.end()) continue;
-      d_.add(e.key_at, prefix_ + e.key,
-             "unknown key '" + e.key + "'; " + did_you_mean(e.key, candidates));
+      d_.add(e.key_at, prefix_ + e.key, "unknown key '" + e.key + "'; " + did_you_mean(e.key, candidates));
     }
   }
 
@@ -165,8 +162,8 @@ class Reader {
                                               const Tree& t, const std::string& path) {
     return blame_element(c, v, t, path);
   }
-  static std::pair<Source, std::string> blame(const SbatchCheck& c, const std::vector<std::string>& v,
-                                              const Tree& t, const std::string& path) {
+  static std::pair<Source, std::string> blame(const SbatchCheck& c, const std::vector<std::string>& v, const Tree& t,
+                                              const std::string& path) {
     return blame_element(c, v, t, path);
   }
 
@@ -174,8 +171,7 @@ class Reader {
   bool read(const Tree& t, const std::string& path, T& out) {
     std::string note;
     if (parse_scalar(t, out, note)) return true;
-    d_.add(t.where, path,
-           std::string("expected ") + expected_kind(&out) + ", got " + t.describe() + note);
+    d_.add(t.where, path, std::string("expected ") + expected_kind(&out) + ", got " + t.describe() + note);
     return false;
   }
 
@@ -191,8 +187,7 @@ class Reader {
       out = v;
       return true;
     }
-    d_.add(t.where, path,
-           std::string("expected ") + expected_kind(&v) + " or auto, got " + t.describe() + note);
+    d_.add(t.where, path, std::string("expected ") + expected_kind(&v) + " or auto, got " + t.describe() + note);
     return false;
   }
 
@@ -202,7 +197,8 @@ class Reader {
   template <class T>
   bool read(const Tree& t, const std::string& path, std::vector<T>& out) {
     if (t.kind != Tree::Kind::kList) {
-      d_.add(t.where, path, std::string("expected ") + list_example(static_cast<T*>(nullptr)) + ", got " + t.describe());
+      d_.add(t.where, path,
+             std::string("expected ") + list_example(static_cast<T*>(nullptr)) + ", got " + t.describe());
       return false;
     }
     bool ok = true;
@@ -221,13 +217,11 @@ class Reader {
   std::vector<std::string> known_;
 };
 
-
 // reads the fields `s.visit()` lists from the map `root` into `s` (absent keys keep their values)
 // and rejects the keys it does not list; `also_known` are keys handled elsewhere (they join the
 // suggestions only)
 template <class S>
-void read_struct(const Tree& root, S& s, Diagnostics& d,
-                 const std::vector<std::string>& also_known = {}) {
+void read_struct(const Tree& root, S& s, Diagnostics& d, const std::vector<std::string>& also_known = {}) {
   Reader r(root, "", d);
   s.visit(r);
   r.reject_unknown(also_known);
@@ -243,8 +237,7 @@ void apply_sets(Tree& root, const std::vector<std::string>& sets, Diagnostics& d
 std::string set_key(const std::string& set);
 // merges {a: {b: {c: value}}} for the key "a.b.c" into `root`; false (and a diagnostic at
 // `where`) for a malformed key or `include`
-bool set_value(Tree& root, const std::string& key, Tree value, const Source& where,
-               Diagnostics& d);
+bool set_value(Tree& root, const std::string& key, Tree value, const Source& where, Diagnostics& d);
 // maps merge key by key, recursively; anything else replaces
 void merge(Tree& base, Tree over);
 
@@ -252,7 +245,7 @@ void merge(Tree& base, Tree over);
 RunConfig read_run_config(const Tree& root, Diagnostics& d);
 // the steps after composing: `sets`, the algorithm preset (unless !presets), the typed read, then
 // resolve() when that added no diagnostic; false when it did (the problems are in `d`)
-bool finish_run_config(Tree t, const std::vector<std::string>& sets, Diagnostics& d,
-                       RunConfig& out, bool presets = true);
+bool finish_run_config(Tree t, const std::vector<std::string>& sets, Diagnostics& d, RunConfig& out,
+                       bool presets = true);
 
 }  // namespace caerl::config::detail

@@ -1,8 +1,6 @@
 // Writing a RunConfig as YAML through visit(), and its hash (declared in config/yaml_reader.h).
-#include "config/yaml_reader.h"
-
-#include <cstdio>
 #include <algorithm>
+#include <cstdio>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -10,6 +8,7 @@
 #include <vector>
 
 #include "config/checks.h"
+#include "config/yaml_reader.h"
 #include "core/strings.h"
 
 namespace caerl::config {
@@ -19,15 +18,14 @@ namespace {
 // a plain scalar that every YAML reader takes for this same string
 bool plain_ok(const std::string& s) {
   static const std::vector<std::string> reserved = {
-      "null", "Null", "NULL", "true", "True", "TRUE", "false", "False", "FALSE", "yes", "Yes",
-      "YES",  "no",   "No",   "NO",   "on",   "On",   "ON",   "off",   "Off",   "OFF", "y",
-      "Y",    "n",    "N",    "auto"};
+      "null", "Null", "NULL", "true", "True", "TRUE", "false", "False", "FALSE", "yes", "Yes", "YES", "no",
+      "No",   "NO",   "on",   "On",   "ON",   "off",  "Off",   "OFF",   "y",     "Y",   "n",   "N",   "auto"};
   if (s.empty()) return false;
   const auto letter = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); };
   if (!letter(s[0]) && s[0] != '_' && s[0] != '/') return false;
   for (char c : s) {
-    const bool ok = letter(c) || (c >= '0' && c <= '9') || c == '_' || c == '.' || c == '/' ||
-                    c == '+' || c == ':' || c == '-';
+    const bool ok =
+        letter(c) || (c >= '0' && c <= '9') || c == '_' || c == '.' || c == '/' || c == '+' || c == ':' || c == '-';
     if (!ok) return false;
   }
   if (s.back() == ':') return false;
@@ -42,11 +40,21 @@ std::string quoted(const std::string& s) {
   for (char c : s) {
     const auto u = static_cast<unsigned char>(c);
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (u < 0x20 || u == 0x7f) {
           char buf[8];
@@ -105,8 +113,7 @@ class Writer {
   std::string str() && { return std::move(out_); }
 
  private:
-  void emit(const char* name, const std::string& value, const std::string& doc,
-            const std::string& constraint) {
+  void emit(const char* name, const std::string& value, const std::string& doc, const std::string& constraint) {
     if (std::find(skip_.begin(), skip_.end(), prefix_ + name) != skip_.end()) return;
     comment(constraint.empty() ? doc : doc + "; " + constraint);
     out_ += pad() + name + ": " + value + "\n";

@@ -28,7 +28,7 @@ std::string concat(Args&&... args) {
 }  // namespace caerl
 
 // throws caerl::Error with the streamed message when cond is false
-#define CAERL_CHECK(cond, ...)                                 \
-  do {                                                         \
+#define CAERL_CHECK(cond, ...)                                               \
+  do {                                                                       \
     if (!(cond)) throw ::caerl::Error(::caerl::detail::concat(__VA_ARGS__)); \
   } while (false)

@@ -1,23 +1,21 @@
 #include "core/gemm.h"
 
-#include <dlfcn.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <dlfcn.h>
 #include <mutex>
 
 #include "core/error.h"
 
 namespace {
 
-using BlasSgemm = void (*)(const char*, const char*, const int*, const int*, const int*, const float*,
-                           const float*, const int*, const float*, const int*, const float*, float*,
-                           const int*);
+using BlasSgemm = void (*)(const char*, const char*, const int*, const int*, const int*, const float*, const float*,
+                           const int*, const float*, const int*, const float*, float*, const int*);
 // oneDNN's C API (dnnl.h): row-major, int64 dimensions, returns dnnl_status_t (0 = success)
-using DnnlSgemm = int (*)(char, char, std::int64_t, std::int64_t, std::int64_t, float, const float*,
-                          std::int64_t, const float*, std::int64_t, float, float*, std::int64_t);
+using DnnlSgemm = int (*)(char, char, std::int64_t, std::int64_t, std::int64_t, float, const float*, std::int64_t,
+                          const float*, std::int64_t, float, float*, std::int64_t);
 
 struct State {
   BlasSgemm blas = nullptr;
@@ -82,17 +80,15 @@ char upper(char t) { return t == 'n' ? 'N' : t == 't' ? 'T' : t == 'c' || t == '
 // The Fortran BLAS entry point LibTorch calls (column-major; any trailing hidden string-length
 // arguments of the Fortran ABI are ignored). Column-major C = op(A) op(B) is row-major
 // C^T = op(B)^T op(A)^T: dnnl_sgemm gets the operands swapped.
-extern "C" __attribute__((visibility("default"))) void sgemm_(const char* transa, const char* transb,
-                                                              const int* m, const int* n, const int* k,
-                                                              const float* alpha, const float* a,
-                                                              const int* lda, const float* b,
-                                                              const int* ldb, const float* beta,
-                                                              float* c, const int* ldc) {
+extern "C" __attribute__((visibility("default"))) void sgemm_(const char* transa, const char* transb, const int* m,
+                                                              const int* n, const int* k, const float* alpha,
+                                                              const float* a, const int* lda, const float* b,
+                                                              const int* ldb, const float* beta, float* c,
+                                                              const int* ldc) {
   State& s = state();
   s.calls.fetch_add(1, std::memory_order_relaxed);
   if (caerl::gemm::backend() == caerl::gemm::Backend::kOneDnn && *m > 0 && *n > 0 && *k > 0) {
-    const int status = s.dnnl(upper(*transb), upper(*transa), *n, *m, *k, *alpha, b, *ldb, a, *lda,
-                              *beta, c, *ldc);
+    const int status = s.dnnl(upper(*transb), upper(*transa), *n, *m, *k, *alpha, b, *ldb, a, *lda, *beta, c, *ldc);
     if (status == 0) return;
     // invalid arguments for oneDNN (it is stricter on leading dimensions): the BLAS decides
   }
@@ -153,9 +149,7 @@ bool onednn_available() {
 
 const char* name(Backend b) { return b == Backend::kOneDnn ? "onednn" : "blas"; }
 
-bool interposed() {
-  return dlsym(RTLD_DEFAULT, "sgemm_") == reinterpret_cast<void*>(&sgemm_);
-}
+bool interposed() { return dlsym(RTLD_DEFAULT, "sgemm_") == reinterpret_cast<void*>(&sgemm_); }
 
 std::string describe() {
   resolve();

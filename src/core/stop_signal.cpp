@@ -1,15 +1,15 @@
 #include "core/stop_signal.h"
 
-#include <pthread.h>
-#include <signal.h>
-#include <spdlog/spdlog.h>
-#include <time.h>
-
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <iterator>
+#include <pthread.h>
+#include <signal.h>
 #include <thread>
+#include <time.h>
+
+#include <spdlog/spdlog.h>
 
 #include "core/error.h"
 
@@ -63,7 +63,7 @@ struct StopSignal::Impl {
   std::atomic<bool> quit{false};
   sigset_t stop_set{};
   sigset_t old_mask{};
-  struct sigaction old_action[kCount]{};
+  struct sigaction old_action[kCount] {};
   bool taken[kCount] = {};
   std::thread waiter;
 
@@ -84,8 +84,10 @@ StopSignal::StopSignal(std::atomic<bool>* flag) : impl_(std::make_unique<Impl>()
   g_received.store(0);
   const int threads = thread_count();
   if (threads > 1) {
-    spdlog::warn("{} threads exist before the stop-signal thread: a stop signal may run its handler on "
-                 "one of them (the computation keeps going; the stop still happens)", threads);
+    spdlog::warn(
+        "{} threads exist before the stop-signal thread: a stop signal may run its handler on "
+        "one of them (the computation keeps going; the stop still happens)",
+        threads);
   }
   sigemptyset(&impl_->stop_set);
   for (int i = 0; i < kCount; ++i) {

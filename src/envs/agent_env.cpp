@@ -52,8 +52,8 @@ void AgentEnv::load_state(const std::string& bytes) {
   std::memcpy(&st, bytes.data(), sizeof st);
   std::memcpy(&n, bytes.data() + sizeof st, sizeof n);
   const std::size_t off = sizeof st + sizeof n;
-  CAERL_CHECK(n == static_cast<std::uint32_t>(model_.dim()) && bytes.size() >= off + n * sizeof(double),
-              env_->id(), ": saved agent env state has another observation model");
+  CAERL_CHECK(n == static_cast<std::uint32_t>(model_.dim()) && bytes.size() >= off + n * sizeof(double), env_->id(),
+              ": saved agent env state has another observation model");
   obs_rng_.set_state(st);
   obs_.resize(n);
   std::memcpy(obs_.data(), bytes.data() + off, n * sizeof(double));

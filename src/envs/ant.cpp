@@ -37,8 +37,8 @@ class Ant final : public MujocoEnv {
   static constexpr double kHealthyZMax = 1.0;
 
   void add_reset_noise(Rng& rng, std::vector<double>& qpos, std::vector<double>& qvel) override {
-    add_uniform_noise(rng, qpos, kResetNoiseScale);                // all 15, quaternion included
-    for (double& v : qvel) v += kResetNoiseScale * rng.normal();   // Gaussian, not uniform
+    add_uniform_noise(rng, qpos, kResetNoiseScale);               // all 15, quaternion included
+    for (double& v : qvel) v += kResetNoiseScale * rng.normal();  // Gaussian, not uniform
   }
 
   void write_observation() override {
@@ -71,8 +71,6 @@ class Ant final : public MujocoEnv {
 
 }  // namespace
 
-std::unique_ptr<Env> make_ant(const std::string& model_path) {
-  return std::make_unique<Ant>(model_path);
-}
+std::unique_ptr<Env> make_ant(const std::string& model_path) { return std::make_unique<Ant>(model_path); }
 
 }  // namespace caerl::envs

@@ -24,8 +24,8 @@ const std::vector<double>& Env::reset() {
 
 const std::vector<double>& Env::reset_to_state(const std::vector<double>& state) {
   const auto expected = this->state().size();
-  CAERL_CHECK(state.size() == expected, spec_.id, ": reset_to_state: state has ", state.size(),
-              " entries, expected ", expected);
+  CAERL_CHECK(state.size() == expected, spec_.id, ": reset_to_state: state has ", state.size(), " entries, expected ",
+              expected);
   set_model_state(state);
   return begin_episode();
 }
@@ -65,8 +65,8 @@ std::string Env::save_state() const {
 void Env::load_state(const std::string& bytes) {
   std::size_t pos = 0;
   const auto n = take<std::uint32_t>(bytes, pos);
-  CAERL_CHECK(pos + n <= bytes.size() && bytes.compare(pos, n, spec_.id) == 0,
-              spec_.id, ": saved env state belongs to another env");
+  CAERL_CHECK(pos + n <= bytes.size() && bytes.compare(pos, n, spec_.id) == 0, spec_.id,
+              ": saved env state belongs to another env");
   pos += n;
   rng_.set_state(take<Rng::State>(bytes, pos));
   reset_noise_ = take<bool>(bytes, pos);

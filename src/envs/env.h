@@ -19,17 +19,17 @@ struct IndexRange {
 };
 
 struct EnvSpec {
-  std::string id;                 // Gymnasium id, verbatim ("Hopper-v4")
-  std::string replicates;         // what exactly it reproduces ("gymnasium 0.29.1 Hopper-v4")
-  int obs_dim = 0;                // full observation
+  std::string id;          // Gymnasium id, verbatim ("Hopper-v4")
+  std::string replicates;  // what exactly it reproduces ("gymnasium 0.29.1 Hopper-v4")
+  int obs_dim = 0;         // full observation
   int act_dim = 0;
-  std::vector<double> act_low;    // actuator bounds (the env's own units)
+  std::vector<double> act_low;  // actuator bounds (the env's own units)
   std::vector<double> act_high;
-  double dt = 0.0;                // seconds per env step
-  int max_episode_steps = 0;      // TimeLimit
-  IndexRange position;            // ENV_SPEC section 2.5
+  double dt = 0.0;            // seconds per env step
+  int max_episode_steps = 0;  // TimeLimit
+  IndexRange position;        // ENV_SPEC section 2.5
   IndexRange velocity;
-  std::string asset;              // MJCF file name, "" for pure C++ envs
+  std::string asset;  // MJCF file name, "" for pure C++ envs
 };
 
 struct StepResult {

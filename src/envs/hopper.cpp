@@ -28,15 +28,11 @@ class Hopper final : public PlanarWalkerEnv {
   explicit Hopper(const std::string& path) : PlanarWalkerEnv(hopper_spec(), path, 4, 1) {}
 
  protected:
-  bool is_healthy() const override {
-    return rules::hopper_healthy(data_->qpos, model_->nq, data_->qvel, model_->nv);
-  }
+  bool is_healthy() const override { return rules::hopper_healthy(data_->qpos, model_->nq, data_->qvel, model_->nv); }
 };
 
 }  // namespace
 
-std::unique_ptr<Env> make_hopper(const std::string& model_path) {
-  return std::make_unique<Hopper>(model_path);
-}
+std::unique_ptr<Env> make_hopper(const std::string& model_path) { return std::make_unique<Hopper>(model_path); }
 
 }  // namespace caerl::envs

@@ -27,8 +27,7 @@ namespace {
 
 class InvertedPendulum final : public MujocoEnv {
  public:
-  explicit InvertedPendulum(const std::string& path)
-      : MujocoEnv(inverted_pendulum_spec(), path, 2, 0) {}
+  explicit InvertedPendulum(const std::string& path) : MujocoEnv(inverted_pendulum_spec(), path, 2, 0) {}
 
  protected:
   static constexpr double kResetNoiseScale = 0.01;

@@ -1,13 +1,13 @@
 #include "envs/mujoco_env.h"
 
-#include <mujoco/mujoco.h>
-#include <spdlog/spdlog.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
 #include <mutex>
+
+#include <mujoco/mujoco.h>
+#include <spdlog/spdlog.h>
 
 #include "core/error.h"
 
@@ -55,10 +55,10 @@ MujocoEnv::MujocoEnv(EnvSpec spec, const std::string& model_path, int frame_skip
   for (int i = 0; i < m->nu; ++i) {
     const auto k = static_cast<std::size_t>(i);
     const double lo = m->actuator_ctrlrange[2 * i], hi = m->actuator_ctrlrange[2 * i + 1];
-    CAERL_CHECK(m->actuator_ctrllimited[i] && lo == s.act_low[k] && hi == s.act_high[k], id(), ": model '",
-                model_path, "' actuator ", i, " has ctrlrange [", lo, ", ", hi, "]",
-                m->actuator_ctrllimited[i] ? "" : " (not limited)", ", expected [", s.act_low[k], ", ",
-                s.act_high[k], "]");
+    CAERL_CHECK(m->actuator_ctrllimited[i] && lo == s.act_low[k] && hi == s.act_high[k], id(), ": model '", model_path,
+                "' actuator ", i, " has ctrlrange [", lo, ", ", hi, "]",
+                m->actuator_ctrllimited[i] ? "" : " (not limited)", ", expected [", s.act_low[k], ", ", s.act_high[k],
+                "]");
   }
   data_.reset(mj_makeData(m));
   // the initial state is read from a fresh mjData, as Gymnasium does (qpos0, zero velocities)

@@ -12,9 +12,12 @@ namespace {
 
 IndexRange range_of(const EnvSpec& spec, ObsModel::Base base) {
   switch (base) {
-    case ObsModel::Base::kPosition: return spec.position;
-    case ObsModel::Base::kVelocity: return spec.velocity;
-    case ObsModel::Base::kFull: break;
+    case ObsModel::Base::kPosition:
+      return spec.position;
+    case ObsModel::Base::kVelocity:
+      return spec.velocity;
+    case ObsModel::Base::kFull:
+      break;
   }
   return {0, spec.obs_dim};
 }

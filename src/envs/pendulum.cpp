@@ -4,7 +4,6 @@
 #include <cstring>
 
 #include "core/error.h"
-
 #include "envs/tasks.h"
 
 namespace caerl::envs {
@@ -72,8 +71,7 @@ class Pendulum final : public Env {
     const double th = angle_normalize(theta_);
     const double cost = th * th + 0.1 * (theta_dot_ * theta_dot_) + 0.001 * (u * u);
 
-    double new_theta_dot =
-        theta_dot_ + (3.0 * kG / (2.0 * kL) * std::sin(theta_) + 3.0 / (kM * kL * kL) * u) * kDt;
+    double new_theta_dot = theta_dot_ + (3.0 * kG / (2.0 * kL) * std::sin(theta_) + 3.0 / (kM * kL * kL) * u) * kDt;
     new_theta_dot = std::clamp(new_theta_dot, -kMaxSpeed, kMaxSpeed);
     theta_ = theta_ + new_theta_dot * kDt;  // semi-implicit Euler with the clipped velocity
     theta_dot_ = new_theta_dot;
@@ -107,8 +105,6 @@ class Pendulum final : public Env {
 
 }  // namespace
 
-std::unique_ptr<Env> make_pendulum(const std::string& /*model_path*/) {
-  return std::make_unique<Pendulum>();
-}
+std::unique_ptr<Env> make_pendulum(const std::string& /*model_path*/) { return std::make_unique<Pendulum>(); }
 
 }  // namespace caerl::envs

@@ -3,9 +3,9 @@
 // forward_weight * x_vel + healthy_reward - ctrl_cost_weight * sum(a^2), healthy reward always paid.
 #pragma once
 
-#include <mujoco/mujoco.h>
-
 #include <algorithm>
+
+#include <mujoco/mujoco.h>
 
 #include "envs/mujoco_env.h"
 
@@ -46,8 +46,7 @@ class PlanarWalkerEnv : public MujocoEnv {
     const double x_after = data_->qpos[0];
     const double x_velocity = (x_after - x_before) / dt();
 
-    const double ctrl_cost =
-        kCtrlCostWeight * numpy_sum_of_squares(action, static_cast<std::size_t>(model_->nu));
+    const double ctrl_cost = kCtrlCostWeight * numpy_sum_of_squares(action, static_cast<std::size_t>(model_->nu));
     const double forward_reward = kForwardRewardWeight * x_velocity;
     // v4 pays the healthy reward whenever terminate_when_unhealthy is on (the default): always
     const double rewards = forward_reward + kHealthyReward;

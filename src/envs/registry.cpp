@@ -18,10 +18,8 @@ struct Entry {
 
 std::vector<Entry>& table() {
   static std::vector<Entry> entries = {
-      {hopper_spec(), make_hopper},
-      {walker2d_spec(), make_walker2d},
-      {ant_spec(), make_ant},
-      {inverted_pendulum_spec(), make_inverted_pendulum},
+      {hopper_spec(), make_hopper},     {walker2d_spec(), make_walker2d},
+      {ant_spec(), make_ant},           {inverted_pendulum_spec(), make_inverted_pendulum},
       {pendulum_spec(), make_pendulum},
   };
   return entries;

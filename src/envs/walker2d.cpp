@@ -33,8 +33,6 @@ class Walker2d final : public PlanarWalkerEnv {
 
 }  // namespace
 
-std::unique_ptr<Env> make_walker2d(const std::string& model_path) {
-  return std::make_unique<Walker2d>(model_path);
-}
+std::unique_ptr<Env> make_walker2d(const std::string& model_path) { return std::make_unique<Walker2d>(model_path); }
 
 }  // namespace caerl::envs

@@ -103,9 +103,9 @@ CAERL_SIMD_INLINE void transpose8(float* dst, std::int64_t ld, const float* src,
     t[k + 1] = CAERL_CAE_SHUFFLE(r[k], r[k + 1], 2, 10, 3, 11, 6, 14, 7, 15);
   }
   CAERL_CAE_UNROLL for (int k = 0; k < kW; k += 4) {
-    u[k] = CAERL_CAE_SHUFFLE(t[k], t[k + 2], 0, 1, 8, 9, 4, 5, 12, 13);      // columns 0 | 4
-    u[k + 1] = CAERL_CAE_SHUFFLE(t[k], t[k + 2], 2, 3, 10, 11, 6, 7, 14, 15);  // 1 | 5
-    u[k + 2] = CAERL_CAE_SHUFFLE(t[k + 1], t[k + 3], 0, 1, 8, 9, 4, 5, 12, 13);  // 2 | 6
+    u[k] = CAERL_CAE_SHUFFLE(t[k], t[k + 2], 0, 1, 8, 9, 4, 5, 12, 13);            // columns 0 | 4
+    u[k + 1] = CAERL_CAE_SHUFFLE(t[k], t[k + 2], 2, 3, 10, 11, 6, 7, 14, 15);      // 1 | 5
+    u[k + 2] = CAERL_CAE_SHUFFLE(t[k + 1], t[k + 3], 0, 1, 8, 9, 4, 5, 12, 13);    // 2 | 6
     u[k + 3] = CAERL_CAE_SHUFFLE(t[k + 1], t[k + 3], 2, 3, 10, 11, 6, 7, 14, 15);  // 3 | 7
   }
   CAERL_CAE_UNROLL for (int e = 0; e < 4; ++e) {
@@ -117,7 +117,7 @@ CAERL_SIMD_INLINE void transpose8(float* dst, std::int64_t ld, const float* src,
 // dst[e * Lp + j] = src[j * stride + e] for e < dh, j < L: K^T or V^T of one head
 template <std::int64_t DH>
 CAERL_SIMD_INLINE void transpose_head(float* dst, std::int64_t Lp, const float* src, std::int64_t stride,
-                                     std::int64_t L, std::int64_t dh) {
+                                      std::int64_t L, std::int64_t dh) {
   if (DH == kW) {
     for (std::int64_t j = 0; j < L; j += kW) transpose8(dst + j, Lp, src + j * stride, stride, std::min(kW, L - j));
   } else {
@@ -154,7 +154,7 @@ Dims dims_of(std::int64_t L, std::int64_t dh) {
 // q k^T (t = K^T) in the forward, dO v^T (t = V^T) in the backward
 template <int R, class Finish>
 CAERL_SIMD_INLINE void rows_times_chunks(const float* x, std::int64_t xs, std::int64_t i0, const float* t,
-                                        std::int64_t dh, const Dims& d, Finish&& finish) {
+                                         std::int64_t dh, const Dims& d, Finish&& finish) {
   std::int64_t c = 0;
   for (; c + 2 <= d.nc; c += 2) {
     Vecs<R> acc, acc2;
@@ -188,7 +188,7 @@ CAERL_SIMD_INLINE void rows_times_chunks(const float* x, std::int64_t xs, std::i
 // ys); even and odd keys in separate accumulators: p V in the forward, ds K in the backward
 template <int R>
 CAERL_SIMD_INLINE void weighted_rows(const float* w, const float* y, std::int64_t ys, std::int64_t c, const Dims& d,
-                                    Vecs<R>& out) {
+                                     Vecs<R>& out) {
   Vecs<R> acc, acc2;
   CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] = Vec{}, acc2[r] = Vec{};
   std::int64_t j = 0;
@@ -281,9 +281,8 @@ CAERL_SIMD_INLINE void forward_head(const HeadFwd& a, const Dims& d) {
 
 // the whole forward: QKV [B, L, 3C], M [B, L] or null -> O [B, L, C], P [B, H, L, L] (or null)
 template <std::int64_t DH>
-CAERL_SIMD_INLINE void attention_forward_impl(const float* QKV, const float* M, float* O, float* P,
-                                             std::int64_t B, std::int64_t L, std::int64_t C,
-                                             std::int64_t H) {
+CAERL_SIMD_INLINE void attention_forward_impl(const float* QKV, const float* M, float* O, float* P, std::int64_t B,
+                                              std::int64_t L, std::int64_t C, std::int64_t H) {
   const Dims d = dims_of(L, C / H);
   const std::int64_t S = 3 * C, dh = d.dh;
   const bool padded = d.dp != dh;  // head rows copied to zero-padded scratch
@@ -301,8 +300,7 @@ CAERL_SIMD_INLINE void attention_forward_impl(const float* QKV, const float* M, 
       const float* K = Q + C;
       const float* V = Q + 2 * C;
       transpose_head<DH>(kt, d.Lp, K, S, L, dh);
-      HeadFwd a{Q, V, kt, m, S, S, O + b * L * C + h * dh, C,
-                P != nullptr ? P + (b * H + h) * L * L : nullptr, s};
+      HeadFwd a{Q, V, kt, m, S, S, O + b * L * C + h * dh, C, P != nullptr ? P + (b * H + h) * L * L : nullptr, s};
       if (padded) {
         for (std::int64_t j = 0; j < L; ++j) std::copy(V + j * S, V + j * S + dh, vpad + j * d.dp);
         a.v = vpad, a.vs = d.dp, a.o = opad, a.os = d.dp;
@@ -317,14 +315,14 @@ CAERL_SIMD_INLINE void attention_forward_impl(const float* QKV, const float* M, 
 }
 
 CAERL_CAE_CLONES
-void attention_forward_dh8(const float* QKV, const float* M, float* O, float* P, std::int64_t B,
-                           std::int64_t L, std::int64_t C, std::int64_t H) {
+void attention_forward_dh8(const float* QKV, const float* M, float* O, float* P, std::int64_t B, std::int64_t L,
+                           std::int64_t C, std::int64_t H) {
   attention_forward_impl<8>(QKV, M, O, P, B, L, C, H);
 }
 
 CAERL_CAE_CLONES
-void attention_forward_any(const float* QKV, const float* M, float* O, float* P, std::int64_t B,
-                           std::int64_t L, std::int64_t C, std::int64_t H) {
+void attention_forward_any(const float* QKV, const float* M, float* O, float* P, std::int64_t B, std::int64_t L,
+                           std::int64_t C, std::int64_t H) {
   attention_forward_impl<0>(QKV, M, O, P, B, L, C, H);
 }
 
@@ -400,9 +398,8 @@ CAERL_SIMD_INLINE void backward_head(const HeadBwd& a, const Dims& d) {
 // the whole backward: QKV [B, L, 3C], P [B, H, L, L], G [B, L, C] -> D = dL/dQKV [B, L, 3C]
 // (every element written)
 template <std::int64_t DH>
-CAERL_SIMD_INLINE void attention_backward_impl(const float* QKV, const float* P, const float* G,
-                                              float* D, std::int64_t B, std::int64_t L,
-                                              std::int64_t C, std::int64_t H) {
+CAERL_SIMD_INLINE void attention_backward_impl(const float* QKV, const float* P, const float* G, float* D,
+                                               std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H) {
   const Dims d = dims_of(L, C / H);
   const std::int64_t S = 3 * C, dh = d.dh, dp = d.dp;
   const bool padded = dp != dh;
@@ -451,14 +448,14 @@ CAERL_SIMD_INLINE void attention_backward_impl(const float* QKV, const float* P,
 }
 
 CAERL_CAE_CLONES
-void attention_backward_dh8(const float* QKV, const float* P, const float* G, float* D,
-                            std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H) {
+void attention_backward_dh8(const float* QKV, const float* P, const float* G, float* D, std::int64_t B, std::int64_t L,
+                            std::int64_t C, std::int64_t H) {
   attention_backward_impl<8>(QKV, P, G, D, B, L, C, H);
 }
 
 CAERL_CAE_CLONES
-void attention_backward_any(const float* QKV, const float* P, const float* G, float* D,
-                            std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H) {
+void attention_backward_any(const float* QKV, const float* P, const float* G, float* D, std::int64_t B, std::int64_t L,
+                            std::int64_t C, std::int64_t H) {
   attention_backward_impl<0>(QKV, P, G, D, B, L, C, H);
 }
 
@@ -469,8 +466,8 @@ void attention_backward_any(const float* QKV, const float* P, const float* G, fl
 // row i: r = x + a; mean, var (two passes, biased); rstd = 1 / sqrt(var + eps);
 // y = (r - mean) rstd w + b; stats[i] = (mean, rstd)
 CAERL_CAE_CLONES
-void residual_norm_forward(const float* X, const float* A, const float* W, const float* Bi, float* R,
-                           float* Y, float* stats, std::int64_t N, std::int64_t C, float eps) {
+void residual_norm_forward(const float* X, const float* A, const float* W, const float* Bi, float* R, float* Y,
+                           float* stats, std::int64_t N, std::int64_t C, float eps) {
   const std::int64_t C8 = C / kW * kW;
   const float inv_c = 1.0f / static_cast<float>(C);
   for (std::int64_t i = 0; i < N; ++i) {
@@ -515,9 +512,9 @@ void residual_norm_forward(const float* X, const float* A, const float* W, const
 // backward from dy (row b * L + l at DY + b * s0 + l * s1): with xh = (r - mean) rstd, g = dy w,
 // dr = rstd (g - mean_j g - xh mean_j (g xh)); dw += dy xh, db += dy (rows in order)
 CAERL_CAE_CLONES
-void residual_norm_backward(const float* R, const float* stats, const float* W, const float* DY,
-                            std::int64_t s0, std::int64_t s1, std::int64_t L, float* DR, float* DW,
-                            float* DB, std::int64_t N, std::int64_t C) {
+void residual_norm_backward(const float* R, const float* stats, const float* W, const float* DY, std::int64_t s0,
+                            std::int64_t s1, std::int64_t L, float* DR, float* DW, float* DB, std::int64_t N,
+                            std::int64_t C) {
   const std::int64_t C8 = C / kW * kW;
   const float inv_c = 1.0f / static_cast<float>(C);
   std::fill(DW, DW + C, 0.0f);
@@ -563,13 +560,13 @@ void residual_norm_backward(const float* R, const float* stats, const float* W, 
   }
 }
 
-void attention_forward(const float* qkv, const float* mask, float* o, float* p, std::int64_t B,
-                       std::int64_t L, std::int64_t C, std::int64_t H) {
+void attention_forward(const float* qkv, const float* mask, float* o, float* p, std::int64_t B, std::int64_t L,
+                       std::int64_t C, std::int64_t H) {
   (C / H == kW ? attention_forward_dh8 : attention_forward_any)(qkv, mask, o, p, B, L, C, H);
 }
 
-void attention_backward(const float* qkv, const float* p, const float* g, float* d, std::int64_t B,
-                        std::int64_t L, std::int64_t C, std::int64_t H) {
+void attention_backward(const float* qkv, const float* p, const float* g, float* d, std::int64_t B, std::int64_t L,
+                        std::int64_t C, std::int64_t H) {
   (C / H == kW ? attention_backward_dh8 : attention_backward_any)(qkv, p, g, d, B, L, C, H);
 }
 

@@ -1,24 +1,24 @@
 #include "nets/cae.h"
 
-#include <ATen/ops/addmm.h>
-#include <ATen/ops/cat.h>
-#include <ATen/ops/constant_pad_nd.h>
-#include <ATen/ops/linear.h>
-#include <ATen/core/grad_mode.h>
-#include <ATen/Parallel.h>
-#include <ATen/record_function.h>
-#include <ATen/ops/zeros.h>
-#include <torch/types.h>
-#include <torch/autograd.h>
-#include <torch/csrc/autograd/custom_function.h>
-#include <torch/nn/init.h>
-
 #include <cmath>
 #include <limits>
 #include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
+
+#include <ATen/Parallel.h>
+#include <ATen/core/grad_mode.h>
+#include <ATen/ops/addmm.h>
+#include <ATen/ops/cat.h>
+#include <ATen/ops/constant_pad_nd.h>
+#include <ATen/ops/linear.h>
+#include <ATen/ops/zeros.h>
+#include <ATen/record_function.h>
+#include <torch/autograd.h>
+#include <torch/csrc/autograd/custom_function.h>
+#include <torch/nn/init.h>
+#include <torch/types.h>
 
 #include "core/error.h"
 #include "nets/attention_kernels.h"
@@ -28,10 +28,8 @@ namespace caerl::nets {
 // ---------------------------------------------------------------------------------------------
 // self-attention
 
-SelfAttentionImpl::SelfAttentionImpl(std::int64_t channels, std::int64_t heads)
-    : channels_(channels), heads_(heads) {
-  CAERL_CHECK(channels % heads == 0, "CAE encoder: channels (", channels,
-              ") must be divisible by heads (", heads, ")");
+SelfAttentionImpl::SelfAttentionImpl(std::int64_t channels, std::int64_t heads) : channels_(channels), heads_(heads) {
+  CAERL_CHECK(channels % heads == 0, "CAE encoder: channels (", channels, ") must be divisible by heads (", heads, ")");
   in_proj_weight = register_parameter("in_proj_weight", torch::empty({3 * channels, channels}));
   in_proj_bias = register_parameter("in_proj_bias", torch::zeros({3 * channels}));
   out_proj_weight = register_parameter("out_proj_weight", torch::empty({channels, channels}));
@@ -70,8 +68,7 @@ torch::Tensor reusable(at::IntArrayRef sizes, const at::TensorOptions& options) 
 // (src/bench/update_bench.cpp) see them: "caerl::attention_forward" / "caerl::attention_backward".
 constexpr std::int64_t kSamplesPerTask = 32;  // the attention kernels' grain over the batch
 
-std::pair<torch::Tensor, torch::Tensor> attention_forward(const torch::Tensor& qkv_in,
-                                                          const torch::Tensor& mask_in,
+std::pair<torch::Tensor, torch::Tensor> attention_forward(const torch::Tensor& qkv_in, const torch::Tensor& mask_in,
                                                           std::int64_t heads, bool keep_p) {
   CAERL_CHECK(qkv_in.dim() == 3 && qkv_in.size(2) % (3 * heads) == 0 && qkv_in.scalar_type() == at::kFloat,
               "attention: expected float qkv [B, L, 3 * heads * dh], got ", qkv_in.sizes());
@@ -106,8 +103,8 @@ torch::Tensor attention_backward(const torch::Tensor& qkv, const torch::Tensor& 
   const float *Q = qkv.data_ptr<float>(), *P = p.data_ptr<float>(), *G = go.data_ptr<float>();
   float* D = d.data_ptr<float>();
   at::parallel_for(0, B, kSamplesPerTask, [&](std::int64_t b0, std::int64_t b1) {
-    kernels::attention_backward(Q + b0 * L * 3 * C, P + b0 * heads * L * L, G + b0 * L * C, D + b0 * L * 3 * C,
-                                b1 - b0, L, C, heads);
+    kernels::attention_backward(Q + b0 * L * 3 * C, P + b0 * heads * L * L, G + b0 * L * C, D + b0 * L * 3 * C, b1 - b0,
+                                L, C, heads);
   });
   return d;
 }
@@ -135,8 +132,7 @@ struct AttentionFn : public torch::autograd::Function<AttentionFn> {
                                                torch::autograd::tensor_list grads) {
     const auto saved = ctx->get_saved_variables();
     const auto &qkv = saved[0], &p = saved[1];
-    return {attention_backward(qkv, p, grads[0], ctx->saved_data["heads"].toInt()), torch::Tensor(),
-            torch::Tensor()};
+    return {attention_backward(qkv, p, grads[0], ctx->saved_data["heads"].toInt()), torch::Tensor(), torch::Tensor()};
   }
 };
 
@@ -152,9 +148,9 @@ torch::Tensor in_projection(const torch::Tensor& x, const torch::Tensor& w, cons
 }
 
 struct ProjectedAttentionFn : public torch::autograd::Function<ProjectedAttentionFn> {
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x_in,
-                               const torch::Tensor& w, const torch::Tensor& b,
-                               const c10::optional<torch::Tensor>& mask_in, std::int64_t heads) {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x_in, const torch::Tensor& w,
+                               const torch::Tensor& b, const c10::optional<torch::Tensor>& mask_in,
+                               std::int64_t heads) {
     const auto x = x_in.contiguous();
     const auto qkv = in_projection(x, w, b);
     auto [o, p] = attention_forward(qkv, mask_or_none(mask_in), heads, true);
@@ -182,9 +178,8 @@ struct ProjectedAttentionFn : public torch::autograd::Function<ProjectedAttentio
 // memory and is saved, instead of being a graph tensor; the backward reads dy with its strides
 // (the mean pooling's gradient is an expanded [B, 1, C] row) and gives the same dr to x and a
 struct ResidualNormFn : public torch::autograd::Function<ResidualNormFn> {
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x,
-                               const torch::Tensor& a, const torch::Tensor& w, const torch::Tensor& b,
-                               double eps) {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& x, const torch::Tensor& a,
+                               const torch::Tensor& w, const torch::Tensor& b, double eps) {
     auto [y, r, stats] = run(x, a, w, b, eps);
     ctx->save_for_backward({r, w, stats});
     return y;
@@ -200,8 +195,8 @@ struct ResidualNormFn : public torch::autograd::Function<ResidualNormFn> {
     auto y = torch::empty(x.sizes(), x.options());
     auto stats = torch::empty({N, 2}, x.options());
     kernels::residual_norm_forward(x.data_ptr<float>(), a.data_ptr<float>(), w.data_ptr<float>(), b.data_ptr<float>(),
-                          r.data_ptr<float>(), y.data_ptr<float>(), stats.data_ptr<float>(), N, C,
-                          static_cast<float>(eps));
+                                   r.data_ptr<float>(), y.data_ptr<float>(), stats.data_ptr<float>(), N, C,
+                                   static_cast<float>(eps));
     return {y, r, stats};
   }
 
@@ -215,8 +210,8 @@ struct ResidualNormFn : public torch::autograd::Function<ResidualNormFn> {
     auto dr = reusable(r.sizes(), r.options());  // every element written
     auto dw = torch::empty({C}, r.options()), db = torch::empty({C}, r.options());
     kernels::residual_norm_backward(r.data_ptr<float>(), stats.data_ptr<float>(), w.contiguous().data_ptr<float>(),
-                           dy.data_ptr<float>(), dy.stride(0), dy.stride(1), L, dr.data_ptr<float>(),
-                           dw.data_ptr<float>(), db.data_ptr<float>(), N, C);
+                                    dy.data_ptr<float>(), dy.stride(0), dy.stride(1), L, dr.data_ptr<float>(),
+                                    dw.data_ptr<float>(), db.data_ptr<float>(), N, C);
     return {dr, dr, dw, db, torch::Tensor()};
   }
 };
@@ -250,13 +245,14 @@ torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& x, const torch::Te
   torch::Tensor o;
   if (sink_ != nullptr) {  // the weights are wanted: the same kernel, keeping them (no gradient)
     torch::NoGradGuard no_grad;
-    auto [out, p] = attention_forward(in_projection(x.contiguous(), in_proj_weight, in_proj_bias), key_mask, heads_, true);
+    auto [out, p] =
+        attention_forward(in_projection(x.contiguous(), in_proj_weight, in_proj_bias), key_mask, heads_, true);
     sink_->push_back(p);
     return at::linear(out, out_proj_weight, out_proj_bias);
   }
-  if (at::GradMode::is_enabled() && (x.requires_grad() || in_proj_weight.requires_grad() || in_proj_bias.requires_grad())) {
-    o = ProjectedAttentionFn::apply(x, in_proj_weight, in_proj_bias,
-                                    optional_mask(key_mask), heads_);
+  if (at::GradMode::is_enabled() &&
+      (x.requires_grad() || in_proj_weight.requires_grad() || in_proj_bias.requires_grad())) {
+    o = ProjectedAttentionFn::apply(x, in_proj_weight, in_proj_bias, optional_mask(key_mask), heads_);
   } else {
     o = attention_forward(in_projection(x.contiguous(), in_proj_weight, in_proj_bias), key_mask, heads_, false).first;
   }
@@ -280,8 +276,7 @@ bool all_valid(const torch::Tensor& mask) {
   return true;
 }
 
-torch::Tensor uniform_param(torch::nn::Module& m, const std::string& name, at::IntArrayRef shape,
-                            double fan_in) {
+torch::Tensor uniform_param(torch::nn::Module& m, const std::string& name, at::IntArrayRef shape, double fan_in) {
   const double bound = 1.0 / std::sqrt(fan_in);
   return m.register_parameter(name, torch::empty(shape).uniform_(-bound, bound));
 }
@@ -293,7 +288,8 @@ CaeEncoderImpl::CaeEncoderImpl(const CaeEncoderOptions& o) : o_(o) {
   // Conv2d's default init: U(-1/sqrt(fan_in), 1/sqrt(fan_in)) for weights and biases
   time_weight_ = uniform_param(*this, "time_weight", {C, o.kernel_time}, static_cast<double>(o.kernel_time));
   time_bias_ = uniform_param(*this, "time_bias", {C}, static_cast<double>(o.kernel_time));
-  feature_weight_ = uniform_param(*this, "feature_weight", {o.kernel_feature, C}, static_cast<double>(o.kernel_feature));
+  feature_weight_ =
+      uniform_param(*this, "feature_weight", {o.kernel_feature, C}, static_cast<double>(o.kernel_feature));
   feature_bias_ = uniform_param(*this, "feature_bias", {C}, static_cast<double>(o.kernel_feature));
   pointwise_ = register_module("pointwise", torch::nn::Linear(C, C));
   // inside_[d][k] = 1 when feature position d + k - pf lies in the grid (zero padding elsewhere)
@@ -330,8 +326,8 @@ CaeEncoderImpl::CaeEncoderImpl(const CaeEncoderOptions& o) : o_(o) {
   }
   for (std::int64_t i = 0; i < o.attention_layers; ++i) {
     attention_.push_back(register_module("attention" + std::to_string(i), SelfAttention(C, o.heads)));
-    attention_norm_.push_back(register_module(
-        "attention_norm" + std::to_string(i), torch::nn::LayerNorm(torch::nn::LayerNormOptions({C}))));
+    attention_norm_.push_back(
+        register_module("attention_norm" + std::to_string(i), torch::nn::LayerNorm(torch::nn::LayerNormOptions({C}))));
   }
   project_ = register_module("project", torch::nn::Linear(C, o.out));
   out_norm_ = register_module("out_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({o.out})));
@@ -344,8 +340,8 @@ void CaeEncoderImpl::record_attention(std::vector<torch::Tensor>* sink) {
 
 torch::Tensor CaeEncoderImpl::conv_features(const torch::Tensor& x) {
   const auto B = x.size(0), T = x.size(1), D = x.size(2), C = o_.channels;
-  CAERL_CHECK(T == o_.steps && D == o_.features, "CAE encoder: expected [B, ", o_.steps, ", ",
-              o_.features, "], got [B, ", T, ", ", D, "]");
+  CAERL_CHECK(T == o_.steps && D == o_.features, "CAE encoder: expected [B, ", o_.steps, ", ", o_.features,
+              "], got [B, ", T, ", ", D, "]");
   const auto kt = o_.kernel_time, kf = o_.kernel_feature;
 
   // 1. depthwise-separable convolution on the T x D grid, "same" zero padding:
@@ -357,16 +353,16 @@ torch::Tensor CaeEncoderImpl::conv_features(const torch::Tensor& x) {
   //    function, one kernel instead of a dozen; checked against the layer-by-layer form in tests).
   //    The patches come from one gather: P[b, t, d, j*kf + k] = x[b, t + j - pt, d + k - pf], read
   //    from x flattened with a zero appended (patch_index_ points there outside the grid).
-  const auto xf = at::constant_pad_nd(x.reshape({B, T * D}), {0, 1});      // [B, T*D + 1]
+  const auto xf = at::constant_pad_nd(x.reshape({B, T * D}), {0, 1});        // [B, T*D + 1]
   const auto P = xf.index_select(1, patch_index_).view({B, T, D, kt * kf});  // [B, T, D, kt * kf]
   // composed kernel: A[c', j*kf+k] = sum_c Wp[c', c] wf[k, c] wt[c, j]
   const auto K = (time_weight_.unsqueeze(2) * feature_weight_.t().unsqueeze(1)).reshape({C, kt * kf});
   const auto A = pointwise_->weight.matmul(K);  // [C, kt * kf]
   // bias: h's bias reaches y only where the feature-shifted position is inside the grid
   const auto y_bias = inside_.matmul(feature_weight_ * time_bias_) + feature_bias_;  // [D, C]
-  const auto z_bias = at::linear(y_bias, pointwise_->weight, pointwise_->bias);     // [D, C]
-  auto z = at::linear(P, A);  // [B, T, D, C]
-  z.add_(z_bias);             // in place: neither the product's backward nor the sum's needs z
+  const auto z_bias = at::linear(y_bias, pointwise_->weight, pointwise_->bias);      // [D, C]
+  auto z = at::linear(P, A);                                                         // [B, T, D, C]
+  z.add_(z_bias);  // in place: neither the product's backward nor the sum's needs z
   return z.relu_();
 }
 
@@ -443,14 +439,13 @@ torch::Tensor CaeActor::all_actions(const torch::Tensor& obs, const torch::Tenso
     // observation-action history; the current action is unknown: zeros at position W - 1
     x = at::cat({obs, at::cat({past_act, at::zeros({B, 1, o_.act_dim}, obs.options())}, 1)}, 2);
   }
-  const auto feat = encoder_->forward(x, mask);                          // [B, F]
-  const auto current = obs.select(1, W - 1);                             // o_t [B, D]
+  const auto feat = encoder_->forward(x, mask);                                         // [B, F]
+  const auto current = obs.select(1, W - 1);                                            // o_t [B, D]
   const auto out = squash(mlp_->forward(norm_->forward(at::cat({feat, current}, 1))));  // [B, W A or A]
-  return o_.variant == 2 ? out.view({B, W, o_.act_dim}) : out.unsqueeze(1);  // [B, W or 1, A]
+  return o_.variant == 2 ? out.view({B, W, o_.act_dim}) : out.unsqueeze(1);             // [B, W or 1, A]
 }
 
-torch::Tensor CaeActor::forward(const torch::Tensor& obs, const torch::Tensor& past_act,
-                                const torch::Tensor& mask) {
+torch::Tensor CaeActor::forward(const torch::Tensor& obs, const torch::Tensor& past_act, const torch::Tensor& mask) {
   const auto all = all_actions(obs, past_act, mask);
   return all.select(1, all.size(1) - 1);  // a_t [B, A]
 }
@@ -466,8 +461,7 @@ torch::Tensor CaeActor::policy_window(const torch::Tensor& obs, const torch::Ten
   return at::cat({all.slice(1, 0, W - 1), last.unsqueeze(1)}, 1);
 }
 
-torch::Tensor CaeActor::replay_window(const torch::Tensor& obs, const torch::Tensor& act,
-                                      const torch::Tensor& mask) {
+torch::Tensor CaeActor::replay_window(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) {
   if (o_.variant != 2) return act;
   // variant 2: history actions generated by the actor, the stored a_t last
   const auto W = act.size(1);
@@ -498,8 +492,8 @@ CaeCriticImpl::CaeCriticImpl(const CaeNetOptions& o) : o_(o) {
   mlp_ = register_module("mlp", Mlp(MlpOptions{in, o.hidden, 1}));
 }
 
-torch::Tensor CaeCriticImpl::forward(const torch::Tensor& obs, const torch::Tensor& act,
-                                     const torch::Tensor& mask, bool obs_grad) {
+torch::Tensor CaeCriticImpl::forward(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask,
+                                     bool obs_grad) {
   const auto B = obs.size(0), W = obs.size(1);
   const auto a_t = act.select(1, W - 1);  // [B, A]
   std::vector<torch::Tensor> parts;
@@ -529,21 +523,18 @@ CaeTwinCritic::CaeTwinCritic(const CaeNetOptions& o) {
   q2_ = register_module("q2", CaeCritic(o));
 }
 
-std::pair<torch::Tensor, torch::Tensor> CaeTwinCritic::forward(const torch::Tensor& obs,
-                                                               const torch::Tensor& act,
+std::pair<torch::Tensor, torch::Tensor> CaeTwinCritic::forward(const torch::Tensor& obs, const torch::Tensor& act,
                                                                const torch::Tensor& mask) {
   return {q1_->forward(obs, act, mask), q2_->forward(obs, act, mask)};
 }
 
-torch::Tensor CaeTwinCritic::q1(const torch::Tensor& obs, const torch::Tensor& act,
-                                const torch::Tensor& mask) {
+torch::Tensor CaeTwinCritic::q1(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) {
   // the actor loss: its gradient reaches the actor through act only, so the observation
   // encoder (which does not see act, except in variant 1) runs without an autograd graph
   return q1_->forward(obs, act, mask, /*obs_grad=*/false);
 }
 
-torch::Tensor CaeTwinCritic::q(int i, const torch::Tensor& obs, const torch::Tensor& act,
-                               const torch::Tensor& mask) {
+torch::Tensor CaeTwinCritic::q(int i, const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) {
   CAERL_CHECK(i == 0 || i == 1, "twin critic: no Q", i + 1);
   return (i == 0 ? q1_ : q2_)->forward(obs, act, mask);
 }

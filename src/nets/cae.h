@@ -2,12 +2,12 @@
 // twin critic (Fig. 1; eqs. (1)-(4)), with the appendix variants. docs/algorithms/cae_td3.md.
 #pragma once
 
-#include <torch/nn/module.h>
-#include <torch/nn/modules/normalization.h>
-
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include <torch/nn/module.h>
+#include <torch/nn/modules/normalization.h>
 
 #include "nets/mlp.h"
 #include "nets/policy.h"
@@ -15,17 +15,17 @@
 namespace caerl::nets {
 
 struct CaeEncoderOptions {
-  std::int64_t steps = 4;         // T = N + 1
-  std::int64_t features = 5;      // D: feature size of the stream
-  std::int64_t channels = 32;     // C
+  std::int64_t steps = 4;      // T = N + 1
+  std::int64_t features = 5;   // D: feature size of the stream
+  std::int64_t channels = 32;  // C
   std::int64_t kernel_time = 3;
   std::int64_t kernel_feature = 3;
   std::int64_t heads = 4;
   std::int64_t attention_layers = 1;
-  bool grid_tokens = true;        // T*D tokens; false: T tokens (features averaged)
-  bool positional = true;         // learned positional embedding
-  bool max_pooling = false;       // mean (default) or max over valid tokens
-  std::int64_t out = 64;          // F
+  bool grid_tokens = true;   // T*D tokens; false: T tokens (features averaged)
+  bool positional = true;    // learned positional embedding
+  bool max_pooling = false;  // mean (default) or max over valid tokens
+  std::int64_t out = 64;     // F
 };
 
 // Multi-head self-attention, batch-first, with a key mask. Parameters are laid out like
@@ -80,7 +80,7 @@ class CaeEncoderImpl : public torch::nn::Module {
   torch::Tensor positional_;                     // [L, C]
   std::vector<SelfAttention> attention_;
   std::vector<torch::nn::LayerNorm> attention_norm_;
-  torch::nn::Linear project_{nullptr};           // C -> F after pooling
+  torch::nn::Linear project_{nullptr};  // C -> F after pooling
   torch::nn::LayerNorm out_norm_{nullptr};
 };
 TORCH_MODULE(CaeEncoder);
@@ -90,7 +90,7 @@ struct CaeNetOptions {
   std::int64_t act_dim = 0;
   std::int64_t history = 3;  // N
   std::vector<std::int64_t> hidden = {256, 256};
-  CaeEncoderOptions encoder;  // steps/features are set per stream
+  CaeEncoderOptions encoder;   // steps/features are set per stream
   bool action_history = true;  // critics encode ā_t (false: CAE-TD3-FO and variant 3)
   int variant = 0;
 };
@@ -100,19 +100,16 @@ struct CaeNetOptions {
 class CaeActor : public ActorBase {
  public:
   explicit CaeActor(const CaeNetOptions& o);
-  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act,
-                        const torch::Tensor& mask) override;
-  torch::Tensor policy_window(const torch::Tensor& obs, const torch::Tensor& past_act,
-                              const torch::Tensor& mask, const torch::Tensor& last_noise) override;
-  torch::Tensor replay_window(const torch::Tensor& obs, const torch::Tensor& act,
-                              const torch::Tensor& mask) override;
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act, const torch::Tensor& mask) override;
+  torch::Tensor policy_window(const torch::Tensor& obs, const torch::Tensor& past_act, const torch::Tensor& mask,
+                              const torch::Tensor& last_noise) override;
+  torch::Tensor replay_window(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) override;
   std::int64_t encoder_params() const;
   CaeEncoderImpl* observation_encoder() override { return encoder_.get(); }
 
  private:
   // variant 2: all N + 1 actions [B, W, A]
-  torch::Tensor all_actions(const torch::Tensor& obs, const torch::Tensor& past_act,
-                            const torch::Tensor& mask);
+  torch::Tensor all_actions(const torch::Tensor& obs, const torch::Tensor& past_act, const torch::Tensor& mask);
   CaeNetOptions o_;
   CaeEncoder encoder_{nullptr};
   torch::nn::LayerNorm norm_{nullptr};

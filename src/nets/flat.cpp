@@ -33,15 +33,13 @@ torch::Tensor FlatTwinCritic::input(const torch::Tensor& obs, const torch::Tenso
   return at::cat({last_k_flat(obs, o_.window), act.select(1, act.size(1) - 1)}, 1);
 }
 
-std::pair<torch::Tensor, torch::Tensor> FlatTwinCritic::forward(const torch::Tensor& obs,
-                                                                const torch::Tensor& act,
+std::pair<torch::Tensor, torch::Tensor> FlatTwinCritic::forward(const torch::Tensor& obs, const torch::Tensor& act,
                                                                 const torch::Tensor& /*mask*/) {
   const auto q = forward_mlps(input(obs, act), {q1_.get(), q2_.get()});  // one autograd node for both
   return {q[0], q[1]};
 }
 
-torch::Tensor FlatTwinCritic::q1(const torch::Tensor& obs, const torch::Tensor& act,
-                                 const torch::Tensor& /*mask*/) {
+torch::Tensor FlatTwinCritic::q1(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& /*mask*/) {
   return q1_->forward(input(obs, act));
 }
 

@@ -19,8 +19,7 @@ struct FlatOptions {
 class FlatActor : public ActorBase {
  public:
   explicit FlatActor(const FlatOptions& o);
-  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act,
-                        const torch::Tensor& mask) override;
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act, const torch::Tensor& mask) override;
 
  private:
   FlatOptions o_;
@@ -32,8 +31,7 @@ class FlatTwinCritic : public TwinCriticBase {
   explicit FlatTwinCritic(const FlatOptions& o);
   std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs, const torch::Tensor& act,
                                                   const torch::Tensor& mask) override;
-  torch::Tensor q1(const torch::Tensor& obs, const torch::Tensor& act,
-                   const torch::Tensor& mask) override;
+  torch::Tensor q1(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) override;
   std::int64_t single_critic_params() const override;
   bool independent() const override { return true; }
   torch::Tensor q(int i, const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) override;

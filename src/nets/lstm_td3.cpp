@@ -1,5 +1,9 @@
 #include "nets/lstm_td3.h"
 
+#include <cmath>
+#include <cstring>
+#include <string>
+
 #include <ATen/ops/baddbmm.h>
 #include <ATen/ops/bmm.h>
 #include <ATen/ops/cat.h>
@@ -9,10 +13,6 @@
 #include <ATen/ops/zeros.h>
 #include <torch/autograd.h>
 #include <torch/csrc/autograd/custom_function.h>
-
-#include <cmath>
-#include <cstring>
-#include <string>
 
 #include "core/error.h"
 #include "nets/mlp.h"
@@ -69,8 +69,8 @@ CAERL_SIMD_INLINE void tanh_inplace(Vec& x) {  // 2 / (1 + exp(-2x)) - 1
 
 // forward of one row block: gates (+ b_hh) in, activated out; c_{t-1} -> c~, tanh(c~), h~
 template <bool kFirst>
-CAERL_SIMD_INLINE void forward_block(Vec& i, Vec& f, Vec& g, Vec& o, const Vec* bias,
-                                       const Vec& c_prev, Vec& c, Vec& tc, Vec& h) {
+CAERL_SIMD_INLINE void forward_block(Vec& i, Vec& f, Vec& g, Vec& o, const Vec* bias, const Vec& c_prev, Vec& c,
+                                     Vec& tc, Vec& h) {
   i += bias[0];
   f += bias[1];
   g += bias[2];
@@ -87,9 +87,8 @@ CAERL_SIMD_INLINE void forward_block(Vec& i, Vec& f, Vec& g, Vec& o, const Vec* 
 
 // one row of a forward step, lanes [j, j + n) of each gate block
 template <bool kFirst>
-CAERL_SIMD_INLINE void forward_lanes(float* z, const float* bias, const float* cp, float* c,
-                                       float* tc, float* h, std::int64_t H, std::int64_t j,
-                                       std::int64_t n) {
+CAERL_SIMD_INLINE void forward_lanes(float* z, const float* bias, const float* cp, float* c, float* tc, float* h,
+                                     std::int64_t H, std::int64_t j, std::int64_t n) {
   Vec i, f, g, o, b[4], cpv{}, cv, tv, hv;
   const bool full = n == kLanes;
   for (int q = 0; q < 4; ++q) full ? load(b[q], bias + q * H + j) : load(b[q], bias + q * H + j, n);
@@ -116,11 +115,9 @@ CAERL_SIMD_INLINE void forward_lanes(float* z, const float* bias, const float* c
 // with mask 0 keeps its state (c = c_prev, h = h_prev) and leaves z and tc as they are (the
 // backward pass does not read them).
 CAERL_SIMD_CLONES
-void lstm_step_forward(float* __restrict z, const float* __restrict bias,
-                       const float* __restrict c_prev, const float* __restrict h_prev,
-                       float* __restrict c, float* __restrict tc, float* __restrict h,
-                       const float* __restrict mask, std::int64_t mask_stride, std::int64_t B,
-                       std::int64_t H) {
+void lstm_step_forward(float* __restrict z, const float* __restrict bias, const float* __restrict c_prev,
+                       const float* __restrict h_prev, float* __restrict c, float* __restrict tc, float* __restrict h,
+                       const float* __restrict mask, std::int64_t mask_stride, std::int64_t B, std::int64_t H) {
   const auto row = static_cast<std::size_t>(H) * sizeof(float);
   for (std::int64_t b = 0; b < B; ++b) {
     float* zb = z + b * 4 * H;
@@ -148,10 +145,9 @@ void lstm_step_forward(float* __restrict z, const float* __restrict bias,
 
 // backward of one row block: from the activated gates, tanh(c~), c_{t-1} and the gradients of
 // h_t, c_t to those of the pre-activation gates and of c_{t-1}
-CAERL_SIMD_INLINE void backward_block(const Vec& i, const Vec& f, const Vec& g, const Vec& o,
-                                        const Vec& tc, const Vec& c_prev, const Vec& dh,
-                                        const Vec& dc, Vec& dzi, Vec& dzf, Vec& dzg, Vec& dzo,
-                                        Vec& dc_prev) {
+CAERL_SIMD_INLINE void backward_block(const Vec& i, const Vec& f, const Vec& g, const Vec& o, const Vec& tc,
+                                      const Vec& c_prev, const Vec& dh, const Vec& dc, Vec& dzi, Vec& dzf, Vec& dzg,
+                                      Vec& dzo, Vec& dc_prev) {
   dzo = dh * tc * o * (1.0f - o);                  // h~ = o tanh(c~)
   const Vec dcs = dc + dh * o * (1.0f - tc * tc);  // dL/dc~
   dzi = dcs * g * i * (1.0f - i);                  // c~ = f c_{t-1} + i g
@@ -160,10 +156,9 @@ CAERL_SIMD_INLINE void backward_block(const Vec& i, const Vec& f, const Vec& g, 
   dc_prev = dcs * f;
 }
 
-CAERL_SIMD_INLINE void backward_lanes(const float* gates, const float* tc, const float* cp,
-                                        const float* dh, const float* dc, float* dz,
-                                        float* dc_prev, std::int64_t H, std::int64_t j,
-                                        std::int64_t n) {
+CAERL_SIMD_INLINE void backward_lanes(const float* gates, const float* tc, const float* cp, const float* dh,
+                                      const float* dc, float* dz, float* dc_prev, std::int64_t H, std::int64_t j,
+                                      std::int64_t n) {
   Vec i, f, g, o, t, cpv{}, dhv, dcv{}, dzi, dzf, dzg, dzo, dcp;
   if (n == kLanes) {
     load(i, gates + j), load(f, gates + H + j), load(g, gates + 2 * H + j);
@@ -193,12 +188,10 @@ CAERL_SIMD_INLINE void backward_lanes(const float* gates, const float* tc, const
 // unless t = 0 (dc_prev null), dc_prev = dL/dc_{t-1} and dh_base = dy_prev (null: zero) plus
 // what reaches h_{t-1} directly (rows with mask 0); the caller adds dz W_hh to dh_base.
 CAERL_SIMD_CLONES
-void lstm_step_backward(const float* __restrict gates, const float* __restrict tc,
-                        const float* __restrict c_prev, const float* __restrict dh,
-                        const float* __restrict dc, const float* __restrict dy_prev,
-                        const float* __restrict mask, std::int64_t mask_stride,
-                        float* __restrict dz, float* __restrict dc_prev,
-                        float* __restrict dh_base, std::int64_t B, std::int64_t H) {
+void lstm_step_backward(const float* __restrict gates, const float* __restrict tc, const float* __restrict c_prev,
+                        const float* __restrict dh, const float* __restrict dc, const float* __restrict dy_prev,
+                        const float* __restrict mask, std::int64_t mask_stride, float* __restrict dz,
+                        float* __restrict dc_prev, float* __restrict dh_base, std::int64_t B, std::int64_t H) {
   const auto row = static_cast<std::size_t>(H) * sizeof(float);
   for (std::int64_t b = 0; b < B; ++b) {
     float* dzb = dz + b * 4 * H;
@@ -228,8 +221,7 @@ void lstm_step_backward(const float* __restrict gates, const float* __restrict t
     const float* cpb = c_prev != nullptr ? c_prev + b * H : nullptr;
     float* dcpb = dc_prev != nullptr ? dc_prev + b * H : nullptr;
     for (std::int64_t j = 0; j < H; j += kLanes) {
-      backward_lanes(gates + b * 4 * H, tc + b * H, cpb, dhb, dcb, dzb, dcpb, H, j,
-                     std::min(kLanes, H - j));
+      backward_lanes(gates + b * 4 * H, tc + b * H, cpb, dhb, dcb, dzb, dcpb, H, j, std::min(kLanes, H - j));
     }
   }
 }
@@ -262,9 +254,8 @@ struct MaskedLstmLayer : torch::autograd::Function<MaskedLstmLayer> {
   // x [K, T, B, I] (or [T, B, I], shared), mask [B, T] (0/1 floats), w_ih [K, 4H, I],
   // w_hh [K, 4H, H], b_ih, b_hh [K, 4H] -> h [K, T, B, H], or [K, B, H] (the last step) when
   // last_only
-  static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& x_in,
-                               const torch::Tensor& mask, const torch::Tensor& w_ih,
-                               const torch::Tensor& w_hh, const torch::Tensor& b_ih,
+  static torch::Tensor forward(AutogradContext* ctx, const torch::Tensor& x_in, const torch::Tensor& mask,
+                               const torch::Tensor& w_ih, const torch::Tensor& w_hh, const torch::Tensor& b_ih,
                                const torch::Tensor& b_hh, bool force_last, bool last_only) {
     const std::int64_t K = w_ih.size(0), H = w_hh.size(2), I = w_ih.size(2);
     const std::int64_t T = x_in.size(-3), B = x_in.size(-2);
@@ -283,8 +274,7 @@ struct MaskedLstmLayer : torch::autograd::Function<MaskedLstmLayer> {
     const auto w_hh_t = w_hh.transpose(1, 2);
     const std::int64_t S = B * H;
     auto h_at = [&](std::int64_t k, std::int64_t t) {
-      return last_only && t == T - 1 ? out.data_ptr<float>() + k * S
-                                     : h.data_ptr<float>() + (k * h.size(1) + t) * S;
+      return last_only && t == T - 1 ? out.data_ptr<float>() + k * S : h.data_ptr<float>() + (k * h.size(1) + t) * S;
     };
     for (std::int64_t t = 0; t < T; ++t) {
       // [K, B, 4H] += [K, B, H] x [K, H, 4H]
@@ -293,9 +283,8 @@ struct MaskedLstmLayer : torch::autograd::Function<MaskedLstmLayer> {
       for (std::int64_t k = 0; k < K; ++k) {
         const std::int64_t kt = (k * T + t) * S;
         lstm_step_forward(gates.data_ptr<float>() + kt * 4, b_hh_c.data_ptr<float>() + k * 4 * H,
-                          t > 0 ? c.data_ptr<float>() + kt - S : nullptr,
-                          t > 0 ? h_at(k, t - 1) : nullptr, c.data_ptr<float>() + kt,
-                          tc.data_ptr<float>() + kt, h_at(k, t), m, mask.stride(0), B, H);
+                          t > 0 ? c.data_ptr<float>() + kt - S : nullptr, t > 0 ? h_at(k, t - 1) : nullptr,
+                          c.data_ptr<float>() + kt, tc.data_ptr<float>() + kt, h_at(k, t), m, mask.stride(0), B, H);
       }
     }
     ctx->save_for_backward({x, mask, w_ih, w_hh, gates, c, tc, h});
@@ -307,8 +296,7 @@ struct MaskedLstmLayer : torch::autograd::Function<MaskedLstmLayer> {
 
   static variable_list backward(AutogradContext* ctx, variable_list grad_out) {
     const auto s = ctx->get_saved_variables();
-    const auto &x = s[0], &mask = s[1], &w_ih = s[2], &w_hh = s[3], &gates = s[4], &c = s[5],
-               &tc = s[6], &h = s[7];
+    const auto &x = s[0], &mask = s[1], &w_ih = s[2], &w_hh = s[3], &gates = s[4], &c = s[5], &tc = s[6], &h = s[7];
     const bool force_last = ctx->saved_data["force_last"].toBool();
     const bool last_only = ctx->saved_data["last_only"].toBool();
     const std::int64_t K = w_ih.size(0), H = w_hh.size(2), I = w_ih.size(2);
@@ -333,10 +321,8 @@ struct MaskedLstmLayer : torch::autograd::Function<MaskedLstmLayer> {
         const float* dh = t == T - 1 ? dy_at(k, t) : pdh + (next * K + k) * S;
         const float* dc = t == T - 1 ? nullptr : pdc + (next * K + k) * S;
         lstm_step_backward(gates.data_ptr<float>() + kt * 4, tc.data_ptr<float>() + kt,
-                           t > 0 ? c.data_ptr<float>() + kt - S : nullptr, dh, dc,
-                           t > 0 ? dy_at(k, t - 1) : nullptr, m, mask.stride(0),
-                           dz.data_ptr<float>() + kt * 4,
-                           t > 0 ? pdc + (slot * K + k) * S : nullptr,
+                           t > 0 ? c.data_ptr<float>() + kt - S : nullptr, dh, dc, t > 0 ? dy_at(k, t - 1) : nullptr, m,
+                           mask.stride(0), dz.data_ptr<float>() + kt * 4, t > 0 ? pdc + (slot * K + k) * S : nullptr,
                            t > 0 ? pdh + (slot * K + k) * S : nullptr, B, H);
       }
       // z_t = ... + W_hh h_{t-1}: dL/dh_{t-1} = base + dz_t W_hh, [K, B, H]
@@ -361,9 +347,7 @@ struct MaskedLstmLayer : torch::autograd::Function<MaskedLstmLayer> {
   }
 };
 
-torch::Tensor slice_k(const torch::Tensor& p, std::int64_t only) {
-  return only < 0 ? p : p.slice(0, only, only + 1);
-}
+torch::Tensor slice_k(const torch::Tensor& p, std::int64_t only) { return only < 0 ? p : p.slice(0, only, only + 1); }
 
 }  // namespace
 
@@ -384,8 +368,7 @@ torch::Tensor StackedLinearImpl::forward(const torch::Tensor& x, std::int64_t on
   return at::baddbmm(slice_k(bias, only).unsqueeze(1), x, slice_k(weight, only).transpose(1, 2));
 }
 
-StackedReluLayersImpl::StackedReluLayersImpl(std::int64_t k, std::int64_t in,
-                                             const std::vector<std::int64_t>& sizes)
+StackedReluLayersImpl::StackedReluLayersImpl(std::int64_t k, std::int64_t in, const std::vector<std::int64_t>& sizes)
     : out_(in) {
   std::size_t n = 0;
   for (std::int64_t s : sizes) {
@@ -402,14 +385,12 @@ torch::Tensor StackedReluLayersImpl::forward(torch::Tensor x, std::int64_t only)
 // ---- FastLstm
 
 FastLstmImpl::FastLstmImpl(const FastLstmOptions& o) : o_(o) {
-  CAERL_CHECK(o.input > 0 && o.hidden > 0 && o.layers > 0 && o.count > 0,
-              "FastLstm: sizes must be positive");
+  CAERL_CHECK(o.input > 0 && o.hidden > 0 && o.layers > 0 && o.count > 0, "FastLstm: sizes must be positive");
   std::int64_t in = o.input;
   for (std::int64_t l = 0; l < o.layers; ++l) {
     const std::string n = std::to_string(l);
     w_ih_.push_back(register_parameter("weight_ih_l" + n, at::empty({o.count, 4 * o.hidden, in})));
-    w_hh_.push_back(
-        register_parameter("weight_hh_l" + n, at::empty({o.count, 4 * o.hidden, o.hidden})));
+    w_hh_.push_back(register_parameter("weight_hh_l" + n, at::empty({o.count, 4 * o.hidden, o.hidden})));
     b_ih_.push_back(register_parameter("bias_ih_l" + n, at::empty({o.count, 4 * o.hidden})));
     b_hh_.push_back(register_parameter("bias_hh_l" + n, at::empty({o.count, 4 * o.hidden})));
     in = o.hidden;
@@ -420,32 +401,29 @@ FastLstmImpl::FastLstmImpl(const FastLstmOptions& o) : o_(o) {
   for (auto& p : parameters()) p.uniform_(-stdv, stdv);
 }
 
-torch::Tensor FastLstmImpl::forward(const torch::Tensor& x, const torch::Tensor& mask,
-                                    bool force_last, std::int64_t only) {
+torch::Tensor FastLstmImpl::forward(const torch::Tensor& x, const torch::Tensor& mask, bool force_last,
+                                    std::int64_t only) {
   CAERL_CHECK((x.dim() == 3 || x.dim() == 4) && x.size(-1) == o_.input && mask.dim() == 2 &&
                   mask.size(0) == x.size(-2) && mask.size(1) == x.size(-3),
-              "FastLstm: expected x [K, T, B, ", o_.input, "] or [T, B, ", o_.input,
-              "] and mask [B, T]");
+              "FastLstm: expected x [K, T, B, ", o_.input, "] or [T, B, ", o_.input, "] and mask [B, T]");
   const auto m = mask.scalar_type() == at::kFloat ? mask : mask.to(at::kFloat);
   torch::Tensor y = x;
   const auto L = static_cast<std::size_t>(o_.layers);
   for (std::size_t l = 0; l < L; ++l) {
-    y = MaskedLstmLayer::apply(y, m, slice_k(w_ih_[l], only), slice_k(w_hh_[l], only),
-                               slice_k(b_ih_[l], only), slice_k(b_hh_[l], only), force_last,
-                               l + 1 == L);
+    y = MaskedLstmLayer::apply(y, m, slice_k(w_ih_[l], only), slice_k(w_hh_[l], only), slice_k(b_ih_[l], only),
+                               slice_k(b_hh_[l], only), force_last, l + 1 == L);
   }
   return y;  // [K, B, H]
 }
 
 // ---- history
 
-LstmHistory make_lstm_history(const torch::Tensor& obs, const torch::Tensor& past_act,
-                              const torch::Tensor& mask) {
+LstmHistory make_lstm_history(const torch::Tensor& obs, const torch::Tensor& past_act, const torch::Tensor& mask) {
   const std::int64_t B = obs.size(0), T = obs.size(1) - 1;
   CAERL_CHECK(T >= 1, "lstm_td3: the window must hold at least one history step");
   LstmHistory h;
-  h.mask = mask.slice(1, 0, T);  // [B, T]
-  auto x = obs.slice(1, 0, T);   // [B, T, D]: o_{t-N..t-1}
+  h.mask = mask.slice(1, 0, T);                           // [B, T]
+  auto x = obs.slice(1, 0, T);                            // [B, T, D]: o_{t-N..t-1}
   if (past_act.defined()) x = at::cat({x, past_act}, 2);  // (o, a) pairs
   // replay data (the current action, which may come from the policy, is not part of it): no
   // gradient flows into the history
@@ -459,22 +437,20 @@ LstmHistory make_lstm_history(const torch::Tensor& obs, const torch::Tensor& pas
 
 // ---- the network
 
-LstmTd3NetImpl::LstmTd3NetImpl(std::int64_t k, const LstmTd3NetOptions& o,
-                               std::int64_t current_dim, std::int64_t out_dim)
+LstmTd3NetImpl::LstmTd3NetImpl(std::int64_t k, const LstmTd3NetOptions& o, std::int64_t current_dim,
+                               std::int64_t out_dim)
     : k_(k) {
   const std::int64_t hist_dim = o.obs_dim + (o.past_actions ? o.act_dim : 0);
   pre_ = register_module("pre", StackedReluLayers(k, hist_dim, o.pre_lstm));
-  lstm_ = register_module(
-      "lstm", FastLstm(FastLstmOptions{pre_->out_dim(), o.lstm_hidden, o.lstm_layers, k}));
+  lstm_ = register_module("lstm", FastLstm(FastLstmOptions{pre_->out_dim(), o.lstm_hidden, o.lstm_layers, k}));
   after_ = register_module("after", StackedReluLayers(k, o.lstm_hidden, o.after_lstm));
   current_ = register_module("current", StackedReluLayers(k, current_dim, o.current));
-  post_ = register_module(
-      "post", StackedReluLayers(k, after_->out_dim() + current_->out_dim(), o.post));
+  post_ = register_module("post", StackedReluLayers(k, after_->out_dim() + current_->out_dim(), o.post));
   out_ = register_module("out", StackedLinear(k, post_->out_dim(), out_dim));
 }
 
-torch::Tensor LstmTd3NetImpl::forward(const LstmHistory& h, const torch::Tensor& current,
-                                      std::int64_t only, bool detach_memory) {
+torch::Tensor LstmTd3NetImpl::forward(const LstmHistory& h, const torch::Tensor& current, std::int64_t only,
+                                      bool detach_memory) {
   const std::int64_t K = only < 0 ? k_ : 1;
   const std::int64_t T = h.x.size(0), B = h.x.size(1);
   auto memory = [&] {
@@ -494,8 +470,7 @@ torch::Tensor LstmTd3NetImpl::forward(const LstmHistory& h, const torch::Tensor&
   } else {
     mem = memory();
   }
-  const auto cur =
-      current_->forward(current.unsqueeze(0).expand({K, B, current.size(1)}), only);  // [K, B, C]
+  const auto cur = current_->forward(current.unsqueeze(0).expand({K, B, current.size(1)}), only);  // [K, B, C]
   return out_->forward(post_->forward(at::cat({mem, cur}, 2), only), only);
 }
 
@@ -531,15 +506,13 @@ torch::Tensor current_input(const torch::Tensor& obs, const torch::Tensor& act) 
 }
 }  // namespace
 
-std::pair<torch::Tensor, torch::Tensor> LstmTd3TwinCritic::forward(const torch::Tensor& obs,
-                                                                   const torch::Tensor& act,
+std::pair<torch::Tensor, torch::Tensor> LstmTd3TwinCritic::forward(const torch::Tensor& obs, const torch::Tensor& act,
                                                                    const torch::Tensor& mask) {
   const auto q = net_->forward(history(obs, act, mask), current_input(obs, act));  // [2, B, 1]
   return {q[0], q[1]};
 }
 
-torch::Tensor LstmTd3TwinCritic::q1(const torch::Tensor& obs, const torch::Tensor& act,
-                                    const torch::Tensor& mask) {
+torch::Tensor LstmTd3TwinCritic::q1(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) {
   return net_->forward(history(obs, act, mask), current_input(obs, act), /*only=*/0,
                        /*detach_memory=*/true)[0];
 }

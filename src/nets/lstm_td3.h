@@ -12,12 +12,12 @@
 // batched computation: every op serves both networks. The actor is the same code with K = 1.
 #pragma once
 
-#include <torch/nn/module.h>
-#include <torch/nn/pimpl.h>
-
 #include <cstdint>
 #include <utility>
 #include <vector>
+
+#include <torch/nn/module.h>
+#include <torch/nn/pimpl.h>
 
 #include "nets/policy.h"
 
@@ -104,15 +104,13 @@ struct LstmHistory {
   torch::Tensor mask;  // [B, T] (a view of the window mask)
 };
 // obs [B, W, D], past_act [B, W-1, A] (undefined: observations only), mask [B, W]
-LstmHistory make_lstm_history(const torch::Tensor& obs, const torch::Tensor& past_act,
-                              const torch::Tensor& mask);
+LstmHistory make_lstm_history(const torch::Tensor& obs, const torch::Tensor& past_act, const torch::Tensor& mask);
 
 // K networks of the LSTM-TD3 shape: memory, current feature, post-combination, output
 class LstmTd3NetImpl : public torch::nn::Module {
  public:
   // current_dim: obs_dim (actor) or obs_dim + act_dim (critic)
-  LstmTd3NetImpl(std::int64_t k, const LstmTd3NetOptions& o, std::int64_t current_dim,
-                 std::int64_t out_dim);
+  LstmTd3NetImpl(std::int64_t k, const LstmTd3NetOptions& o, std::int64_t current_dim, std::int64_t out_dim);
   // history, current input [B, current_dim] -> [K, B, out_dim] (only >= 0: [1, B, out_dim]);
   // detach_memory: the memory branch runs without autograd
   torch::Tensor forward(const LstmHistory& h, const torch::Tensor& current, std::int64_t only = -1,
@@ -130,8 +128,7 @@ TORCH_MODULE(LstmTd3Net);
 class LstmTd3Actor : public ActorBase {
  public:
   explicit LstmTd3Actor(const LstmTd3NetOptions& o);
-  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act,
-                        const torch::Tensor& mask) override;
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act, const torch::Tensor& mask) override;
 
  private:
   LstmTd3NetOptions o_;
@@ -149,14 +146,12 @@ class LstmTd3TwinCritic : public TwinCriticBase {
   // so the actor's) is exact; Q1's memory branch gets no gradient from this loss, which matches
   // the reference (it freezes the Q parameters for the policy step) and the core (it discards
   // the critic gradients of the actor loss).
-  torch::Tensor q1(const torch::Tensor& obs, const torch::Tensor& act,
-                   const torch::Tensor& mask) override;
+  torch::Tensor q1(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) override;
   // one Q network: half of the stacked parameters
   std::int64_t single_critic_params() const override;
 
  private:
-  LstmHistory history(const torch::Tensor& obs, const torch::Tensor& act,
-                      const torch::Tensor& mask) const;
+  LstmHistory history(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) const;
   LstmTd3NetOptions o_;
   LstmTd3Net net_{nullptr};  // K = 2
 };

@@ -1,17 +1,17 @@
 #include "nets/mlp.h"
 
-#include "nets/policy.h"
+#include <string>
 
 #include <ATen/ExpandUtils.h>
 #include <ATen/ops/addmm.h>
 #include <ATen/ops/cat.h>
 #include <ATen/ops/mm.h>
 #include <ATen/ops/relu.h>
-#include <ATen/ops/threshold_backward.h>
 #include <ATen/ops/tanh.h>
+#include <ATen/ops/threshold_backward.h>
 #include <torch/autograd.h>
 
-#include <string>
+#include "nets/policy.h"
 
 namespace caerl::nets {
 
@@ -151,7 +151,7 @@ torch::Tensor ActorBase::squash(const torch::Tensor& u) const {
 }
 
 torch::Tensor ActorBase::policy_window(const torch::Tensor& obs, const torch::Tensor& past_act,
-                                      const torch::Tensor& mask, const torch::Tensor& last_noise) {
+                                       const torch::Tensor& mask, const torch::Tensor& last_noise) {
   torch::Tensor a = forward(obs, past_act, mask);  // [B, A]
   if (last_noise.defined()) a = (a + last_noise).clamp(-1.0, 1.0);
   return at::cat({past_act, a.unsqueeze(1)}, 1);  // [B, W, A]

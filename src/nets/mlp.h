@@ -1,12 +1,12 @@
 // A multi-layer perceptron: Linear + ReLU hidden layers, a linear output layer.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include <torch/nn/module.h>
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/pimpl.h>
-
-#include <cstdint>
-#include <vector>
 
 namespace caerl::nets {
 

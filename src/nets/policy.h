@@ -6,9 +6,9 @@
 //   mask     [B, W]            1 for real window positions
 #pragma once
 
-#include <torch/nn/module.h>
-
 #include <utility>
+
+#include <torch/nn/module.h>
 
 namespace caerl::nets {
 
@@ -27,8 +27,7 @@ class ActorBase : public torch::nn::Module {
   double pre_activation_weight() const { return pre_activation_weight_; }
 
   // -> [B, act_dim] in [-1, 1]
-  virtual torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act,
-                                const torch::Tensor& mask) = 0;
+  virtual torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act, const torch::Tensor& mask) = 0;
 
   // the action window [B, W, act_dim] the critic evaluates for the policy at t: by default the
   // stored past actions followed by pi(s̄_t) (+ clipped noise `last_noise` [B, act_dim] when
@@ -37,8 +36,7 @@ class ActorBase : public torch::nn::Module {
                                       const torch::Tensor& mask, const torch::Tensor& last_noise);
   // the action window the critic evaluates for a stored transition; by default the stored
   // a_{t-N..t} (CAE-TD3 variant 2 replaces the history part by the actor's own outputs)
-  virtual torch::Tensor replay_window(const torch::Tensor& obs, const torch::Tensor& act,
-                                      const torch::Tensor& mask) {
+  virtual torch::Tensor replay_window(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) {
     (void)obs;
     (void)mask;
     return act;
@@ -56,14 +54,12 @@ class ActorBase : public torch::nn::Module {
 class TwinCriticBase : public torch::nn::Module {
  public:
   // -> (Q1, Q2), each [B, 1]
-  virtual std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs,
-                                                          const torch::Tensor& act,
+  virtual std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs, const torch::Tensor& act,
                                                           const torch::Tensor& mask) = 0;
   // Q1 only, for the actor loss: only its gradient with respect to act is used, so parts that do
   // not depend on act may run without an autograd graph (CAE-TD3's observation encoder); default:
   // the first of forward()
-  virtual torch::Tensor q1(const torch::Tensor& obs, const torch::Tensor& act,
-                           const torch::Tensor& mask) {
+  virtual torch::Tensor q1(const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask) {
     return forward(obs, act, mask).first;
   }
   // parameters counted by the paper's Table 3 rule (one critic: Q1's path)
@@ -74,8 +70,7 @@ class TwinCriticBase : public torch::nn::Module {
   virtual bool independent() const { return false; }
   // critic i alone (0: Q1, 1: Q2) -> [B, 1], the same values as forward()'s; only for
   // independent() critics (the default throws)
-  virtual torch::Tensor q(int i, const torch::Tensor& obs, const torch::Tensor& act,
-                          const torch::Tensor& mask);
+  virtual torch::Tensor q(int i, const torch::Tensor& obs, const torch::Tensor& act, const torch::Tensor& mask);
 };
 
 }  // namespace caerl::nets

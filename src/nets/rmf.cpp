@@ -1,5 +1,8 @@
 #include "nets/rmf.h"
 
+#include <cmath>
+#include <string>
+
 #include <ATen/ops/addmm.h>
 #include <ATen/ops/cat.h>
 #include <ATen/ops/empty.h>
@@ -15,9 +18,6 @@
 #include <torch/autograd.h>
 #include <torch/csrc/autograd/custom_function.h>
 #include <torch/nn/init.h>
-
-#include <cmath>
-#include <string>
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -50,11 +50,11 @@ float* fptr(const Tensor& t) { return t.data_ptr<float>(); }
 
 inline float sigmoid1(float x) { return 1.0f / (1.0f + std::exp(-x)); }
 
-struct GruFwd {        // one step of the GRU
-  const float* gi;     // [B, 3H]  x W_ih^T + b_ih
-  const float* gh;     // [B, 3H]  h W_hh^T
-  const float* bhh;    // [3H]     b_hh
-  const float* hprev;  // [B, H]
+struct GruFwd {             // one step of the GRU
+  const float* gi;          // [B, 3H]  x W_ih^T + b_ih
+  const float* gh;          // [B, 3H]  h W_hh^T
+  const float* bhh;         // [3H]     b_hh
+  const float* hprev;       // [B, H]
   float *rz, *n, *ghn, *h;  // [B, 2H] r and z, [B, H] n, (W_hn h + b_hn), h'
 };
 struct GruBwd {
@@ -299,8 +299,8 @@ void lstm_bwd(const LstmBwd& a, std::int64_t B, std::int64_t H) {
 struct GruRecurrence : public torch::autograd::Function<GruRecurrence> {
   // gi [L, B, 3H] = x W_ih^T + b_ih (all steps), h0 [B, H], w_hh [3H, H], b_hh [3H]
   // -> hidden states [L, B, H]
-  static variable_list forward(AutogradContext* ctx, const Tensor& gi_in, const Tensor& h0,
-                               const Tensor& w_hh, const Tensor& b_hh) {
+  static variable_list forward(AutogradContext* ctx, const Tensor& gi_in, const Tensor& h0, const Tensor& w_hh,
+                               const Tensor& b_hh) {
     const Tensor gi = gi_in.contiguous();
     const std::int64_t L = gi.size(0), B = gi.size(1), H = gi.size(2) / 3;
     const auto f32 = gi.options();
@@ -312,8 +312,8 @@ struct GruRecurrence : public torch::autograd::Function<GruRecurrence> {
     for (std::int64_t t = 0; t < L; ++t) {
       at::mm_out(gh, hs.select(0, t), w_t);  // [B, 3H]; b_hh is added in the gate math
       const std::int64_t s = t * B * H;
-      gru_fwd({fptr(gi) + 3 * s, fptr(gh), fptr(bias), fptr(hs) + s, fptr(rz) + 2 * s, fptr(n) + s,
-               fptr(ghn) + s, fptr(hs) + s + B * H},
+      gru_fwd({fptr(gi) + 3 * s, fptr(gh), fptr(bias), fptr(hs) + s, fptr(rz) + 2 * s, fptr(n) + s, fptr(ghn) + s,
+               fptr(hs) + s + B * H},
               B, H);
     }
     ctx->saved_data["hs"] = hs;
@@ -336,8 +336,8 @@ struct GruRecurrence : public torch::autograd::Function<GruRecurrence> {
     Tensor carry = at::zeros({B, H}, f32), direct = at::zeros({B, H}, f32);
     for (std::int64_t t = L - 1; t >= 0; --t) {
       const std::int64_t s = t * B * H;
-      gru_bwd({fptr(rz) + 2 * s, fptr(n) + s, fptr(ghn) + s, fptr(hs) + s, fptr(dhs) + s, fptr(carry),
-               fptr(direct), fptr(dgh) + 3 * s, fptr(dgi) + 3 * s},
+      gru_bwd({fptr(rz) + 2 * s, fptr(n) + s, fptr(ghn) + s, fptr(hs) + s, fptr(dhs) + s, fptr(carry), fptr(direct),
+               fptr(dgh) + 3 * s, fptr(dgi) + 3 * s},
               B, H);
       at::mm_out(carry, dgh.select(0, t), w_hh);
     }
@@ -353,8 +353,8 @@ struct GruRecurrence : public torch::autograd::Function<GruRecurrence> {
 struct LstmRecurrence : public torch::autograd::Function<LstmRecurrence> {
   // gi [L, B, 4H] = x W_ih^T + b_ih + b_hh, h0 and c0 [B, H], w_hh [4H, H]
   // -> hidden states [L, B, H] and the last cell state [B, H]
-  static variable_list forward(AutogradContext* ctx, const Tensor& gi_in, const Tensor& h0,
-                               const Tensor& c0, const Tensor& w_hh) {
+  static variable_list forward(AutogradContext* ctx, const Tensor& gi_in, const Tensor& h0, const Tensor& c0,
+                               const Tensor& w_hh) {
     const Tensor gi = gi_in.contiguous();
     const std::int64_t L = gi.size(0), B = gi.size(1), H = gi.size(2) / 4;
     const auto f32 = gi.options();
@@ -367,8 +367,7 @@ struct LstmRecurrence : public torch::autograd::Function<LstmRecurrence> {
       Tensor g_t = gates.select(0, t);
       at::addmm_out(g_t, gi.select(0, t), hs.select(0, t), w_t);  // [B, 4H]
       const std::int64_t s = t * B * H;
-      lstm_fwd({fptr(gates) + 4 * s, fptr(cs) + s, fptr(cs) + s + B * H, fptr(tc) + s, fptr(hs) + s + B * H},
-               B, H);
+      lstm_fwd({fptr(gates) + 4 * s, fptr(cs) + s, fptr(cs) + s + B * H, fptr(tc) + s, fptr(hs) + s + B * H}, B, H);
     }
     ctx->saved_data["hs"] = hs;
     ctx->saved_data["cs"] = cs;
@@ -389,8 +388,7 @@ struct LstmRecurrence : public torch::autograd::Function<LstmRecurrence> {
     Tensor dh = at::zeros({B, H}, f32), dc = grads[1].contiguous().clone();
     for (std::int64_t t = L - 1; t >= 0; --t) {
       const std::int64_t s = t * B * H;
-      lstm_bwd({fptr(gates) + 4 * s, fptr(cs) + s, fptr(tc) + s, fptr(dhs) + s, fptr(dh), fptr(dc),
-                fptr(dg) + 4 * s},
+      lstm_bwd({fptr(gates) + 4 * s, fptr(cs) + s, fptr(tc) + s, fptr(dhs) + s, fptr(dh), fptr(dc), fptr(dg) + 4 * s},
                B, H);
       at::mm_out(dh, dg.select(0, t), w_hh);  // dh_{t-1} = dgates W_hh
     }
@@ -467,7 +465,7 @@ struct FrozenQ : public torch::autograd::Function<FrozenQ> {
       const Tensor rows = share[i].nonzero().reshape({-1});
       if (rows.numel() == 0) continue;
       const Tensor dq = share[i].index_select(0, rows).unsqueeze(1);  // [n, 1]
-      Tensor da = at::mm(dq, w.back());                                // [n, W_last_in]
+      Tensor da = at::mm(dq, w.back());                               // [n, W_last_in]
       for (std::size_t l = acts.size(); l-- > 0;) {
         const Tensor dz = at::threshold_backward(da, acts[l].index_select(0, rows), 0.0);
         da = at::mm(dz, l > 0 ? w[l - 1] : w1_sc);
@@ -500,8 +498,7 @@ FastRnnImpl::FastRnnImpl(const FastRnnOptions& o) : o_(o) {
 
 Tensor FastRnnImpl::forward(const Tensor& x, RnnState* state) {
   const std::int64_t L = x.size(0), B = x.size(1), H = o_.hidden, G = gates();
-  CAERL_CHECK(x.dim() == 3 && x.size(2) == o_.input, "FastRnn: expected input [L, B, ", o_.input,
-              "], got ", x.sizes());
+  CAERL_CHECK(x.dim() == 3 && x.size(2) == o_.input, "FastRnn: expected input [L, B, ", o_.input, "], got ", x.sizes());
   const Tensor x2 = x.reshape({L * B, o_.input});
   const bool have = state != nullptr && state->h.defined();
   const Tensor h0 = have ? state->h : at::zeros({B, H}, x.options());
@@ -536,8 +533,7 @@ Tensor output_layer(torch::nn::Linear& fc, const Tensor& x) {
 }
 }  // namespace
 
-RmfHeadImpl::RmfHeadImpl(std::int64_t in, const std::vector<std::int64_t>& hidden, std::int64_t out,
-                         double last_init) {
+RmfHeadImpl::RmfHeadImpl(std::int64_t in, const std::vector<std::int64_t>& hidden, std::int64_t out, double last_init) {
   torch::NoGradGuard no_grad;
   std::int64_t width = in;
   std::size_t k = 0;
@@ -581,8 +577,7 @@ RmfMemoryImpl::RmfMemoryImpl(const RmfOptions& o) {
   rnn = register_module("rnn", FastRnn(FastRnnOptions{o.cell, o.rnn_input(), o.hidden}));
 }
 
-Tensor RmfMemoryImpl::forward(const Tensor& obs, const Tensor& prev_act, const Tensor& prev_reward,
-                              RnnState* state) {
+Tensor RmfMemoryImpl::forward(const Tensor& obs, const Tensor& prev_act, const Tensor& prev_reward, RnnState* state) {
   // concat(emb(a_{k-1}), emb(r_{k-1}), emb(o_k)): [L, B, I]
   std::vector<Tensor> in;
   if (act_emb_) in.push_back(linear_relu(act_emb_, prev_act));
@@ -604,23 +599,20 @@ Tensor RmfActorImpl::head(const Tensor& h, const Tensor& obs) {
   return at::tanh(policy_->forward(at::cat({h, linear_relu(shortcut_, obs)}, -1)));
 }
 
-Tensor RmfActorImpl::forward(const Tensor& obs, const Tensor& prev_act, const Tensor& prev_reward,
-                             std::int64_t from) {
-  const Tensor o = time_major(obs);  // [L, B, D]
+Tensor RmfActorImpl::forward(const Tensor& obs, const Tensor& prev_act, const Tensor& prev_reward, std::int64_t from) {
+  const Tensor o = time_major(obs);                                                     // [L, B, D]
   const Tensor h = memory_->forward(o, time_major(prev_act), time_major(prev_reward));  // [L, B, H]
   const std::int64_t L = o.size(0);
   return head(h.slice(0, from, L), o.slice(0, from, L)).transpose(0, 1);  // [B, L - from, A]
 }
 
-Tensor RmfActorImpl::step(const Tensor& obs, const Tensor& prev_act, const Tensor& prev_reward,
-                          RnnState& state) {
+Tensor RmfActorImpl::step(const Tensor& obs, const Tensor& prev_act, const Tensor& prev_reward, RnnState& state) {
   const Tensor o = obs.unsqueeze(0);  // [1, B, D]
   const Tensor h = memory_->forward(o, prev_act.unsqueeze(0), prev_reward.unsqueeze(0), &state);
   return head(h, o).squeeze(0);  // [B, A]
 }
 
-void RmfActorImpl::advance(const Tensor& obs, const Tensor& prev_act, const Tensor& prev_reward,
-                           RnnState& state) {
+void RmfActorImpl::advance(const Tensor& obs, const Tensor& prev_act, const Tensor& prev_reward, RnnState& state) {
   memory_->forward(obs.unsqueeze(0), prev_act.unsqueeze(0), prev_reward.unsqueeze(0), &state);
 }
 
@@ -636,16 +628,14 @@ RnnState RmfActorImpl::initial_state(std::int64_t batch) const {
 RmfCriticImpl::RmfCriticImpl(const RmfOptions& o) : o_(o) {
   memory_ = register_module("memory", RmfMemory(o));
   // the current (o_k, a_k) branch, as wide as the RNN input
-  shortcut_ = register_module("current_shortcut_embedder",
-                              torch::nn::Linear(o.obs_dim + o.act_dim, o.rnn_input()));
+  shortcut_ = register_module("current_shortcut_embedder", torch::nn::Linear(o.obs_dim + o.act_dim, o.rnn_input()));
   q1_ = register_module("qf1", RmfHead(o.hidden + o.rnn_input(), o.heads, 1, 3e-3));
   q2_ = register_module("qf2", RmfHead(o.hidden + o.rnn_input(), o.heads, 1, 3e-3));
 }
 
-std::pair<Tensor, Tensor> RmfCriticImpl::forward(const Tensor& obs, const Tensor& prev_act,
-                                                 const Tensor& prev_reward, const Tensor& act,
-                                                 std::int64_t from) {
-  const Tensor o = time_major(obs);  // [L, B, D]
+std::pair<Tensor, Tensor> RmfCriticImpl::forward(const Tensor& obs, const Tensor& prev_act, const Tensor& prev_reward,
+                                                 const Tensor& act, std::int64_t from) {
+  const Tensor o = time_major(obs);                                                     // [L, B, D]
   const Tensor h = memory_->forward(o, time_major(prev_act), time_major(prev_reward));  // [L, B, H]
   const std::int64_t L = o.size(0);
   const Tensor sc = linear_relu(shortcut_, at::cat({o.slice(0, from, L), time_major(act)}, -1));
@@ -653,8 +643,8 @@ std::pair<Tensor, Tensor> RmfCriticImpl::forward(const Tensor& obs, const Tensor
   return {q1_->forward(x).transpose(0, 1), q2_->forward(x).transpose(0, 1)};
 }
 
-Tensor RmfCriticImpl::frozen_q(const Tensor& obs, const Tensor& prev_act, const Tensor& prev_reward,
-                               const Tensor& act, bool min_of_both) {
+Tensor RmfCriticImpl::frozen_q(const Tensor& obs, const Tensor& prev_act, const Tensor& prev_reward, const Tensor& act,
+                               bool min_of_both) {
   const std::int64_t B = obs.size(0), L = obs.size(1), D = o_.obs_dim, H = o_.hidden;
   const std::int64_t N = L * B;
   FrozenCritic k;
@@ -682,7 +672,7 @@ Tensor RmfCriticImpl::frozen_q(const Tensor& obs, const Tensor& prev_act, const 
     }
   }
   const Tensor a = act.transpose(0, 1).reshape({N, o_.act_dim});  // [L * B, A]
-  return FrozenQ::apply(a, &k).view({L, B, 1}).transpose(0, 1);    // [B, L, 1]
+  return FrozenQ::apply(a, &k).view({L, B, 1}).transpose(0, 1);   // [B, L, 1]
 }
 
 std::int64_t RmfCriticImpl::single_critic_params() const {

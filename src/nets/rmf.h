@@ -14,14 +14,14 @@
 // matmuls over all steps). It computes exactly what torch::nn::GRU / LSTM compute.
 #pragma once
 
-#include <torch/nn/module.h>
-#include <torch/nn/modules/linear.h>
-#include <torch/nn/pimpl.h>
-
 #include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <torch/nn/module.h>
+#include <torch/nn/modules/linear.h>
+#include <torch/nn/pimpl.h>
 
 namespace caerl::nets {
 
@@ -67,11 +67,11 @@ struct RmfOptions {
   std::int64_t obs_dim = 0;
   std::int64_t act_dim = 0;
   RnnCell cell = RnnCell::kGru;
-  std::int64_t hidden = 128;        // RNN hidden size
+  std::int64_t hidden = 128;  // RNN hidden size
   std::int64_t obs_embed = 32;
-  std::int64_t action_embed = 16;   // 0: the previous action is not an RNN input
-  std::int64_t reward_embed = 16;   // 0: the previous reward is not an RNN input
-  std::int64_t shortcut = 32;       // actor's current-observation shortcut
+  std::int64_t action_embed = 16;  // 0: the previous action is not an RNN input
+  std::int64_t reward_embed = 16;  // 0: the previous reward is not an RNN input
+  std::int64_t shortcut = 32;      // actor's current-observation shortcut
   std::vector<std::int64_t> heads = {256, 256};
   std::int64_t rnn_input() const { return obs_embed + action_embed + reward_embed; }
 };
@@ -80,8 +80,7 @@ struct RmfOptions {
 // bias 0.1), a linear output layer uniform in +-last_init; layers fc0, fc1, ...
 class RmfHeadImpl : public torch::nn::Module {
  public:
-  RmfHeadImpl(std::int64_t in, const std::vector<std::int64_t>& hidden, std::int64_t out,
-              double last_init);
+  RmfHeadImpl(std::int64_t in, const std::vector<std::int64_t>& hidden, std::int64_t out, double last_init);
   torch::Tensor forward(torch::Tensor x);  // [..., in] -> [..., out]
   std::vector<torch::nn::Linear> layers;
 };
@@ -92,8 +91,8 @@ class RmfMemoryImpl : public torch::nn::Module {
  public:
   explicit RmfMemoryImpl(const RmfOptions& o);
   // time-major [L, B, *] -> hidden states [L, B, H]
-  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& prev_act,
-                        const torch::Tensor& prev_reward, RnnState* state = nullptr);
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& prev_act, const torch::Tensor& prev_reward,
+                        RnnState* state = nullptr);
   FastRnn rnn{nullptr};
 
  private:
@@ -106,15 +105,15 @@ class RmfActorImpl : public torch::nn::Module {
   explicit RmfActorImpl(const RmfOptions& o);
   // [B, L, ...] -> actions [B, L - from, act_dim] in [-1, 1] at positions from..L-1 (the RNN
   // still runs over all L steps)
-  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& prev_act,
-                        const torch::Tensor& prev_reward, std::int64_t from = 0);
+  torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& prev_act, const torch::Tensor& prev_reward,
+                        std::int64_t from = 0);
   // one acting step from `state` (updated): obs [B, obs_dim], prev_act [B, act_dim],
   // prev_reward [B, 1] -> [B, act_dim]
-  torch::Tensor step(const torch::Tensor& obs, const torch::Tensor& prev_act,
-                     const torch::Tensor& prev_reward, RnnState& state);
+  torch::Tensor step(const torch::Tensor& obs, const torch::Tensor& prev_act, const torch::Tensor& prev_reward,
+                     RnnState& state);
   // the same step without the policy head (a step taken without asking the policy)
-  void advance(const torch::Tensor& obs, const torch::Tensor& prev_act,
-               const torch::Tensor& prev_reward, RnnState& state);
+  void advance(const torch::Tensor& obs, const torch::Tensor& prev_act, const torch::Tensor& prev_reward,
+               RnnState& state);
   RnnState initial_state(std::int64_t batch) const;
   const RmfOptions& options() const { return o_; }
 
@@ -132,18 +131,16 @@ class RmfCriticImpl : public torch::nn::Module {
   explicit RmfCriticImpl(const RmfOptions& o);
   // [B, L, ...] and act [B, L - from, act_dim] (the actions evaluated at positions from..L-1)
   // -> (Q1, Q2), each [B, L - from, 1]
-  std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs,
-                                                  const torch::Tensor& prev_act,
-                                                  const torch::Tensor& prev_reward,
-                                                  const torch::Tensor& act, std::int64_t from = 0);
+  std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs, const torch::Tensor& prev_act,
+                                                  const torch::Tensor& prev_reward, const torch::Tensor& act,
+                                                  std::int64_t from = 0);
   // min(Q1, Q2) (both = false: Q1) [B, L, 1] as a function of `act` [B, L, act_dim] only, for
   // the actor loss: the critic's parameters get no gradient, and its hidden states are constants
   // (the RNN input holds the stored previous actions, never `act`). The gradient w.r.t. `act`
   // equals the one autograd computes through forward(); the backward pass runs only through the
   // head that is the minimum at each position.
-  torch::Tensor frozen_q(const torch::Tensor& obs, const torch::Tensor& prev_act,
-                         const torch::Tensor& prev_reward, const torch::Tensor& act,
-                         bool min_of_both = true);
+  torch::Tensor frozen_q(const torch::Tensor& obs, const torch::Tensor& prev_act, const torch::Tensor& prev_reward,
+                         const torch::Tensor& act, bool min_of_both = true);
   // one critic as the CAE-TD3 paper's Table 3 counts it: memory, shortcut and one Q head
   std::int64_t single_critic_params() const;
   const RmfOptions& options() const { return o_; }

@@ -2,10 +2,10 @@
 // the tests compare against and `caerl bench modules` times against.
 #pragma once
 
+#include <type_traits>
+
 #include <torch/nn/modules/activation.h>
 #include <torch/nn/modules/rnn.h>
-
-#include <type_traits>
 
 #include "nets/cae.h"
 #include "nets/lstm_td3.h"
@@ -39,8 +39,8 @@ inline torch::nn::LSTM stock_lstm(const FastLstm& fast, std::int64_t k) {
 template <class Stock>
 Stock stock_rnn(const FastRnn& fast) {
   const auto& o = fast->options();
-  using Options = std::conditional_t<std::is_same_v<Stock, torch::nn::GRU>, torch::nn::GRUOptions,
-                                     torch::nn::LSTMOptions>;
+  using Options =
+      std::conditional_t<std::is_same_v<Stock, torch::nn::GRU>, torch::nn::GRUOptions, torch::nn::LSTMOptions>;
   Stock stock(Options(o.input, o.hidden));
   torch::NoGradGuard g;
   auto p = stock->named_parameters();

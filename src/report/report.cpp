@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -40,34 +40,20 @@ struct PaperCell {
 };
 // Table 2 of the CAE-TD3 paper. Its "Pendulum-v4" is Pendulum-v1 (docs/experiments.md).
 constexpr PaperCell kTable2[] = {
-    {"cae_td3", "Ant-v4", "position", 2520.99, 317.59},
-    {"cae_td3", "Pendulum-v1", "position", -157.70, 11.77},
-    {"cae_td3", "Hopper-v4", "position", 981.17, 66.70},
-    {"cae_td3", "Walker2d-v4", "position", 1907.39, 168.27},
-    {"rmf", "Ant-v4", "position", 1676.61, 171.34},
-    {"rmf", "Pendulum-v1", "position", -178.69, 22.1},
-    {"rmf", "Hopper-v4", "position", 802.22, 48.14},
-    {"rmf", "Walker2d-v4", "position", 1970.68, 179.72},
-    {"fw_td3", "Ant-v4", "position", 725.27, 165.50},
-    {"fw_td3", "Pendulum-v1", "position", -160.70, 10.44},
-    {"fw_td3", "Hopper-v4", "position", 591.22, 16.10},
-    {"fw_td3", "Walker2d-v4", "position", 303.45, 23.34},
-    {"lstm_td3", "Ant-v4", "position", 1203.98, 98.37},
-    {"lstm_td3", "Pendulum-v1", "position", -391.33, 31.56},
-    {"lstm_td3", "Hopper-v4", "position", 536.28, 17.10},
-    {"lstm_td3", "Walker2d-v4", "position", 679.70, 35.53},
-    {"cae_td3_fo", "Ant-v4", "full", 4586.06, 97.39},
-    {"cae_td3_fo", "Pendulum-v1", "full", -187.78, 94.27},
-    {"cae_td3_fo", "Hopper-v4", "full", 2302.01, 104.85},
-    {"cae_td3_fo", "Walker2d-v4", "full", 3903.26, 210.47},
-    {"td3", "Ant-v4", "full", 3239.46, 219.17},
-    {"td3", "Pendulum-v1", "full", -154.79, 7.34},
-    {"td3", "Hopper-v4", "full", 3073.67, 111.13},
-    {"td3", "Walker2d-v4", "full", 3326.81, 265.54},
-    {"lstm_td3", "Ant-v4", "full", 3856.28, 106.30},
-    {"lstm_td3", "Pendulum-v1", "full", -146.91, 7.82},
-    {"lstm_td3", "Hopper-v4", "full", 3136.92, 112.05},
-    {"lstm_td3", "Walker2d-v4", "full", 3383.26, 125.47},
+    {"cae_td3", "Ant-v4", "position", 2520.99, 317.59},   {"cae_td3", "Pendulum-v1", "position", -157.70, 11.77},
+    {"cae_td3", "Hopper-v4", "position", 981.17, 66.70},  {"cae_td3", "Walker2d-v4", "position", 1907.39, 168.27},
+    {"rmf", "Ant-v4", "position", 1676.61, 171.34},       {"rmf", "Pendulum-v1", "position", -178.69, 22.1},
+    {"rmf", "Hopper-v4", "position", 802.22, 48.14},      {"rmf", "Walker2d-v4", "position", 1970.68, 179.72},
+    {"fw_td3", "Ant-v4", "position", 725.27, 165.50},     {"fw_td3", "Pendulum-v1", "position", -160.70, 10.44},
+    {"fw_td3", "Hopper-v4", "position", 591.22, 16.10},   {"fw_td3", "Walker2d-v4", "position", 303.45, 23.34},
+    {"lstm_td3", "Ant-v4", "position", 1203.98, 98.37},   {"lstm_td3", "Pendulum-v1", "position", -391.33, 31.56},
+    {"lstm_td3", "Hopper-v4", "position", 536.28, 17.10}, {"lstm_td3", "Walker2d-v4", "position", 679.70, 35.53},
+    {"cae_td3_fo", "Ant-v4", "full", 4586.06, 97.39},     {"cae_td3_fo", "Pendulum-v1", "full", -187.78, 94.27},
+    {"cae_td3_fo", "Hopper-v4", "full", 2302.01, 104.85}, {"cae_td3_fo", "Walker2d-v4", "full", 3903.26, 210.47},
+    {"td3", "Ant-v4", "full", 3239.46, 219.17},           {"td3", "Pendulum-v1", "full", -154.79, 7.34},
+    {"td3", "Hopper-v4", "full", 3073.67, 111.13},        {"td3", "Walker2d-v4", "full", 3326.81, 265.54},
+    {"lstm_td3", "Ant-v4", "full", 3856.28, 106.30},      {"lstm_td3", "Pendulum-v1", "full", -146.91, 7.82},
+    {"lstm_td3", "Hopper-v4", "full", 3136.92, 112.05},   {"lstm_td3", "Walker2d-v4", "full", 3383.26, 125.47},
 };
 
 // Table 3 (Hopper-v4, position only): parameters (paper rule) and training hours on a V100
@@ -80,8 +66,7 @@ constexpr PaperCost kTable3[] = {
     {"cae_td3", 200231, 6.48}, {"rmf", 199104, 7.78}, {"lstm_td3", 150658, 4.92}, {"fw_td3", 0, 1.83}};
 
 // the paper's column and row orders; others follow in order of appearance
-const std::vector<std::string> kEnvOrder = {"Ant-v4", "Pendulum-v1", "Hopper-v4", "Walker2d-v4",
-                                            "InvertedPendulum-v4"};
+const std::vector<std::string> kEnvOrder = {"Ant-v4", "Pendulum-v1", "Hopper-v4", "Walker2d-v4", "InvertedPendulum-v4"};
 const std::vector<std::string> kAlgoOrder = {"cae_td3", "cae_td3_fo", "rmf", "fw_td3", "td3", "lstm_td3"};
 
 // ---- reading run directories -----------------------------------------------------------------
@@ -197,8 +182,10 @@ void read_timing(const std::string& path, RunRecord& r) {
     if (parse_double(text, v) && std::isfinite(v) && v >= 0.0) {
       out = v;
     } else {
-      std::fprintf(stderr, "caerl report: %s:%d: %s: expected a finite number >= 0, got '%s'; the run's cost is "
-                   "shown as unknown\n", path.c_str(), lineno, key, printable(text).c_str());
+      std::fprintf(stderr,
+                   "caerl report: %s:%d: %s: expected a finite number >= 0, got '%s'; the run's cost is "
+                   "shown as unknown\n",
+                   path.c_str(), lineno, key, printable(text).c_str());
     }
   };
   while (std::getline(f, line)) {
@@ -214,8 +201,7 @@ void read_timing(const std::string& path, RunRecord& r) {
 
 // "Hopper-v4__cae_td3__history-5__s3" -> "cae_td3__history-5"; the algorithm when the name has
 // another shape
-std::string group_of(const std::string& dir_name, const std::string& env, const std::string& algo,
-                     std::int64_t seed) {
+std::string group_of(const std::string& dir_name, const std::string& env, const std::string& algo, std::int64_t seed) {
   const std::string prefix = env + "__";
   const std::string suffix = "__s" + std::to_string(seed);
   if (dir_name.size() > prefix.size() + suffix.size() && dir_name.rfind(prefix, 0) == 0 &&
@@ -283,14 +269,27 @@ std::string tex_text(const std::string& s) {
   std::string out;
   for (char ch : s) {
     switch (ch) {
-      case '_': case '&': case '%': case '#': case '$': case '{': case '}':
+      case '_':
+      case '&':
+      case '%':
+      case '#':
+      case '$':
+      case '{':
+      case '}':
         out += '\\';
         out += ch;
         break;
-      case '~': out += "\\textasciitilde{}"; break;
-      case '^': out += "\\textasciicircum{}"; break;
-      case '\\': out += "\\textbackslash{}"; break;
-      default: out += ch;
+      case '~':
+        out += "\\textasciitilde{}";
+        break;
+      case '^':
+        out += "\\textasciicircum{}";
+        break;
+      case '\\':
+        out += "\\textbackslash{}";
+        break;
+      default:
+        out += ch;
     }
   }
   return out;
@@ -336,8 +335,7 @@ std::string partial_note(const Cell& c) {
 
 }  // namespace
 
-bool paper_table2(const std::string& algo, const std::string& env, const std::string& obs, double& mean,
-                  double& std) {
+bool paper_table2(const std::string& algo, const std::string& env, const std::string& obs, double& mean, double& std) {
   for (const auto& c : kTable2) {
     if (algo == c.algo && env == c.env && obs == c.obs) {
       mean = c.mean;
@@ -419,7 +417,7 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
     r.constant_final = r.final_evals >= 3 && same;
     // a finished run without evaluations (an empty metrics.csv) or without one in its window
     // cannot be scored: shown with the not-finished runs, saying why
-    if (!st.finished()) r.problem.clear();  // not finished: no rows yet is normal
+    if (!st.finished()) r.problem.clear();            // not finished: no rows yet is normal
     if (!st.problem.empty()) r.problem = st.problem;  // unreadable status.yaml
     if (r.complete() && r.eval_steps.empty()) {
       r.state = "incomplete";
@@ -453,9 +451,9 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
   for (const auto& r : runs) {
     const auto [it, fresh] = first_in_cell.try_emplace({r.obs, r.env, r.group}, &r);
     if (fresh || it->second->cell_hash == r.cell_hash) continue;
-    const std::string diff = config::first_difference(setting_of(config::load_saved_run_config(it->second->config_path)),
-                                                      setting_of(config::load_saved_run_config(r.config_path)),
-                                                      "first", "this");
+    const std::string diff =
+        config::first_difference(setting_of(config::load_saved_run_config(it->second->config_path)),
+                                 setting_of(config::load_saved_run_config(r.config_path)), "first", "this");
     problems.push_back(r.config_path + ": another config than " + it->second->config_path + " (" + diff +
                        ") in one table cell (" + r.env + " / " + r.obs + " / " + r.group +
                        "): a cell averages the seeds of one setting; give the other setting its own "
@@ -487,8 +485,10 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
 std::vector<std::string> write_report(const ReportOptions& o) {
   std::vector<std::string> lost;  // run directories whose config.yaml cannot be read
   const std::vector<RunRecord> runs = collect_runs(o.runs_dir, o.final_fraction, &lost);
-  for (const auto& l : lost) std::fprintf(stderr, "caerl report: %s: left out of the report\n", printable(l, 400).c_str());
-  CAERL_CHECK(!runs.empty(), o.runs_dir, ": no readable run directories (directories with config.yaml and metrics.csv) below it",
+  for (const auto& l : lost)
+    std::fprintf(stderr, "caerl report: %s: left out of the report\n", printable(l, 400).c_str());
+  CAERL_CHECK(!runs.empty(), o.runs_dir,
+              ": no readable run directories (directories with config.yaml and metrics.csv) below it",
               lost.empty() ? "" : " (" + std::to_string(lost.size()) + " could not be read)");
   std::vector<std::string> unreadable = lost;
   for (const auto& r : runs) {
@@ -497,9 +497,10 @@ std::vector<std::string> write_report(const ReportOptions& o) {
       unreadable.push_back(r.dir + ": " + r.problem);
     }
     if (r.state == "incomplete") {
-      std::fprintf(stderr, "caerl report: %s; the run says it finished (%lld/%lld steps): shown as incomplete, "
-                   "not scored\n", r.problem.c_str(), static_cast<long long>(r.steps_done),
-                   static_cast<long long>(r.total_steps));
+      std::fprintf(stderr,
+                   "caerl report: %s; the run says it finished (%lld/%lld steps): shown as incomplete, "
+                   "not scored\n",
+                   r.problem.c_str(), static_cast<long long>(r.steps_done), static_cast<long long>(r.total_steps));
     }
   }
   const fs::path out = o.out_dir.empty() ? fs::path(o.runs_dir) / "report" : fs::path(o.out_dir);
@@ -553,7 +554,8 @@ std::vector<std::string> write_report(const ReportOptions& o) {
      << "seed\" of 1M-step runs (100k for its Pendulum, window not restated; the number of seeds is not given, "
      << "and its std may be over evaluations rather than over seeds). Its \"Pendulum-v4\" is shown under "
      << "Pendulum-v1 (docs/experiments.md). **Bold**: the best mean in the column (ties all bold).\n\n";
-  tex << "% generated by caerl report " << o.runs_dir << "\n% protocol: mean +- population std over seeds of each seed's mean "
+  tex << "% generated by caerl report " << o.runs_dir
+      << "\n% protocol: mean +- population std over seeds of each seed's mean "
       << "evaluation return over the final " << pct << "% of training steps; n = seeds; paper values in parentheses\n"
       << "% needs \\usepackage{booktabs}\n"
       << "\\begin{table*}[t]\n\\centering\n\\begin{tabular}{l" << std::string(envs.size(), 'c') << "}\n\\toprule\n";
@@ -632,8 +634,8 @@ std::vector<std::string> write_report(const ReportOptions& o) {
             m += "<br>not finished: " + partial_note(c);
             line += "   not finished: " + partial_note(c);
             t += "$^\\dagger$";
-            unfinished_tex.push_back(tex_text(g + ", " + e + (obs_models.size() > 1 ? " (" + obs + ")" : "") + ": " +
-                                              partial_note(c)));
+            unfinished_tex.push_back(
+                tex_text(g + ", " + e + (obs_models.size() > 1 ? " (" + obs + ")" : "") + ": " + partial_note(c)));
           }
           txt << line << "\n";
         } else if (shown) {
@@ -667,7 +669,8 @@ std::vector<std::string> write_report(const ReportOptions& o) {
      << "steps, `cpu_s` in `timing.yaml`, all threads, pooled likewise) leave waiting for a core out. The "
      << "paper's hours are "
      << "its Table 3 (Hopper-v4 position-only, 1M steps, one V100 GPU).\n\n"
-     << "| env | obs | algorithm | params (paper rule) | params (total) | steps/s | hours per 1M steps | CPU-hours per 1M steps | paper hours (V100) | paper params |\n"
+     << "| env | obs | algorithm | params (paper rule) | params (total) | steps/s | hours per 1M steps | CPU-hours per "
+        "1M steps | paper hours (V100) | paper params |\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::ofstream cost_csv(out / "cost.csv");
   cost_csv << "env,obs,group,params_paper_rule,params_total,steps_per_s,steps_per_s_min,steps_per_s_max,hours_per_1m,"
@@ -715,14 +718,14 @@ std::vector<std::string> write_report(const ReportOptions& o) {
           }
         }
         const std::string hours = sps > 0 ? num(1e6 / sps / 3600.0) : "-";
-        md << "| " << e << " | " << obs << " | " << g << " | " << p.paper_rule << " | " << p.total << " | "
-           << sps_md << " | " << hours << " | " << cpu_hours << " | " << paper_h << " | " << paper_p << " |\n";
+        md << "| " << e << " | " << obs << " | " << g << " | " << p.paper_rule << " | " << p.total << " | " << sps_md
+           << " | " << hours << " | " << cpu_hours << " | " << paper_h << " | " << paper_p << " |\n";
         // unknown figures are empty cells (not 0, not "-")
         const auto csv = [](const std::string& v) { return v == "-" ? std::string() : v; };
         cost_csv << e << "," << obs << "," << g << "," << p.paper_rule << "," << p.total << ","
                  << (sps > 0 ? num(sps, 3) : "") << "," << (sps > 0 ? num(lo, 3) : "") << ","
-                 << (sps > 0 ? num(hi, 3) : "") << "," << csv(hours) << "," << csv(cpu_hours) << ","
-                 << csv(paper_h) << "," << csv(paper_p) << "\n";
+                 << (sps > 0 ? num(hi, 3) : "") << "," << csv(hours) << "," << csv(cpu_hours) << "," << csv(paper_h)
+                 << "," << csv(paper_p) << "\n";
       }
     }
   }
@@ -741,12 +744,10 @@ std::vector<std::string> write_report(const ReportOptions& o) {
        << (r.complete() ? num(r.final_score) + " (" + std::to_string(r.final_evals) + ")" : "-")
        << (r.constant_final ? " ‡" : "") << " |\n";
     any_constant = any_constant || r.constant_final;
-    runs_csv << csv_field(rel) << "," << r.env << "," << csv_field(r.obs) << "," << csv_field(r.group) << ","
-             << r.algo << "," << r.seed << ","
-             << r.state << "," << r.steps_done << "," << r.total_steps << ","
+    runs_csv << csv_field(rel) << "," << r.env << "," << csv_field(r.obs) << "," << csv_field(r.group) << "," << r.algo
+             << "," << r.seed << "," << r.state << "," << r.steps_done << "," << r.total_steps << ","
              << (r.complete() ? num(r.final_score, 4) : "") << "," << r.final_evals << ","
-             << (r.steps_per_s > 0 ? num(r.steps_per_s, 3) : "")
-             << "," << (r.constant_final ? 1 : 0) << "\n";
+             << (r.steps_per_s > 0 ? num(r.steps_per_s, 3) : "") << "," << (r.constant_final ? 1 : 0) << "\n";
     auto [it, fresh] = curves.try_emplace(r.obs);
     if (fresh) {
       const fs::path p = out / ("curves_" + r.obs + ".csv");
@@ -789,9 +790,10 @@ std::vector<std::string> write_report(const ReportOptions& o) {
     bool drawn = false;
     if (o.plots) {
       if (!fs::exists(o.python) || !fs::exists(o.plot_script)) {
-        std::fprintf(stderr, "caerl report: cannot draw %s: %s or %s is missing (./scripts/setup.sh installs "
-                     "python3-matplotlib); draw it later with: %s\n", png.c_str(), o.python.c_str(),
-                     o.plot_script.c_str(), cmd.c_str());
+        std::fprintf(stderr,
+                     "caerl report: cannot draw %s: %s or %s is missing (./scripts/setup.sh installs "
+                     "python3-matplotlib); draw it later with: %s\n",
+                     png.c_str(), o.python.c_str(), o.plot_script.c_str(), cmd.c_str());
       } else {
         const int rc = std::system((cmd + " >/dev/null").c_str());
         drawn = rc == 0;
@@ -809,9 +811,10 @@ std::vector<std::string> write_report(const ReportOptions& o) {
   std::ofstream(out / "results.md") << md.str();
   std::ofstream(out / "results.tex") << tex.str();
   std::ofstream(out / "results.txt") << "# mean ± std over seeds of each seed's mean evaluation return over the final "
-                                    << pct << "% of its training steps (finished runs only)\n" << txt.str();
-  written.insert(written.begin(), {(out / "results.md").string(), (out / "results.tex").string(),
-                                   (out / "results.txt").string()});
+                                     << pct << "% of its training steps (finished runs only)\n"
+                                     << txt.str();
+  written.insert(written.begin(),
+                 {(out / "results.md").string(), (out / "results.tex").string(), (out / "results.txt").string()});
   CAERL_CHECK(!o.strict || unreadable.empty(), unreadable.size(), " run(s) could not be read (listed above and in ",
               (out / "results.md").string(), "); --strict makes that an error");
   return written;

@@ -19,13 +19,13 @@ namespace caerl::report {
 
 struct ReportOptions {
   std::string runs_dir;
-  std::string out_dir;            // "" = <runs_dir>/report
-  double final_fraction = 0.2;    // the final share of training steps that scores a run
-  int smooth = 1;                 // moving average (evaluations) in the plots
+  std::string out_dir;          // "" = <runs_dir>/report
+  double final_fraction = 0.2;  // the final share of training steps that scores a run
+  int smooth = 1;               // moving average (evaluations) in the plots
   bool plots = true;
   std::string python = "/usr/bin/python3";
-  std::string plot_script;        // scripts/report/plot_curves.py
-  bool strict = false;            // a run that cannot be read fails the report (after it is written)
+  std::string plot_script;  // scripts/report/plot_curves.py
+  bool strict = false;      // a run that cannot be read fails the report (after it is written)
 };
 
 struct RunRecord {
@@ -39,22 +39,22 @@ struct RunRecord {
   // the budget: config.yaml's, or the sweep's configs/<run>.yaml's when that is larger (a sweep
   // re-planned with more steps: the run is partial until resumed, as `caerl sweep status` says)
   std::int64_t total_steps = 0;
-  std::int64_t run_total_steps = 0;   // config.yaml's
+  std::int64_t run_total_steps = 0;  // config.yaml's
   std::int64_t steps_done = 0;
   // as `caerl sweep status` (done, running, partial, ...), and two of its own for runs that say
   // they finished: incomplete (metrics.csv has no evaluations: empty or a header only) and
   // unscored (no evaluation in the final window)
   std::string state;
-  std::string problem;                // why a finished run cannot be scored ("" otherwise)
+  std::string problem;  // why a finished run cannot be scored ("" otherwise)
   std::vector<std::int64_t> eval_steps;
   std::vector<double> eval_returns;
-  double final_score = 0.0;           // mean eval return over the final window (done runs)
-  int final_evals = 0;                // evaluations in that window
-  bool constant_final = false;        // >= 3 of them, all exactly equal: the policy did not change
+  double final_score = 0.0;     // mean eval return over the final window (done runs)
+  int final_evals = 0;          // evaluations in that window
+  bool constant_final = false;  // >= 3 of them, all exactly equal: the policy did not change
   // timing.yaml of the last training session (0: unknown)
   double steps_per_s = 0.0;
   double timing_steps = 0.0, timing_wall_s = 0.0;
-  double timing_cpu_s = 0.0;          // 0 also for a timing.yaml from before cpu_s existed
+  double timing_cpu_s = 0.0;  // 0 also for a timing.yaml from before cpu_s existed
   bool complete() const { return state == "done"; }
 };
 
@@ -75,8 +75,7 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
 
 // the paper's Table 2 cell ("-157.70 \pm 11.77" as mean, std) for an algorithm on an env under
 // an observation class ("position" or "full"); false when the paper has none
-bool paper_table2(const std::string& algo, const std::string& env, const std::string& obs,
-                  double& mean, double& std);
+bool paper_table2(const std::string& algo, const std::string& env, const std::string& obs, double& mean, double& std);
 
 // writes everything; returns the list of files written
 std::vector<std::string> write_report(const ReportOptions& o);

@@ -2,31 +2,30 @@
 // script) and the status of runs read back from their directories.
 #include "sweep/runner.h"
 
-#include <fcntl.h>
-#include <pwd.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <deque>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <optional>
+#include <pwd.h>
 #include <set>
+#include <signal.h>
 #include <sstream>
+#include <sys/prctl.h>
+#include <sys/wait.h>
 #include <thread>
+#include <unistd.h>
 
+#include "config/yaml_reader.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/read_file.h"
-#include "config/yaml_reader.h"
 #include "core/strings.h"
 #include "train/run_lock.h"
 
@@ -49,8 +48,8 @@ RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_
   std::string trainer_state;
   const auto bad = [&](int line, const std::string& key, const std::string& what, const std::string& value) {
     if (s.problem.empty()) {
-      s.problem = path + ":" + std::to_string(line) + ": " + key + ": expected " + what + ", got '" +
-                  printable(value) + "'";
+      s.problem =
+          path + ":" + std::to_string(line) + ": " + key + ": expected " + what + ", got '" + printable(value) + "'";
     }
   };
   // no status.yaml: the run has not started. One that is there is the trainer's (written
@@ -119,8 +118,7 @@ RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_
   return s;
 }
 
-std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg,
-                            const std::string& who) {
+std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg, const std::string& who) {
   const std::string path = run_dir + "/config.yaml";
   if (!fs::exists(path)) return "";
   config::RunConfig old;
@@ -148,7 +146,8 @@ void check_no_conflicts(const Sweep& s, const std::string& root) {
   }
   CAERL_CHECK(n == 0, s.file, ": ", n, " run director", n == 1 ? "y" : "ies", " under ", root,
               " hold runs of another config (the sweep file or --set changed since they ran); "
-              "nothing was started. Use another --out, or restore the settings they ran with:", all);
+              "nothing was started. Use another --out, or restore the settings they ran with:",
+              all);
 }
 
 namespace {
@@ -204,8 +203,8 @@ std::string format_status_table(const Sweep& s, const std::vector<RunStatus>& st
     if (live && r.steps_per_s > 0) {
       eta = format_duration(static_cast<double>(r.total_steps - r.step) / r.steps_per_s);
     }
-    os << pad(s.runs[i].name, wname) << "  " << pad(states[i], wstate) << "  " << pad(step, 21, true)
-       << "  " << pad(sps, 8, true) << "  " << pad(eval, 10, true) << "  " << pad(eta, 8, true) << "\n";
+    os << pad(s.runs[i].name, wname) << "  " << pad(states[i], wstate) << "  " << pad(step, 21, true) << "  "
+       << pad(sps, 8, true) << "  " << pad(eval, 10, true) << "  " << pad(eta, 8, true) << "\n";
   }
   return os.str();
 }
@@ -305,7 +304,8 @@ int run_local(const Sweep& s, const LocalOptions& o) {
     }
   }
   std::string at_once = o.jobs > 0 ? std::to_string(o.jobs) + " at a time" : "";
-  if (o.cores > 0) at_once += (at_once.empty() ? "" : ", ") + std::string("as many as ") + std::to_string(o.cores) + " cores hold";
+  if (o.cores > 0)
+    at_once += (at_once.empty() ? "" : ", ") + std::string("as many as ") + std::to_string(o.cores) + " cores hold";
   if (at_once.empty()) at_once = "all at once";
   std::printf("caerl sweep %s: %zu runs, %d done before, %zu to run, %s -> %s\n", s.file.c_str(), n, skipped,
               queue.size(), at_once.c_str(), o.root.c_str());
@@ -350,8 +350,8 @@ int run_local(const Sweep& s, const LocalOptions& o) {
       shown[i] = now;
       any = true;
       if (!tty) {
-        std::string line = clock_now() + " " + s.runs[i].name + ": " + now + " at step " +
-                           std::to_string(st[i].step) + "/" + std::to_string(st[i].total_steps);
+        std::string line = clock_now() + " " + s.runs[i].name + ": " + now + " at step " + std::to_string(st[i].step) +
+                           "/" + std::to_string(st[i].total_steps);
         if (st[i].last_eval_step >= 0) line += ", last eval " + fixed(st[i].last_eval_return, 1);
         std::printf("%s\n", line.c_str());
       }
@@ -402,8 +402,10 @@ int run_local(const Sweep& s, const LocalOptions& o) {
       const std::size_t i = queue[k];
       queue.erase(queue.begin() + static_cast<std::ptrdiff_t>(k));
       const Run& r = s.runs[i];
-      child[i].pid = spawn(o.caerl, {"train", config_path(o.root, r), "--out", run_dir(o.root, r), "--quiet", "--plan", plan_id(r.config)},
-                           log_path(o.root, r));
+      child[i].pid =
+          spawn(o.caerl,
+                {"train", config_path(o.root, r), "--out", run_dir(o.root, r), "--quiet", "--plan", plan_id(r.config)},
+                log_path(o.root, r));
       label[i] = "";
       ++running;
       cores_used += cores_of[i];
@@ -456,8 +458,10 @@ int run_local(const Sweep& s, const LocalOptions& o) {
       if (child[i].pid <= 0) continue;
       const RunStatus now = read_status(run_dir(o.root, s.runs[i]), s.runs[i].config.train.total_steps);
       st[i] = now;
-      if (st[i].state == "pending") label[i] = "starting";
-      else if (label[i] == "starting") label[i] = "";
+      if (st[i].state == "pending")
+        label[i] = "starting";
+      else if (label[i] == "starting")
+        label[i] = "";
     }
     const bool changed = note_changes();
     const double since_table = std::chrono::duration<double>(Clock::now() - last_table).count();
@@ -479,8 +483,10 @@ int run_local(const Sweep& s, const LocalOptions& o) {
   if (failed > 0) return 1;
   if (done < static_cast<int>(n)) {
     // nothing failed here, but not every run is done: others hold them, or left them unfinished
-    std::printf("caerl sweep: %zu run(s) not done (held or left unfinished by other processes, or re-planned); "
-                "re-run the same command once they are free\n", n - static_cast<std::size_t>(done));
+    std::printf(
+        "caerl sweep: %zu run(s) not done (held or left unfinished by other processes, or re-planned); "
+        "re-run the same command once they are free\n",
+        n - static_cast<std::size_t>(done));
     return 3;
   }
   return 0;
@@ -569,7 +575,8 @@ std::map<std::string, std::set<std::string>> queued_plans(const fs::path& dir, c
   const std::string& text = q.text;
   if (q.status != 0) {
     note = "cannot ask squeue which tasks of the earlier submissions (" + (dir / "job_ids.txt").string() +
-           ") are still queued (" + trim(text).substr(0, 200) + "): their runs are submitted again (a duplicate "
+           ") are still queued (" + trim(text).substr(0, 200) +
+           "): their runs are submitted again (a duplicate "
            "task exits when it finds its run taken or done)";
     return out;
   }
@@ -582,8 +589,8 @@ std::map<std::string, std::set<std::string>> queued_plans(const fs::path& dir, c
     std::getline(fields >> std::ws, listed_name);  // the job name, last: it may hold spaces
     if (listed_name != job_name) continue;
     // a task that will still start or is running (not one COMPLETING after it ended)
-    static const std::set<std::string> kLive = {"PENDING", "RUNNING", "CONFIGURING", "REQUEUED",
-                                                "REQUEUE_HOLD", "REQUEUE_FED", "RESIZING", "SUSPENDED"};
+    static const std::set<std::string> kLive = {"PENDING",      "RUNNING",     "CONFIGURING", "REQUEUED",
+                                                "REQUEUE_HOLD", "REQUEUE_FED", "RESIZING",    "SUSPENDED"};
     if (!kLive.count(state)) continue;
     const auto us = id.find('_');
     if (us == std::string::npos || !jobs.count(id.substr(0, us))) continue;
@@ -634,10 +641,11 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
     }
     todo.push_back(i);
   }
-  std::printf("caerl sweep %s (slurm): %zu runs, %zu to submit, %d running elsewhere, %d queued in Slurm already, "
-              "%zu done\n",
-              s.file.c_str(), s.runs.size(), todo.size(), busy, in_queue,
-              s.runs.size() - todo.size() - static_cast<std::size_t>(busy) - static_cast<std::size_t>(in_queue));
+  std::printf(
+      "caerl sweep %s (slurm): %zu runs, %zu to submit, %d running elsewhere, %d queued in Slurm already, "
+      "%zu done\n",
+      s.file.c_str(), s.runs.size(), todo.size(), busy, in_queue,
+      s.runs.size() - todo.size() - static_cast<std::size_t>(busy) - static_cast<std::size_t>(in_queue));
   if (todo.empty()) return 0;
 
   const SlurmOptions& so = s.slurm;
@@ -666,12 +674,14 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
       << "# written by `caerl sweep " << s.file << " --backend slurm`: one array task per run;\n"
       << "# each runs `caerl train` on its resolved config (resumes from its checkpoint if any)\n"
       << "#SBATCH --job-name=" << slurm_job_name(s) << "\n"
-      << "#SBATCH --array=" << index_ranges(tasks) << (o.max_parallel > 0 ? "%" + std::to_string(o.max_parallel) : "") << "\n"
+      << "#SBATCH --array=" << index_ranges(tasks) << (o.max_parallel > 0 ? "%" + std::to_string(o.max_parallel) : "")
+      << "\n"
       << "#SBATCH --ntasks=1\n"
       << "#SBATCH --cpus-per-task=" << cpus << "\n"
       << "#SBATCH --mem=" << so.mem << "\n"
       << "#SBATCH --time=" << so.time << "\n"
-      << "#SBATCH --output=" << (dir / "%A_%a.out").string() << "\n"
+      << "#SBATCH --output=" << (dir / "%A_%a.out").string()
+      << "\n"
       // SIGTERM two minutes before the time limit: the trainer checkpoints and exits
       << "#SBATCH --signal=B:TERM@120\n";
     if (!so.partition.empty()) f << "#SBATCH --partition=" << so.partition << "\n";
@@ -694,9 +704,10 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
   }
   if (!o.submit) {
     for (const auto& [cpus, tasks] : by_cpus) {
-      std::printf("caerl sweep: wrote %s (%zu array tasks, %lld cpus each); not submitted (--no-submit). Submit "
-                  "with: sbatch %s\n",
-                  script_for(cpus).c_str(), tasks.size(), static_cast<long long>(cpus), script_for(cpus).c_str());
+      std::printf(
+          "caerl sweep: wrote %s (%zu array tasks, %lld cpus each); not submitted (--no-submit). Submit "
+          "with: sbatch %s\n",
+          script_for(cpus).c_str(), tasks.size(), static_cast<long long>(cpus), script_for(cpus).c_str());
     }
     return 0;
   }
@@ -714,12 +725,12 @@ int run_slurm(const Sweep& s, const SlurmRunOptions& o) {
     const std::string out = trim(sb.text);
     if (rc != 0) {
       const bool missing = WIFEXITED(rc) && WEXITSTATUS(rc) == 127;
-      throw Error("sbatch failed" + std::string(missing ? " (is Slurm installed? sbatch is not on PATH)" : "") +
-                  ": " + out + "\n  the script is " + script.string() +
-                  "; --no-submit writes it without submitting" +
-                  (submitted_before ? " (the arrays before it were submitted, " + dir.string() +
-                               "/job_ids.txt: scancel them before re-running, or their runs are queued twice)"
-                         : ""));
+      throw Error("sbatch failed" + std::string(missing ? " (is Slurm installed? sbatch is not on PATH)" : "") + ": " +
+                  out + "\n  the script is " + script.string() + "; --no-submit writes it without submitting" +
+                  (submitted_before
+                       ? " (the arrays before it were submitted, " + dir.string() +
+                             "/job_ids.txt: scancel them before re-running, or their runs are queued twice)"
+                       : ""));
     }
     const std::string job = out.substr(0, out.find(';'));
     write_file_atomically((dir / (job + ".runs")).string(), runs_map.str());

@@ -25,7 +25,7 @@ struct RunStatus {
   double steps_per_s = 0.0;
   double last_eval_return = 0.0;
   std::int64_t last_eval_step = -1;  // -1: no evaluation yet
-  std::string problem;  // "RUN/status.yaml:LINE: key: expected ..., got '...'" when unreadable
+  std::string problem;               // "RUN/status.yaml:LINE: key: expected ..., got '...'" when unreadable
   // the trainer wrote "finished" (done or partial)
   bool finished() const { return state == "done" || state == "partial"; }
 };
@@ -35,8 +35,7 @@ RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_
 // "" when run_dir holds no run yet or a run of cfg (train.total_steps aside); else why not,
 // naming run_dir/config.yaml and the first differing setting; `who` names where cfg comes from
 // ("sweep": "... than the sweep's (run: 'tau: 0.005', sweep: 'tau: 0.01')")
-std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg,
-                            const std::string& who = "sweep");
+std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg, const std::string& who = "sweep");
 // throws one caerl::Error listing every run directory of the sweep that holds another config;
 // run_local and run_slurm expect their caller (caerl sweep) to have called it
 void check_no_conflicts(const Sweep& s, const std::string& root);
@@ -55,8 +54,8 @@ struct LocalOptions {
   std::string caerl;  // the binary to run (`caerl train CONFIG --out RUN --quiet`)
   // incremented by the caller's SIGINT/SIGTERM handler: 1 = stop (runs checkpoint), 2 = kill
   const std::atomic<int>* interrupts = nullptr;
-  double refresh_s = 1.0;            // table refresh on a terminal
-  double plain_refresh_s = 60.0;     // ... and when stdout is not one (plus every state change)
+  double refresh_s = 1.0;         // table refresh on a terminal
+  double plain_refresh_s = 60.0;  // ... and when stdout is not one (plus every state change)
 };
 // which queued run the local runner starts next, as an index into `queue` (queue.size(): none
 // now): the first, in queue order, that the free cores hold (a two-core run waits for two free
@@ -77,9 +76,9 @@ void check_slurm_options(const Sweep& s, const std::string& root);
 
 struct SlurmRunOptions {
   std::string root;
-  std::string caerl;      // default for sweep.slurm.caerl
-  bool submit = true;     // false: write the script only
-  int max_parallel = 0;   // > 0: --array=...%N (each array's limit)
+  std::string caerl;     // default for sweep.slurm.caerl
+  bool submit = true;    // false: write the script only
+  int max_parallel = 0;  // > 0: --array=...%N (each array's limit)
 };
 // writes <root>/slurm/sweep.sbatch (one array task per run that is not done; when the runs keep
 // different numbers of cores busy, one sweep_cpus<N>.sbatch per number) and submits each with

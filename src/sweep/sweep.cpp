@@ -3,12 +3,11 @@
 // there), then --set, the preset, the typed read and the budget.
 #include "sweep/sweep.h"
 
-#include <fnmatch.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fnmatch.h>
 #include <fstream>
 #include <map>
 #include <set>
@@ -38,7 +37,7 @@ struct Assignment {
 
 struct AxisValue {
   std::vector<Assignment> sets;
-  std::string label;                               // "" = derived
+  std::string label;  // "" = derived
   config::Source where;
 };
 
@@ -63,8 +62,8 @@ std::string scalar_text(const Tree& t) {
 std::string file_safe(const std::string& s) {
   std::string out;
   for (char ch : s) {
-    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
-                    ch == '.' || ch == '_' || ch == '-';
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '.' ||
+                    ch == '_' || ch == '-';
     out += ok ? ch : '_';
   }
   return out;
@@ -96,7 +95,8 @@ void check_axis_keys(const std::vector<Axis>& axes, const std::vector<std::strin
     set_keys.push_back(config::detail::set_key(set));
     // every run's seed comes from sweep.seeds (and is in its name): --set seed=N would misname them
     if (set_keys.back() == "seed") {
-      d.add(config::Source{"--set " + set}, "seed", "a sweep's seeds are sweep.seeds (each run's name ends in "
+      d.add(config::Source{"--set " + set}, "seed",
+            "a sweep's seeds are sweep.seeds (each run's name ends in "
             "its seed); list them there, or pick runs with --only '*__s1'");
     }
   }
@@ -122,8 +122,9 @@ void check_axis_keys(const std::vector<Axis>& axes, const std::vector<std::strin
         for (std::size_t i = 0; i < sets.size(); ++i) {
           if (named && !set_keys[i].empty() && overlaps(set_keys[i], as.key)) {
             d.add(config::Source{"--set " + sets[i]}, set_keys[i],
-                  "overrides the axis '" + axes[a].name + "' in every run (its run names would carry values "
-                  "the runs do not have); drop the --set or the axis");
+                  "overrides the axis '" + axes[a].name +
+                      "' in every run (its run names would carry values "
+                      "the runs do not have); drop the --set or the axis");
           }
         }
       }
@@ -143,7 +144,8 @@ void parse_seeds(const Tree& t, Diagnostics& d, std::vector<std::int64_t>& seeds
     return;
   }
   if (t.kind != Tree::Kind::kList || t.items.empty()) {
-    d.add(t.where, "sweep.seeds", "expected a count (5 = seeds 0..4) or a non-empty list of seeds, got " + t.describe());
+    d.add(t.where, "sweep.seeds",
+          "expected a count (5 = seeds 0..4) or a non-empty list of seeds, got " + t.describe());
     return;
   }
   std::set<std::int64_t> seen;
@@ -194,7 +196,8 @@ void parse_axes(const Tree& t, Diagnostics& d, std::vector<Axis>& axes) {
         if (item.kind != Tree::Kind::kMap || item.entries.empty()) {
           d.add(item.where, ipath,
                 "a bundle axis takes maps of key paths, e.g. {env.id: Ant-v4, train.total_steps: "
-                "1000000}; got " + item.describe());
+                "1000000}; got " +
+                    item.describe());
           continue;
         }
         std::vector<std::string> auto_label;
@@ -217,8 +220,8 @@ void parse_axes(const Tree& t, Diagnostics& d, std::vector<Axis>& axes) {
           if (kSections.count(e.key) && kv.key.find('.') == std::string::npos && !kSections.count(kv.key) &&
               !kTopLevel.count(kv.key)) {
             d.add(kv.key_at, ipath + "." + kv.key,
-                  "a list of maps is a bundle axis, whose keys are full key paths: did you mean '" + e.key +
-                      "." + kv.key + "' (as `" + e.key + "." + kv.key + ": [...]`, or in a bundle)?");
+                  "a list of maps is a bundle axis, whose keys are full key paths: did you mean '" + e.key + "." +
+                      kv.key + "' (as `" + e.key + "." + kv.key + ": [...]`, or in a bundle)?");
             continue;
           }
           v.sets.push_back({kv.key, kv.key_at, kv.value});
@@ -326,14 +329,15 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
     factors += " x " + std::to_string(axis.values.size()) + " (" + axis.name + ")";
   }
   if (product > kMaxRuns) {
-    d.add(section.where, "sweep", "expands to " + factors + " = " + config::format_double(product) +
-                                      " runs, more than 10000: split it into several sweep files");
+    d.add(section.where, "sweep",
+          "expands to " + factors + " = " + config::format_double(product) +
+              " runs, more than 10000: split it into several sweep files");
     d.throw_if_any();
   }
 
   // the cartesian product, the first axis outermost, seeds innermost
   std::vector<std::size_t> index(axes.size(), 0);
-  std::map<std::string, std::string> names;  // name -> its assignments, for duplicate reports
+  std::map<std::string, std::string> names;     // name -> its assignments, for duplicate reports
   std::map<std::string, std::string> resolved;  // resolved config -> the run it is, to catch twins
   for (bool done = false; !done;) {
     for (std::int64_t seed : seeds) {
@@ -350,20 +354,24 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
         }
         if (axes[a].in_name && !v.label.empty()) labels.push_back(v.label);
       }
-      config::detail::set_value(t, "seed", [&] {
-        Tree s;
-        s.kind = Tree::Kind::kScalar;
-        s.text = std::to_string(seed);
-        s.where = section.where;
-        return s;
-      }(), section.where, d);
+      config::detail::set_value(
+          t, "seed",
+          [&] {
+            Tree s;
+            s.kind = Tree::Kind::kScalar;
+            s.text = std::to_string(seed);
+            s.where = section.where;
+            return s;
+          }(),
+          section.where, d);
       if (!ok || !config::detail::finish_run_config(std::move(t), options.sets, d, run.config)) {
         continue;
       }
       config::RunConfig& c = run.config;
       if (options.budget != 1.0) {
         c.train.total_steps = scaled(c.train.total_steps, options.budget);
-        if (c.train.start_steps) c.train.start_steps = std::min(scaled(*c.train.start_steps, options.budget), c.train.total_steps);
+        if (c.train.start_steps)
+          c.train.start_steps = std::min(scaled(*c.train.start_steps, options.budget), c.train.total_steps);
         c.train.checkpoint_every = scaled(c.train.checkpoint_every, options.budget);
         c.train.log_every = scaled(c.train.log_every, options.budget);
         c.eval.every = scaled(c.eval.every, options.budget);
@@ -435,16 +443,16 @@ void write_configs(const Sweep& s, const std::string& root) {
   fs::create_directories(fs::path(root) / "configs", ec);
   CAERL_CHECK(!ec, root, ": cannot create the sweep directory: ", ec.message());
   for (const Run& r : s.runs) {
-    write_file_atomically(config_path(root, r), "# resolved by `caerl sweep " + s.file + "`: run " + r.name +
-                                                    "\n" + config::to_yaml(r.config, false));
+    write_file_atomically(config_path(root, r), "# resolved by `caerl sweep " + s.file + "`: run " + r.name + "\n" +
+                                                    config::to_yaml(r.config, false));
   }
   std::ostringstream m;
   m << "# what `caerl sweep` expanded (rewritten by every invocation)\nfile: " << s.file
     << "\nexperiment: " << s.experiment << "\nruns:\n";
   for (const Run& r : s.runs) {
     m << "  - name: " << r.name << "\n    group: " << r.group << "\n    seed: " << r.seed
-      << "\n    env: " << r.config.env.id << "\n    obs: \"" << r.config.env.obs << "\"\n    total_steps: "
-      << r.config.train.total_steps << "\n";
+      << "\n    env: " << r.config.env.id << "\n    obs: \"" << r.config.env.obs
+      << "\"\n    total_steps: " << r.config.train.total_steps << "\n";
   }
   write_file_atomically((fs::path(root) / "sweep.yaml").string(), m.str());
 }

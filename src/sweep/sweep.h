@@ -34,12 +34,14 @@ struct SlurmOptions {
   std::string time = "72:00:00";  // --time per task
   std::string partition;          // "" = the cluster's default
   std::string account;
-  std::string caerl;              // the caerl binary the tasks run; "" = this one
+  std::string caerl;               // the caerl binary the tasks run; "" = this one
   std::vector<std::string> extra;  // more #SBATCH lines, e.g. "--qos=long"
 
   template <class V>
   void visit(V& v) {
-    v.field("cpus", cpus, "cpus per array task (0: each run's train.threads x train.critic_threads, one array per count)", config::at_least(0));
+    v.field("cpus", cpus,
+            "cpus per array task (0: each run's train.threads x train.critic_threads, one array per count)",
+            config::at_least(0));
     v.field("mem", mem, "memory per array task (sbatch --mem)", config::sbatch_word());
     v.field("time", time, "time limit per array task (sbatch --time)", config::sbatch_word());
     v.field("partition", partition, "partition (empty: the cluster's default)", config::sbatch_word(true));

@@ -1,15 +1,14 @@
 #include "train/checkpoint.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unistd.h>
 
 #include "core/binary_io.h"
 #include "core/error.h"
@@ -65,8 +64,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& ckpt) {
     throw;
   }
   ::close(fd);
-  CAERL_CHECK(std::rename(tmp.c_str(), path.c_str()) == 0, path, ": rename failed: ",
-              std::strerror(errno));
+  CAERL_CHECK(std::rename(tmp.c_str(), path.c_str()) == 0, path, ": rename failed: ", std::strerror(errno));
   const std::string dir = std::filesystem::path(path).parent_path().string();
   const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
   if (dfd >= 0) {
@@ -79,9 +77,9 @@ Checkpoint read_checkpoint(const std::string& path) {
   // a regular file only, read in one allocation of its size (a FIFO or /dev/zero is refused)
   const std::string data = read_file(path, "checkpoint");
   const std::string what = "checkpoint " + path;
-  CAERL_CHECK(data.size() >= sizeof kMagic + sizeof(std::uint64_t) &&
-                  std::memcmp(data.data(), kMagic, sizeof kMagic) == 0,
-              what, ": not a caerl checkpoint (bad magic or empty file)");
+  CAERL_CHECK(
+      data.size() >= sizeof kMagic + sizeof(std::uint64_t) && std::memcmp(data.data(), kMagic, sizeof kMagic) == 0,
+      what, ": not a caerl checkpoint (bad magic or empty file)");
   std::uint64_t stored = 0;
   std::memcpy(&stored, data.data() + data.size() - sizeof stored, sizeof stored);
   CAERL_CHECK(fnv1a(data.data(), data.size() - sizeof stored) == stored, what,

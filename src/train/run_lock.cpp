@@ -1,13 +1,12 @@
 #include "train/run_lock.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <fcntl.h>
 #include <string>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include "core/error.h"
 
@@ -41,8 +40,8 @@ RunDirLock::RunDirLock(const std::string& run_dir) {
     ::close(fd_);
     fd_ = -1;
     if (err == EWOULDBLOCK) {
-      throw Error(run_dir, "run directory is in use by another caerl process (pid " +
-                               std::to_string(pid) + "); wait for it or stop it first");
+      throw Error(run_dir, "run directory is in use by another caerl process (pid " + std::to_string(pid) +
+                               "); wait for it or stop it first");
     }
     throw Error(p, std::string("cannot lock the run directory: ") + std::strerror(err));
   }

@@ -1,39 +1,38 @@
 #include "train/trainer.h"
 
-#include <spdlog/sinks/basic_file_sink.h>
-#include <spdlog/sinks/stdout_sinks.h>
-#include <spdlog/spdlog.h>
-
-#include <sys/resource.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <sys/resource.h>
+#include <unistd.h>
 #include <vector>
+
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include "algos/algorithm.h"
 #include "algos/torch_runtime.h"
-#include "core/gemm.h"
 #include "buffer/history.h"
 #include "buffer/replay_buffer.h"
 #include "config/yaml_reader.h"
 #include "core/atomic_file.h"
 #include "core/binary_io.h"
 #include "core/error.h"
+#include "core/gemm.h"
 #include "core/rng.h"
+#include "core/strings.h"
 #include "envs/agent_env.h"
 #include "envs/registry.h"
 #include "train/checkpoint.h"
 #include "train/run_lock.h"
-#include "core/strings.h"
 
 namespace caerl::train {
 
@@ -87,8 +86,8 @@ void uniform_action(Rng& rng, std::vector<float>& a) {
 // from the same initial states (as in the reference TD3's eval_policy)
 // trajectory (optional): one CSV row per step, episode,t,obs_*,action_*,reward (the observation
 // the action was taken on, the reward it earned)
-EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episodes,
-                          std::uint64_t seed, buffer::EpisodeStart mode, std::FILE* trajectory = nullptr) {
+EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episodes, std::uint64_t seed,
+                          buffer::EpisodeStart mode, std::FILE* trajectory = nullptr) {
   const int N = algo.history();
   const auto ctx = algos::ActContext::kEval;
   env.seed(derive_seed(seed, "eval"));
@@ -166,8 +165,7 @@ std::shared_ptr<spdlog::logger> make_logger(const std::string& run_dir, bool qui
 // a CSV file that can be truncated back to a checkpoint's byte offset on resume
 class CsvFile {
  public:
-  CsvFile(const std::string& path, const std::string& header, bool resume, std::int64_t offset)
-      : path_(path) {
+  CsvFile(const std::string& path, const std::string& header, bool resume, std::int64_t offset) : path_(path) {
     if (resume) {
       // the checkpoint says how much of the file it covers: a file missing or shorter than that
       // was truncated or replaced since (resize_file would pad it with NUL bytes, a fresh one
@@ -178,7 +176,8 @@ class CsvFile {
                   ", but the checkpoint covers ", offset,
                   " bytes of it; restore the file or start the run afresh (remove the run directory)");
       CAERL_CHECK(size >= static_cast<std::uintmax_t>(offset), path, ": ", size, " bytes, but the checkpoint covers ",
-                  offset, "; the file was truncated or replaced after the checkpoint; restore it or start the run "
+                  offset,
+                  "; the file was truncated or replaced after the checkpoint; restore it or start the run "
                   "afresh (remove the run directory)");
       fs::resize_file(path, static_cast<std::uintmax_t>(offset));
       f_ = std::fopen(path.c_str(), "a");
@@ -282,28 +281,32 @@ class Run {
     write_file_atomically(dir_ + "/config.yaml", config::to_yaml(cfg_, true));
 
     const auto p = algo_->params();
-    log_->info("run {}: {} on {} (obs '{}', {} -> {} dims), seed {}, {} steps, history N = {}, "
-               "{} parameters (actor + twin critic)",
-               dir_, cfg_.algo.name, cfg_.env.id, cfg_.env.obs, env_->env().spec().obs_dim,
-               env_->obs_dim(), cfg_.seed, cfg_.train.total_steps, N_, p.total);
+    log_->info(
+        "run {}: {} on {} (obs '{}', {} -> {} dims), seed {}, {} steps, history N = {}, "
+        "{} parameters (actor + twin critic)",
+        dir_, cfg_.algo.name, cfg_.env.id, cfg_.env.obs, env_->env().spec().obs_dim, env_->obs_dim(), cfg_.seed,
+        cfg_.train.total_steps, N_, p.total);
     // what the timings (and the last bits of the results) depend on, for the record
     auto env_var = [](const char* name) {
       const char* v = std::getenv(name);
       return v != nullptr ? std::string(v) : std::string("(unset)");
     };
-    log_->info("GEMM {}; BLAS {}, OPENBLAS_CORETYPE={}, OPENBLAS_L2_SIZE={}, {} torch thread(s)",
-               gemm::describe(), algos::blas_library(), env_var("OPENBLAS_CORETYPE"),
-               env_var("OPENBLAS_L2_SIZE"), algos::torch_threads());
+    log_->info("GEMM {}; BLAS {}, OPENBLAS_CORETYPE={}, OPENBLAS_L2_SIZE={}, {} torch thread(s)", gemm::describe(),
+               algos::blas_library(), env_var("OPENBLAS_CORETYPE"), env_var("OPENBLAS_L2_SIZE"),
+               algos::torch_threads());
     // legal, and handy for a quick look, but degenerate: say so where the user will look
     if (cfg_.eval.every > cfg_.train.total_steps) {
-      log_->warn("warning: eval.every ({}) > train.total_steps ({}): the run is evaluated at step 0 only, and "
-                 "`caerl report` cannot score it", cfg_.eval.every, cfg_.train.total_steps);
+      log_->warn(
+          "warning: eval.every ({}) > train.total_steps ({}): the run is evaluated at step 0 only, and "
+          "`caerl report` cannot score it",
+          cfg_.eval.every, cfg_.train.total_steps);
     }
     // the first update comes after step max(start_steps, batch_size) (step_once)
     if (std::max(start_steps_, cfg_.train.batch_size) > cfg_.train.total_steps) {
-      log_->warn("warning: no update within train.total_steps ({}): updates start after train.start_steps "
-                 "({}) and train.batch_size ({}) steps; every action is random", cfg_.train.total_steps,
-                 start_steps_, cfg_.train.batch_size);
+      log_->warn(
+          "warning: no update within train.total_steps ({}): updates start after train.start_steps "
+          "({}) and train.batch_size ({}) steps; every action is random",
+          cfg_.train.total_steps, start_steps_, cfg_.train.batch_size);
     }
 
     if (!resuming) {
@@ -351,9 +354,10 @@ class Run {
       const double wall = since(t_start);
       log_->info("done: {} steps in {} ({:.0f} steps/s this session); last eval return {:.2f}", t_,
                  format_duration(wall), static_cast<double>(t_ - t_begin) / std::max(wall, 1e-9), last_eval_);
-      log_->info("time: env {:.1f}s, act {:.1f}s, sampling {:.1f}s, update {:.1f}s, eval {:.1f}s, "
-                 "checkpoints {:.1f}s", time_env_, time_act_, time_sample_, time_update_, time_eval_,
-                 time_ckpt_);
+      log_->info(
+          "time: env {:.1f}s, act {:.1f}s, sampling {:.1f}s, update {:.1f}s, eval {:.1f}s, "
+          "checkpoints {:.1f}s",
+          time_env_, time_act_, time_sample_, time_update_, time_eval_, time_ckpt_);
       write_timing(wall, process_cpu_seconds() - cpu_start, t_ - t_begin);
       write_status("finished");
     }
@@ -430,8 +434,9 @@ class Run {
   // before storing it (checkpoints/latest.ckpt stays the last good state)
   void check_env_output(const envs::StepResult& r) {
     const long long t = static_cast<long long>(t_) + 1;
-    CAERL_CHECK(std::isfinite(r.reward), env_->env().id(), ": step ", t, ": the environment returned a non-finite reward (",
-                r.reward, "): the simulation diverged; stopped before storing it");
+    CAERL_CHECK(std::isfinite(r.reward), env_->env().id(), ": step ", t,
+                ": the environment returned a non-finite reward (", r.reward,
+                "): the simulation diverged; stopped before storing it");
     int bad = 0;
     for (float& v : obs_f_) {
       if (!std::isfinite(v)) {
@@ -443,8 +448,10 @@ class Run {
     CAERL_CHECK(r.terminated, env_->env().id(), ": step ", t, ": the environment returned ", bad,
                 " non-finite observation entries without ending the episode: the simulation diverged (or the "
                 "observation model's noise overflowed float); stopped before storing them");
-    log_->warn("step {}: the terminal observation had {} non-finite entries (the simulation diverged; the env "
-               "ended the episode); stored as 0, which a terminal transition never bootstraps from", t, bad);
+    log_->warn(
+        "step {}: the terminal observation had {} non-finite entries (the simulation diverged; the env "
+        "ended the episode); stored as 0, which a terminal transition never bootstraps from",
+        t, bad);
   }
 
   void update() {
@@ -463,8 +470,8 @@ class Run {
     if (!std::isfinite(s.critic_loss) || (s.actor_updated && !std::isfinite(s.actor_loss))) {
       const std::string path = dir_ + "/checkpoints/failed_step_" + std::to_string(t_) + ".ckpt";
       save_checkpoint(path);
-      throw Error(dir_, "non-finite loss at step " + std::to_string(t_) + " (critic " +
-                            std::to_string(s.critic_loss) + ", actor " + std::to_string(s.actor_loss) +
+      throw Error(dir_, "non-finite loss at step " + std::to_string(t_) + " (critic " + std::to_string(s.critic_loss) +
+                            ", actor " + std::to_string(s.actor_loss) +
                             "); stopped. The state, no optimiser step taken on that loss, is in " + path +
                             (fs::exists(latest_checkpoint_path(dir_))
                                  ? "; checkpoints/latest.ckpt is the last good one"
@@ -500,8 +507,8 @@ class Run {
     std::fflush(f);
     acc_ep_return_ = acc_critic_ = acc_actor_ = acc_q_ = 0.0;
     acc_episodes_ = acc_updates_ = acc_actor_updates_ = 0;
-    log_->info("eval at step {}: return {:.2f} +- {:.2f} over {} episodes (length {:.0f})", t_,
-               e.return_mean, e.return_std, e.episodes, e.length_mean);
+    log_->info("eval at step {}: return {:.2f} +- {:.2f} over {} episodes (length {:.0f})", t_, e.return_mean,
+               e.return_std, e.episodes, e.length_mean);
   }
 
   void progress() {
@@ -511,10 +518,11 @@ class Run {
     last_log_step_ = t_;
     sps_ = sps;
     const double eta = static_cast<double>(cfg_.train.total_steps - t_) / std::max(sps, 1e-9);
-    log_->info("step {}/{} ({:.1f}%) | {:.0f} steps/s | ETA {} | last eval {:.2f} (step {}) | "
-               "last episode return {:.2f}",
-               t_, cfg_.train.total_steps, 100.0 * static_cast<double>(t_) / static_cast<double>(cfg_.train.total_steps),
-               sps, format_duration(eta), last_eval_, last_eval_step_, last_ep_return_);
+    log_->info(
+        "step {}/{} ({:.1f}%) | {:.0f} steps/s | ETA {} | last eval {:.2f} (step {}) | "
+        "last episode return {:.2f}",
+        t_, cfg_.train.total_steps, 100.0 * static_cast<double>(t_) / static_cast<double>(cfg_.train.total_steps), sps,
+        format_duration(eta), last_eval_, last_eval_step_, last_ep_return_);
     write_status("running");
   }
 
@@ -534,8 +542,8 @@ class Run {
   void write_status(const std::string& state) {
     std::ostringstream s;
     s << "state: " << state << "\nstep: " << t_ << "\ntotal_steps: " << cfg_.train.total_steps
-      << "\nsteps_per_s: " << sps_ << "\nlast_eval_return: " << last_eval_
-      << "\nlast_eval_step: " << last_eval_step_ << "\n";
+      << "\nsteps_per_s: " << sps_ << "\nlast_eval_return: " << last_eval_ << "\nlast_eval_step: " << last_eval_step_
+      << "\n";
     write_file_atomically(dir_ + "/status.yaml", s.str());  // the sweep's status table reads it live
   }
 
@@ -543,10 +551,10 @@ class Run {
     std::ostringstream s;
     s << "# wall-clock breakdown of the last session (not deterministic; metrics.csv is); cpu_s: the\n"
       << "# process's CPU seconds in it (all threads), which time spent waiting for a shared core leaves out\n"
-      << "steps: " << steps << "\nwall_s: " << wall << "\nsteps_per_s: " << static_cast<double>(steps) / std::max(wall, 1e-9)
-      << "\ncpu_s: " << cpu << "\nenv_s: " << time_env_ << "\nact_s: " << time_act_ << "\nsample_s: " << time_sample_
-      << "\nupdate_s: " << time_update_ << "\neval_s: " << time_eval_ << "\ncheckpoint_s: " << time_ckpt_
-      << "\n";
+      << "steps: " << steps << "\nwall_s: " << wall
+      << "\nsteps_per_s: " << static_cast<double>(steps) / std::max(wall, 1e-9) << "\ncpu_s: " << cpu
+      << "\nenv_s: " << time_env_ << "\nact_s: " << time_act_ << "\nsample_s: " << time_sample_
+      << "\nupdate_s: " << time_update_ << "\neval_s: " << time_eval_ << "\ncheckpoint_s: " << time_ckpt_ << "\n";
     try {
       write_file_atomically(dir_ + "/timing.yaml", s.str());
     } catch (const std::exception& e) {  // a record of the session, not a result: the run stands
@@ -666,8 +674,7 @@ class Run {
 }  // namespace
 
 std::string default_run_dir(const config::RunConfig& cfg, const std::string& root) {
-  return (fs::path(root) / cfg.experiment /
-          (cfg.env.id + "__" + cfg.algo.name + "__s" + std::to_string(cfg.seed)))
+  return (fs::path(root) / cfg.experiment / (cfg.env.id + "__" + cfg.algo.name + "__s" + std::to_string(cfg.seed)))
       .string();
 }
 
@@ -677,7 +684,8 @@ std::string run_config_path(const std::string& run_dir) {
   CAERL_CHECK(fs::exists(path), run_dir, ": not a run directory (no config.yaml)",
               fs::exists(fs::path(run_dir) / "metrics.csv")
                   ? "; a run whose start never completed (e.g. on a full disk) leaves one like it: start it "
-                    "again with the command that started it (caerl train CONFIG.yaml --out " + run_dir + ")"
+                    "again with the command that started it (caerl train CONFIG.yaml --out " +
+                        run_dir + ")"
                   : "");
   return path;
 }
@@ -699,12 +707,12 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
   std::error_code ec;
   CAERL_CHECK(!checkpoint.empty() || fs::exists(ckpt_path, ec), run_dir,
               ": the run has no checkpoint yet (it writes checkpoints/latest.ckpt every train.checkpoint_every = ",
-              cfg.train.checkpoint_every, " steps and when it stops); train it further (caerl train --resume ",
-              run_dir, ") or give --checkpoint FILE");
+              cfg.train.checkpoint_every, " steps and when it stops); train it further (caerl train --resume ", run_dir,
+              ") or give --checkpoint FILE");
   const Checkpoint c = read_checkpoint(ckpt_path);
   const std::string diff = checkpoint_difference(c, cfg);
-  CAERL_CHECK(diff.empty(), "checkpoint ", ckpt_path, " was written by a different config than ", cfg_path, " (",
-              diff, ")");
+  CAERL_CHECK(diff.empty(), "checkpoint ", ckpt_path, " was written by a different config than ", cfg_path, " (", diff,
+              ")");
   CAERL_CHECK(c.sections.count("algo"), "checkpoint ", ckpt_path, ": no algorithm state");
   auto env = make_agent_env(cfg, static_cast<std::uint64_t>(cfg.seed));
   auto algo = algos::make_algorithm(cfg, {env->obs_dim(), env->act_dim()});
@@ -723,8 +731,8 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
     if (fs::exists(trajectory, ec)) {
       const fs::path t = fs::weakly_canonical(trajectory, ec), d = fs::weakly_canonical(run_dir, ec);
       const auto rel = t.lexically_relative(d);
-      CAERL_CHECK(rel.empty() || *rel.begin() == "..", trajectory, ": an existing file of the run directory ",
-                  run_dir, " (--trajectory would overwrite it); give a new file, or one outside the run directory");
+      CAERL_CHECK(rel.empty() || *rel.begin() == "..", trajectory, ": an existing file of the run directory ", run_dir,
+                  " (--trajectory would overwrite it); give a new file, or one outside the run directory");
     }
     traj.reset(std::fopen(trajectory.c_str(), "w"));
     CAERL_CHECK(traj != nullptr, trajectory, ": cannot write the trajectory file (", std::strerror(errno), ")");

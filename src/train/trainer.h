@@ -13,18 +13,18 @@
 namespace caerl::train {
 
 struct TrainOptions {
-  std::string run_dir;        // where everything goes (created)
-  bool resume = false;        // continue from run_dir/checkpoints/latest.ckpt if present
-  bool quiet = false;         // no progress lines on stdout (still in log.txt)
-  bool lock_held = false;     // the caller holds run_dir's RunDirLock (train/run_lock.h)
+  std::string run_dir;     // where everything goes (created)
+  bool resume = false;     // continue from run_dir/checkpoints/latest.ckpt if present
+  bool quiet = false;      // no progress lines on stdout (still in log.txt)
+  bool lock_held = false;  // the caller holds run_dir's RunDirLock (train/run_lock.h)
   // polled every step; when set, the trainer writes a checkpoint and returns (Ctrl-C, SIGTERM)
   const std::atomic<bool>* stop = nullptr;
 };
 
 struct TrainResult {
   std::int64_t steps = 0;
-  bool completed = false;     // reached train.total_steps
-  bool interrupted = false;   // stopped by the stop flag (checkpoint written)
+  bool completed = false;    // reached train.total_steps
+  bool interrupted = false;  // stopped by the stop flag (checkpoint written)
   double last_eval_return = 0.0;
 };
 

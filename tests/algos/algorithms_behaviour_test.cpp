@@ -1,9 +1,10 @@
 // Every algorithm on the toy memory POMDP (td3 stays near chance, the history algorithms learn),
 // and a 500-step training smoke run of every algorithm on a MuJoCo env.
-#include <catch2/catch.hpp>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "algos/ids.h"
 #include "config/yaml_reader.h"
@@ -25,23 +26,21 @@ train::TrainOptions quiet_dir(const std::string& dir) {
 
 // small networks for speed; every algorithm keeps its own structure
 std::vector<std::string> small(const std::string& algo) {
-  return {"algo.name=" + algo,        "algo.hidden=[64, 64]",      "algo.cae.channels=16",
-          "algo.cae.feature_dim=32",  "algo.lstm.pre_lstm=[32]",   "algo.lstm.lstm_hidden=32",
-          "algo.lstm.current=[32]",   "algo.lstm.post=[32]",       "algo.rmf.hidden=32",
-          "algo.rmf.heads=[64, 64]",  "algo.rmf.seq_len=8",        "algo.actor_lr=0.001",
+  return {"algo.name=" + algo,       "algo.hidden=[64, 64]",     "algo.cae.channels=16",   "algo.cae.feature_dim=32",
+          "algo.lstm.pre_lstm=[32]", "algo.lstm.lstm_hidden=32", "algo.lstm.current=[32]", "algo.lstm.post=[32]",
+          "algo.rmf.hidden=32",      "algo.rmf.heads=[64, 64]",  "algo.rmf.seq_len=8",     "algo.actor_lr=0.001",
           "algo.critic_lr=0.001"};
 }
 
 }  // namespace
 
-TEST_CASE("on a memory POMDP td3 stays near chance while cae_td3, lstm_td3 and rmf learn",
-          "[behaviour][slow][algos]") {
+TEST_CASE("on a memory POMDP td3 stays near chance while cae_td3, lstm_td3 and rmf learn", "[behaviour][slow][algos]") {
   testing::register_toy_envs();
   for (const std::string algo : {"td3", "cae_td3", "lstm_td3", "rmf"}) {
     auto sets = small(algo);
-    for (const char* s : {"env.id=ToyCue-v0", "train.total_steps=6000", "train.start_steps=1000",
-                          "train.batch_size=64", "train.checkpoint_every=100000", "train.log_every=100000",
-                          "eval.every=2000", "eval.episodes=40", "seed=1"}) {
+    for (const char* s :
+         {"env.id=ToyCue-v0", "train.total_steps=6000", "train.start_steps=1000", "train.batch_size=64",
+          "train.checkpoint_every=100000", "train.log_every=100000", "eval.every=2000", "eval.episodes=40", "seed=1"}) {
       sets.emplace_back(s);
     }
     const auto cfg = config::parse_run_config_string("", "toy_pomdp", sets);
@@ -64,9 +63,8 @@ TEST_CASE("500-step training smoke run of every algorithm (and cae_td3 variant) 
     const bool variant = algo.rfind(prefix, 0) == 0;
     auto sets = small(variant ? "cae_td3" : algo);
     if (variant) sets.push_back("algo.cae.variant=" + algo.substr(prefix.size()));
-    for (const char* s : {"env.id=Hopper-v4", "env.obs=position", "train.total_steps=500",
-                          "train.start_steps=200", "train.batch_size=16", "train.checkpoint_every=250",
-                          "eval.every=250", "eval.episodes=2"}) {
+    for (const char* s : {"env.id=Hopper-v4", "env.obs=position", "train.total_steps=500", "train.start_steps=200",
+                          "train.batch_size=16", "train.checkpoint_every=250", "eval.every=250", "eval.episodes=2"}) {
       sets.emplace_back(s);
     }
     const auto cfg = config::parse_run_config_string("", "smoke", sets);

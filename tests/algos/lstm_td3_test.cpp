@@ -4,6 +4,12 @@
 // the Algorithm interface, parameter counts.
 #include "nets/lstm_td3.h"
 
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include <ATen/ops/abs.h>
 #include <ATen/ops/arange.h>
 #include <ATen/ops/cat.h>
@@ -14,17 +20,11 @@
 #include <ATen/ops/relu.h>
 #include <ATen/ops/tanh.h>
 #include <ATen/ops/zeros.h>
+#include <catch2/catch.hpp>
 #include <torch/autograd.h>
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/modules/rnn.h>
 #include <torch/utils.h>
-
-#include <catch2/catch.hpp>
-#include <cmath>
-#include <map>
-#include <sstream>
-#include <string>
-#include <vector>
 
 #include "algos/algorithm.h"
 #include "config/yaml_reader.h"
@@ -35,9 +35,7 @@ using namespace caerl;
 
 namespace {
 
-double max_abs_diff(const torch::Tensor& a, const torch::Tensor& b) {
-  return at::abs(a - b).max().item<double>();
-}
+double max_abs_diff(const torch::Tensor& a, const torch::Tensor& b) { return at::abs(a - b).max().item<double>(); }
 
 // a left-padded window mask [B, W]: row b has k_b real history steps, the current step is real
 torch::Tensor left_padded_mask(const std::vector<int>& k, int W) {
@@ -100,8 +98,7 @@ class ReferenceNet {
       : k_(k) {
     const std::int64_t hist_dim = o.obs_dim + (o.past_actions ? o.act_dim : 0);
     std::int64_t d = linears("pre", hist_dim, o.pre_lstm, pre_);
-    lstm_ = torch::nn::LSTM(
-        torch::nn::LSTMOptions(d, o.lstm_hidden).num_layers(o.lstm_layers).batch_first(true));
+    lstm_ = torch::nn::LSTM(torch::nn::LSTMOptions(d, o.lstm_hidden).num_layers(o.lstm_layers).batch_first(true));
     for (auto& p : lstm_->named_parameters()) pairs_.push_back({p.value(), "lstm." + p.key()});
     const std::int64_t m = linears("after", o.lstm_hidden, o.after_lstm, after_);
     const std::int64_t c = linears("current", current_dim, o.current, current_);
@@ -116,8 +113,7 @@ class ReferenceNet {
   }
 
   // obs [B, W, D], history [B, W-1, F] (zeros where masked), mask [B, W], current [B, C]
-  torch::Tensor forward(const torch::Tensor& hist, const torch::Tensor& mask,
-                        const torch::Tensor& current) {
+  torch::Tensor forward(const torch::Tensor& hist, const torch::Tensor& mask, const torch::Tensor& current) {
     const std::int64_t B = hist.size(0), T = hist.size(1);
     const auto len = mask.slice(1, 0, T).sum(1).to(at::kLong);  // [B]
     // right padding: position j < len holds the window's step T - len + j; j >= len wraps onto a
@@ -147,8 +143,8 @@ class ReferenceNet {
   }
 
  private:
-  std::int64_t linears(const std::string& name, std::int64_t in,
-                       const std::vector<std::int64_t>& sizes, std::vector<torch::nn::Linear>& out) {
+  std::int64_t linears(const std::string& name, std::int64_t in, const std::vector<std::int64_t>& sizes,
+                       std::vector<torch::nn::Linear>& out) {
     for (std::size_t i = 0; i < sizes.size(); ++i) {
       out.emplace_back(in, sizes[i]);
       const std::string key = name + ".fc" + std::to_string(i) + ".";
@@ -189,8 +185,7 @@ TEST_CASE("lstm_td3 networks: output shapes", "[unit][algos][lstm_td3]") {
       CHECK(q2.sizes() == at::IntArrayRef({B, 1}));
       CHECK(critic.q1(obs, act, mask).sizes() == at::IntArrayRef({B, 1}));
       // acting: one window
-      const auto a1 = actor.forward(obs.slice(0, 0, 1), act.slice(0, 0, 1).slice(1, 0, W - 1),
-                                    mask.slice(0, 0, 1));
+      const auto a1 = actor.forward(obs.slice(0, 0, 1), act.slice(0, 0, 1).slice(1, 0, W - 1), mask.slice(0, 0, 1));
       CHECK(a1.sizes() == at::IntArrayRef({1, 2}));
     }
   }
@@ -227,8 +222,7 @@ TEST_CASE("lstm_td3 networks: masked window positions are ignored", "[unit][algo
   }
 }
 
-TEST_CASE("the fast LSTM equals torch::nn::LSTM: outputs and gradients",
-          "[unit][algos][lstm_td3]") {
+TEST_CASE("the fast LSTM equals torch::nn::LSTM: outputs and gradients", "[unit][algos][lstm_td3]") {
   torch::manual_seed(2);
   for (const std::int64_t layers : {1, 2}) {
     for (const std::int64_t H : {16, 21}) {  // whole 16-lane blocks; blocks plus a tail
@@ -241,7 +235,7 @@ TEST_CASE("the fast LSTM equals torch::nn::LSTM: outputs and gradients",
       (yf * w).sum().backward();
       for (std::int64_t k = 0; k < K; ++k) {
         auto stock = nets::stock_lstm(fast, k);
-        auto xs = x0[k].clone().set_requires_grad(true);   // seq-first [T, B, I]
+        auto xs = x0[k].clone().set_requires_grad(true);         // seq-first [T, B, I]
         const auto ys = std::get<0>(stock->forward(xs))[T - 1];  // [B, H]
         CHECK(max_abs_diff(yf[k], ys) < 1e-5);
         (ys * w[k]).sum().backward();
@@ -252,8 +246,7 @@ TEST_CASE("the fast LSTM equals torch::nn::LSTM: outputs and gradients",
   }
 }
 
-TEST_CASE("the masked fast LSTM equals torch::nn::LSTM started at the first real step",
-          "[unit][algos][lstm_td3]") {
+TEST_CASE("the masked fast LSTM equals torch::nn::LSTM started at the first real step", "[unit][algos][lstm_td3]") {
   torch::manual_seed(3);
   for (const bool force_last : {false, true}) {
     for (const std::int64_t layers : {1, 2}) {
@@ -276,7 +269,7 @@ TEST_CASE("the masked fast LSTM equals torch::nn::LSTM started at the first real
           CHECK(last[b].abs().max().item<double>() == 0.0);  // no step taken: the zero state
           continue;
         }
-        const auto xb = x.slice(0, T - kb, T).slice(1, b, b + 1);         // [kb, 1, I]
+        const auto xb = x.slice(0, T - kb, T).slice(1, b, b + 1);           // [kb, 1, I]
         const auto yb = std::get<0>(stock->forward(xb)).select(0, kb - 1);  // [1, H]
         CHECK(max_abs_diff(yb, last.slice(0, b, b + 1)) < 1e-5);
         loss_s = loss_s + (yb * w.slice(0, b, b + 1)).sum();
@@ -330,8 +323,7 @@ TEST_CASE("lstm_td3 networks equal the reference layout (right padding, gather a
   }
 }
 
-TEST_CASE("lstm_td3 q1 (the actor-loss path) gives Q1 and its exact action gradient",
-          "[unit][algos][lstm_td3]") {
+TEST_CASE("lstm_td3 q1 (the actor-loss path) gives Q1 and its exact action gradient", "[unit][algos][lstm_td3]") {
   torch::manual_seed(5);
   nets::LstmTd3TwinCritic critic(small_options(false));
   const int W = 4;
@@ -351,10 +343,9 @@ TEST_CASE("lstm_td3 q1 (the actor-loss path) gives Q1 and its exact action gradi
 namespace {
 
 config::RunConfig small_lstm_config() {
-  return config::parse_run_config_string(
-      "", "test",
-      {"algo.name=lstm_td3", "seed=3", "algo.history=3", "algo.lstm.pre_lstm=[8]",
-       "algo.lstm.lstm_hidden=8", "algo.lstm.current=[8]", "algo.lstm.post=[8]"});
+  return config::parse_run_config_string("", "test",
+                                         {"algo.name=lstm_td3", "seed=3", "algo.history=3", "algo.lstm.pre_lstm=[8]",
+                                          "algo.lstm.lstm_hidden=8", "algo.lstm.current=[8]", "algo.lstm.post=[8]"});
 }
 
 // a batch with left-padded windows and a window mask consistent with it
@@ -387,8 +378,7 @@ buffer::Batch random_batch(int B, int W, int D, int A, Rng& rng) {
 
 }  // namespace
 
-TEST_CASE("lstm_td3 save/load through the Algorithm interface continues identically",
-          "[unit][algos][lstm_td3]") {
+TEST_CASE("lstm_td3 save/load through the Algorithm interface continues identically", "[unit][algos][lstm_td3]") {
   const auto cfg = small_lstm_config();
   const algos::AlgoSpec spec{3, 2};
   auto a = algos::make_algorithm(cfg, spec);
@@ -432,8 +422,8 @@ TEST_CASE("lstm_td3 with the reference sizes: history 5 and the parameter counts
   CHECK(p.paper_rule == 183'811 + 183'553);  // actor + one critic
   CHECK(p.total == 183'811 + 2 * 183'553);   // actor + both critics
   // with (o, a) critic histories (the paper's intent): each Q has 3 * 128 more weights
-  const auto cfg_oa = config::parse_run_config_string(
-      "", "test", {"algo.name=lstm_td3", "algo.lstm.critic_past_actions=true"});
+  const auto cfg_oa =
+      config::parse_run_config_string("", "test", {"algo.name=lstm_td3", "algo.lstm.critic_past_actions=true"});
   CHECK(algos::make_algorithm(cfg_oa, {5, 3})->params().total == 183'811 + 2 * 183'937);
   // history 0 has no memory to read: the config refuses it (tests/config), and so does the agent
   // when a program builds the config itself

@@ -2,13 +2,13 @@
 // nets::polyak over the separate tensors, bit for bit, and the state survives save/load.
 #include "algos/param_block.h"
 
+#include <sstream>
+
 #include <ATen/ops/randn.h>
+#include <catch2/catch.hpp>
 #include <torch/nn/modules/linear.h>
 #include <torch/serialize/input-archive.h>
 #include <torch/serialize/output-archive.h>
-
-#include <catch2/catch.hpp>
-#include <sstream>
 
 #include "nets/mlp.h"
 

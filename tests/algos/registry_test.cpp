@@ -1,13 +1,14 @@
 // The algorithm registry, for every id it lists (so an algorithm added to algos/ids.cpp and
 // algos/registry.cpp is covered without touching this file; docs/extending.md): it builds, it
 // trains on what the buffer samples for it, and its checkpoint restores it exactly.
-#include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "algos/algorithm.h"
 #include "algos/ids.h"
@@ -24,11 +25,21 @@ constexpr int kObs = 5, kAct = 3;  // Hopper-v4 position-only
 // `algo`: an id, or "cae_td3/K" for the paper's appendix variant K of cae_td3
 config::RunConfig small_config(const std::string& algo) {
   const auto slash = algo.find('/');
-  std::vector<std::string> sets = {
-      "algo.name=" + algo.substr(0, slash), "env.id=Hopper-v4", "env.obs=position", "seed=3", "algo.hidden=[32, 32]",
-      "algo.cae.channels=8", "algo.cae.heads=2", "algo.cae.feature_dim=16", "algo.lstm.pre_lstm=[16]",
-      "algo.lstm.lstm_hidden=16", "algo.lstm.current=[16]", "algo.lstm.post=[16]", "algo.rmf.hidden=16",
-      "algo.rmf.heads=[32, 32]", "algo.rmf.seq_len=8"};
+  std::vector<std::string> sets = {"algo.name=" + algo.substr(0, slash),
+                                   "env.id=Hopper-v4",
+                                   "env.obs=position",
+                                   "seed=3",
+                                   "algo.hidden=[32, 32]",
+                                   "algo.cae.channels=8",
+                                   "algo.cae.heads=2",
+                                   "algo.cae.feature_dim=16",
+                                   "algo.lstm.pre_lstm=[16]",
+                                   "algo.lstm.lstm_hidden=16",
+                                   "algo.lstm.current=[16]",
+                                   "algo.lstm.post=[16]",
+                                   "algo.rmf.hidden=16",
+                                   "algo.rmf.heads=[32, 32]",
+                                   "algo.rmf.seq_len=8"};
   if (slash != std::string::npos) sets.push_back("algo.cae.variant=" + algo.substr(slash + 1));
   return config::parse_run_config_string("", "registry_test", sets);
 }
@@ -61,8 +72,8 @@ buffer::ReplayBuffer random_buffer() {
 }
 
 // one update on a batch sampled with `rng` the way the trainer samples for this algorithm
-algos::UpdateStats update_once(algos::Algorithm& agent, const config::RunConfig& cfg,
-                               const buffer::ReplayBuffer& buf, Rng& rng) {
+algos::UpdateStats update_once(algos::Algorithm& agent, const config::RunConfig& cfg, const buffer::ReplayBuffer& buf,
+                               Rng& rng) {
   const int batch = 8;
   if (agent.sequence_length() > 0) {
     buffer::SequenceBatch b;
@@ -213,32 +224,36 @@ TEST_CASE("an algorithm refuses another algorithm's checkpoint, or one of other 
   refuses(small_config("td3"), fw0, "checkpoint of algorithm 'td3' does not fit this fw_td3 agent");
   auto cae_obs_only = small_config("cae_td3");
   cae_obs_only.algo.cae.action_history = false;
-  refuses(cae_obs_only, small_config("cae_td3_fo"), "checkpoint of algorithm 'cae_td3' does not fit this cae_td3_fo agent");
+  refuses(cae_obs_only, small_config("cae_td3_fo"),
+          "checkpoint of algorithm 'cae_td3' does not fit this cae_td3_fo agent");
   // the same algorithm with other layer sizes: LibTorch alone would take the checkpoint's shapes
   auto wider = small_config("td3");
   wider.algo.hidden = {48, 32};
-  refuses(small_config("td3"), wider, "checkpoint does not fit this td3 agent: actor.mlp.fc0.weight is [32, 5] in the checkpoint, [48, 5] here");
+  refuses(small_config("td3"), wider,
+          "checkpoint does not fit this td3 agent: actor.mlp.fc0.weight is [32, 5] in the checkpoint, [48, 5] here");
   // bytes that are no checkpoint at all
   std::stringstream junk("not a checkpoint");
   CHECK_THROWS_WITH(algos::make_algorithm(small_config("rmf"), {kObs, kAct})->load(junk),
                     Catch::Contains("checkpoint does not fit this rmf agent: "));
 }
 
-TEST_CASE("the actor's attention: recorded while asked for, each query's weights summing to 1; "
-          "algorithms without it say which have it",
-          "[unit][algos]") {
+TEST_CASE(
+    "the actor's attention: recorded while asked for, each query's weights summing to 1; "
+    "algorithms without it say which have it",
+    "[unit][algos]") {
   for (const auto& algo : every_algorithm()) {
     CAPTURE(algo);
     const auto cfg = small_config(algo);
     auto agent = algos::make_algorithm(cfg, {kObs, kAct});
     const int W = agent->history() + 1;
-    std::vector<float> obs(static_cast<std::size_t>(W * kObs), 0.3f), past(static_cast<std::size_t>((W - 1) * kAct), 0.1f),
-        mask(static_cast<std::size_t>(W), 1.0f), prev(kAct, 0.1f), action(kAct);
+    std::vector<float> obs(static_cast<std::size_t>(W * kObs), 0.3f),
+        past(static_cast<std::size_t>((W - 1) * kAct), 0.1f), mask(static_cast<std::size_t>(W), 1.0f), prev(kAct, 0.1f),
+        action(kAct);
     if (!algos::uses_cae_encoder(cfg.algo.name)) {
       CHECK(agent->attention_layout().tokens == 0);
       std::vector<float> sink;
-      CHECK_THROWS_WITH(agent->record_attention(&sink), Catch::Contains("no attention to show") &&
-                                                            Catch::Contains("cae_td3, cae_td3_fo"));
+      CHECK_THROWS_WITH(agent->record_attention(&sink),
+                        Catch::Contains("no attention to show") && Catch::Contains("cae_td3, cae_td3_fo"));
       continue;
     }
     const auto l = agent->attention_layout();

@@ -3,6 +3,12 @@
 // independent acting contexts, exact save/load, parameter counts.
 #include "nets/rmf.h"
 
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include <ATen/ops/abs.h>
 #include <ATen/ops/cat.h>
 #include <ATen/ops/from_blob.h>
@@ -11,17 +17,11 @@
 #include <ATen/ops/stack.h>
 #include <ATen/ops/tanh.h>
 #include <ATen/ops/zeros.h>
+#include <catch2/catch.hpp>
 #include <torch/autograd.h>
 #include <torch/nn/modules/rnn.h>
 #include <torch/serialize/input-archive.h>
 #include <torch/utils.h>
-
-#include <catch2/catch.hpp>
-#include <algorithm>
-#include <cmath>
-#include <sstream>
-#include <string>
-#include <vector>
 
 #include "algos/algorithm.h"
 #include "config/yaml_reader.h"
@@ -32,9 +32,7 @@ using namespace caerl;
 
 namespace {
 
-double max_abs_diff(const torch::Tensor& a, const torch::Tensor& b) {
-  return at::abs(a - b).max().item<double>();
-}
+double max_abs_diff(const torch::Tensor& a, const torch::Tensor& b) { return at::abs(a - b).max().item<double>(); }
 
 nets::RmfOptions small_options(nets::RnnCell cell) {
   nets::RmfOptions o;
@@ -52,9 +50,9 @@ nets::RmfOptions small_options(nets::RnnCell cell) {
 
 config::RunConfig rmf_config(const std::string& rnn = "gru", std::int64_t seed = 3,
                              const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> sets = {"algo.name=rmf",       "env.id=Hopper-v4",        "env.obs=position",
-                                   "algo.rmf.rnn=" + rnn, "algo.rmf.hidden=16",      "algo.rmf.heads=[32, 32]",
-                                   "algo.rmf.seq_len=6",  "seed=" + std::to_string(seed)};
+  std::vector<std::string> sets = {
+      "algo.name=rmf",      "env.id=Hopper-v4",        "env.obs=position",   "algo.rmf.rnn=" + rnn,
+      "algo.rmf.hidden=16", "algo.rmf.heads=[32, 32]", "algo.rmf.seq_len=6", "seed=" + std::to_string(seed)};
   sets.insert(sets.end(), extra.begin(), extra.end());
   return config::parse_run_config_string("", "test", sets);
 }
@@ -62,8 +60,7 @@ config::RunConfig rmf_config(const std::string& rnn = "gru", std::int64_t seed =
 // B subsequences of L steps; sequence b is valid for its first valid[b] positions (then zeros
 // and mask 0, as the replay buffer writes them); the first real position has prev_act 0 if
 // `starts` says the sequence begins an episode
-buffer::SequenceBatch make_batch(int B, int L, int D, int A, const std::vector<int>& valid,
-                                 std::uint64_t seed) {
+buffer::SequenceBatch make_batch(int B, int L, int D, int A, const std::vector<int>& valid, std::uint64_t seed) {
   Rng rng(seed);
   buffer::SequenceBatch s;
   s.batch = B;
@@ -95,7 +92,8 @@ buffer::SequenceBatch make_batch(int B, int L, int D, int A, const std::vector<i
             o[static_cast<std::size_t>((k + 1) * D + d)];
       }
       for (int j = 0; j < A; ++j) {
-        s.act[row * static_cast<std::size_t>(A) + static_cast<std::size_t>(j)] = a[static_cast<std::size_t>((k + 1) * A + j)];
+        s.act[row * static_cast<std::size_t>(A) + static_cast<std::size_t>(j)] =
+            a[static_cast<std::size_t>((k + 1) * A + j)];
         s.prev_act[row * static_cast<std::size_t>(A) + static_cast<std::size_t>(j)] =
             b % 2 == 0 && k == 0 ? 0.0f : a[static_cast<std::size_t>(k * A + j)];
       }
@@ -184,16 +182,14 @@ TEST_CASE("rmf networks: shapes at the module boundaries", "[unit][algos][rmf]")
       CHECK(max_abs_diff(t1, q1.slice(1, 1, L)) < 1e-6);
       CHECK(critic->frozen_q(obs, pa, pr, a).sizes() == at::IntArrayRef({B, L, 1}));
       auto s = actor->initial_state(B);
-      CHECK(actor->step(obs.select(1, 0), pa.select(1, 0), pr.select(1, 0), s).sizes() ==
-            at::IntArrayRef({B, 2}));
+      CHECK(actor->step(obs.select(1, 0), pa.select(1, 0), pr.select(1, 0), s).sizes() == at::IntArrayRef({B, 2}));
       CHECK(s.h.sizes() == at::IntArrayRef({B, 12}));
       CHECK(s.c.defined() == (cell == nets::RnnCell::kLstm));
     }
   }
 }
 
-TEST_CASE("the fused GRU and LSTM equal torch::nn::GRU / LSTM, forward and gradients",
-          "[unit][algos][rmf]") {
+TEST_CASE("the fused GRU and LSTM equal torch::nn::GRU / LSTM, forward and gradients", "[unit][algos][rmf]") {
   torch::manual_seed(1);
   const std::int64_t L = 9, B = 4, I = 7, H = 16;
   for (auto cell : {nets::RnnCell::kGru, nets::RnnCell::kLstm}) {
@@ -298,8 +294,7 @@ TEST_CASE("acting step by step equals the actor over the sequence", "[unit][algo
   }
 }
 
-TEST_CASE("rmf agent: acting with begin_episode + act equals the actor over the sequence",
-          "[unit][algos][rmf]") {
+TEST_CASE("rmf agent: acting with begin_episode + act equals the actor over the sequence", "[unit][algos][rmf]") {
   for (const std::string rnn : {"gru", "lstm"}) {
     const auto cfg = rmf_config(rnn);
     auto agent = algos::make_algorithm(cfg, {5, 3});
@@ -458,8 +453,8 @@ TEST_CASE("rmf: the update's losses and target steps equal TD3's, computed posit
         const auto rew_ext = at::cat({first(prev_rew), upto(rew)}, 1);
         const auto a_next = actor_t0->forward(obs_ext, act_ext, rew_ext, k + 1);  // [1, 1, A]
         const auto [q1t, q2t] = critic_t0->forward(obs_ext, act_ext, rew_ext, a_next, k + 1);
-        const double y = batch.reward[row] + gamma * (1.0 - batch.done[row]) *
-                                                 std::min(q1t.item<double>(), q2t.item<double>());
+        const double y =
+            batch.reward[row] + gamma * (1.0 - batch.done[row]) * std::min(q1t.item<double>(), q2t.item<double>());
         const auto [q1, q2] =
             critic0->forward(upto(obs), upto(prev_act), upto(prev_rew), upto(act).slice(1, k, k + 1), k);
         const double e1 = q1.item<double>() - y, e2 = q2.item<double>() - y;
@@ -497,8 +492,7 @@ TEST_CASE("rmf: windows are refused, sequences are required", "[unit][algos][rmf
   CHECK_THROWS_WITH(a->update(b), Catch::Contains("subsequences"));
 }
 
-TEST_CASE("rmf: save/load restores everything, including mid-episode hidden states",
-          "[unit][algos][rmf]") {
+TEST_CASE("rmf: save/load restores everything, including mid-episode hidden states", "[unit][algos][rmf]") {
   for (const std::string rnn : {"gru", "lstm"}) {
     const auto batch = make_batch(4, 6, 5, 3, {6, 6, 4, 2}, 31);
     auto a = algos::make_algorithm(rmf_config(rnn, 3), {5, 3});

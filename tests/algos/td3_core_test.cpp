@@ -1,29 +1,29 @@
 // The one TD3 update against hand-computed targets, the policy delay, and Polyak averaging.
 #include "algos/td3_core.h"
 
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include <ATen/Parallel.h>
 #include <ATen/ops/cat.h>
 #include <ATen/ops/rand.h>
 #include <ATen/ops/randn.h>
 #include <ATen/ops/tanh.h>
 #include <ATen/ops/tensor.h>
+#include <catch2/catch.hpp>
 #include <torch/autograd.h>
 #include <torch/nn/modules/linear.h>
 #include <torch/serialize/input-archive.h>
-
-#include <catch2/catch.hpp>
-#include <algorithm>
-#include <cmath>
-#include <filesystem>
-#include <iterator>
-#include <limits>
-#include <utility>
-#include <map>
-#include <memory>
-#include <set>
-#include <sstream>
-#include <string>
-#include <vector>
 
 #include "algos/ids.h"
 #include "config/yaml_reader.h"
@@ -100,8 +100,8 @@ enum class Target { min, q1, max };
 // TD3's critic loss on hand_batch() by hand, with the target actor's action moved by eps[i] on
 // sample i (before the clamp to [-1, 1]), the target taking `t` of the two target critics, and
 // the networks at their initial parameters
-double hand_critic_loss(const buffer::Batch& b, double gamma, const std::vector<double>& eps,
-                        Target t = Target::min, bool use_done = true) {
+double hand_critic_loss(const buffer::Batch& b, double gamma, const std::vector<double>& eps, Target t = Target::min,
+                        bool use_done = true) {
   double loss = 0.0;
   for (std::size_t i = 0; i < 3; ++i) {
     const std::size_t k = 2 * i;
@@ -177,9 +177,10 @@ TEST_CASE("the TD3 critic target is r + gamma (1 - d) min(Q1', Q2') with shifted
   CHECK(agent->updates() == 2);
 }
 
-TEST_CASE("the actor loss is -mean Q1(s, [a_past, pi(s)]) on the just-updated critic; targets follow "
-          "by Polyak on actor updates only",
-          "[unit][algos][td3]") {
+TEST_CASE(
+    "the actor loss is -mean Q1(s, [a_past, pi(s)]) on the just-updated critic; targets follow "
+    "by Polyak on actor updates only",
+    "[unit][algos][td3]") {
   algos::Td3Options o;
   o.gamma = 0.9;
   o.tau = 0.25;  // large, so a wrong orientation (tau on the target) shows
@@ -240,8 +241,9 @@ TEST_CASE("the actor loss is -mean Q1(s, [a_past, pi(s)]) on the just-updated cr
     torch::NoGradGuard g;
     for (std::size_t i = 0; i < 3; ++i) {
       const std::size_t k = 2 * i;
-      const auto x = at::tensor({b.obs[k], b.obs[k + 1], b.act[k],
-                                 static_cast<float>(actor_fn(b.obs[k], b.obs[k + 1]))}).view({1, 4});
+      const auto x =
+          at::tensor({b.obs[k], b.obs[k + 1], b.act[k], static_cast<float>(actor_fn(b.obs[k], b.obs[k + 1]))})
+              .view({1, 4});
       min_loss -= std::min(critics[0]->q1->forward(x).item<double>(), critics[0]->q2->forward(x).item<double>()) / 3.0;
     }
   }
@@ -285,7 +287,8 @@ TEST_CASE("a non-finite actor loss takes no actor step; the critic's step and ta
   CHECK_FALSE(std::isfinite(s.actor_loss));
   CHECK(actors[0]->fc->weight.equal(weight0));  // no actor step ...
   const auto actor_target2 = params_of(*actors[1]);
-  for (std::size_t i = 0; i < actor_target0.size(); ++i) CHECK(actor_target2[i].equal(actor_target0[i]));  // ... nor its Polyak
+  for (std::size_t i = 0; i < actor_target0.size(); ++i)
+    CHECK(actor_target2[i].equal(actor_target0[i]));  // ... nor its Polyak
   const auto critic_target2 = params_of(*critics[1]);
   bool moved = false;
   for (std::size_t i = 0; i < critic_target1.size(); ++i) moved = moved || !critic_target2[i].equal(critic_target1[i]);
@@ -293,8 +296,7 @@ TEST_CASE("a non-finite actor loss takes no actor step; the critic's step and ta
   CHECK(agent->updates() == 2);
 }
 
-TEST_CASE("the actor's pre-activation penalty adds the gradient of w mean_b sum_k u^2",
-          "[unit][algos][td3]") {
+TEST_CASE("the actor's pre-activation penalty adds the gradient of w mean_b sum_k u^2", "[unit][algos][td3]") {
   for (const double w : {0.0, 0.3}) {
     CAPTURE(w);
     torch::manual_seed(3);
@@ -311,8 +313,7 @@ TEST_CASE("the actor's pre-activation penalty adds the gradient of w mean_b sum_
   }
 }
 
-TEST_CASE("a saturated actor gets no gradient, and the pre-activation penalty pulls it back",
-          "[unit][algos][td3]") {
+TEST_CASE("a saturated actor gets no gradient, and the pre-activation penalty pulls it back", "[unit][algos][td3]") {
   // bias 20: tanh is exactly 1 in float32 on every state, so -Q1's gradient through it is 0
   for (const double w : {0.0, 1e-3}) {
     CAPTURE(w);
@@ -434,13 +435,13 @@ class WiderActor : public nets::ActorBase {
 };
 }  // namespace
 
-TEST_CASE("a checkpoint without an algorithm id (before session 11) loads where its shapes fit",
-          "[unit][algos][td3]") {
+TEST_CASE("a checkpoint without an algorithm id (before session 11) loads where its shapes fit", "[unit][algos][td3]") {
   algos::Td3Options o;
   const auto agent = [&](const std::string& name, bool wider) {
     algos::ActorFactory actor = [] { return std::make_shared<LinearActor>(); };
     if (wider) actor = [] { return std::make_shared<WiderActor>(); };
-    return algos::make_td3_agent(name, 1, {1, 1}, actor, [] { return std::make_shared<LinearCritic>(); }, o, 7);
+    return algos::make_td3_agent(
+        name, 1, {1, 1}, actor, [] { return std::make_shared<LinearCritic>(); }, o, 7);
   };
   auto a = agent("", false);  // an agent without an id writes none, as every agent did before
   for (int i = 0; i < 2; ++i) a->update(hand_batch());
@@ -538,8 +539,7 @@ std::size_t thread_count() {
   return static_cast<std::size_t>(std::distance(begin(tasks), end(tasks)));
 }
 
-TEST_CASE("critic_threads 2 gives the same updates, bit for bit, as one thread",
-          "[unit][algos][td3]") {
+TEST_CASE("critic_threads 2 gives the same updates, bit for bit, as one thread", "[unit][algos][td3]") {
   struct Case {
     std::string algo;
     std::vector<std::string> sets;
@@ -557,7 +557,7 @@ TEST_CASE("critic_threads 2 gives the same updates, bit for bit, as one thread",
   const int threads_before = at::get_num_threads();
   for (const auto& c : cases) {
     at::set_num_threads(c.torch_threads);
-    std::vector<std::string> sets = {"algo.name=" + c.algo, "env.id=Hopper-v4", "env.obs=position",
+    std::vector<std::string> sets = {"algo.name=" + c.algo, "env.id=Hopper-v4",    "env.obs=position",
                                      "train.batch_size=16", "algo.cae.channels=8", "algo.cae.heads=2",
                                      "algo.hidden=[32, 32]"};
     sets.insert(sets.end(), c.sets.begin(), c.sets.end());
@@ -609,7 +609,8 @@ TEST_CASE("critic_threads 2 is refused for critics that share parts", "[unit][al
       FAIL("accepted");
     } catch (const Error& e) {
       const std::string msg = e.what();
-      CHECK_THAT(msg, Catch::Matchers::Contains("t.yaml:2:19: train.critic_threads: 2 needs two critics that share nothing"));
+      CHECK_THAT(
+          msg, Catch::Matchers::Contains("t.yaml:2:19: train.critic_threads: 2 needs two critics that share nothing"));
     }
   }
   // the config layer's list (algos::has_independent_critics, by name) against the networks'
@@ -619,8 +620,7 @@ TEST_CASE("critic_threads 2 is refused for critics that share parts", "[unit][al
   for (const auto& algo : algos::algo_ids()) {
     if (!algos::uses_td3_core(algo)) continue;  // its own update (rmf); refused by the config layer (above)
     INFO(algo);
-    auto cfg = config::parse_run_config_string("", "t", {"algo.name=" + algo, "env.id=Hopper-v4",
-                                                         "env.obs=position"});
+    auto cfg = config::parse_run_config_string("", "t", {"algo.name=" + algo, "env.id=Hopper-v4", "env.obs=position"});
     cfg.train.critic_threads = 2;
     if (algos::has_independent_critics(algo)) {
       CHECK_NOTHROW(algos::make_algorithm(cfg, {5, 3}));

@@ -3,6 +3,8 @@
 // attention kernel, and the callback removed afterwards; the Python reference's rate line.
 #include "bench/update_bench.h"
 
+#include <stdexcept>
+
 #include <ATen/ops/addmm.h>
 #include <ATen/ops/baddbmm.h>
 #include <ATen/ops/bmm.h>
@@ -14,10 +16,8 @@
 #include <ATen/ops/randn.h>
 #include <ATen/ops/zeros.h>
 #include <ATen/record_function.h>
-#include <torch/autograd.h>
-
 #include <catch2/catch.hpp>
-#include <stdexcept>
+#include <torch/autograd.h>
 
 #include "nets/cae.h"
 
@@ -42,18 +42,41 @@ TEST_CASE("matmul FLOP counter: each product op forward, by hand", "[unit]") {
   const std::vector<Case> cases = {
       {"addmm", [&] { at::addmm(bias, a, b); }, 2.0 * 3 * 4 * 5, "aten::addmm"},
       {"mm", [&] { at::mm(a, b); }, 2.0 * 3 * 4 * 5, "aten::mm"},
-      {"mm_out", [&] { auto o = at::zeros({3, 5}); at::mm_out(o, a, b); }, 2.0 * 3 * 4 * 5, "aten::mm"},
-      {"bmm", [&] { at::bmm(at::randn({2, 3, 4}), at::randn({2, 4, 5})); }, 2.0 * 2 * 3 * 4 * 5, "aten::bmm"},
-      {"baddbmm_", [&] { at::zeros({2, 3, 5}).baddbmm_(at::randn({2, 3, 4}), at::randn({2, 4, 5})); },
+      {"mm_out",
+       [&] {
+         auto o = at::zeros({3, 5});
+         at::mm_out(o, a, b);
+       },
+       2.0 * 3 * 4 * 5, "aten::mm"},
+      {"bmm",
+       [&] {
+         at::bmm(at::randn({2, 3, 4}), at::randn({2, 4, 5}));
+       },
+       2.0 * 2 * 3 * 4 * 5, "aten::bmm"},
+      {"baddbmm_",
+       [&] {
+         at::zeros({2, 3, 5}).baddbmm_(at::randn({2, 3, 4}), at::randn({2, 4, 5}));
+       },
        2.0 * 2 * 3 * 4 * 5, "aten::baddbmm"},
       // mv runs addmv_ inside: counted once, as mv
       {"mv", [&] { at::mv(a, at::randn({4})); }, 2.0 * 3 * 4, "aten::mv"},
       {"dot", [&] { at::dot(at::randn({7}), at::randn({7})); }, 2.0 * 7, "aten::dot"},
       // composites: counted as the products they dispatch to, once
       {"linear 2-D", [&] { at::linear(a, b.t(), bias); }, 2.0 * 3 * 4 * 5, "aten::addmm"},
-      {"linear 3-D", [&] { at::linear(at::randn({2, 3, 4}), b.t(), bias); }, 2.0 * 6 * 4 * 5, "aten::addmm"},
-      {"matmul 3-D x 2-D", [&] { at::matmul(at::randn({2, 3, 4}), b); }, 2.0 * 6 * 4 * 5, "aten::mm"},
-      {"matmul 3-D x 3-D", [&] { at::matmul(at::randn({2, 3, 4}), at::randn({2, 4, 5})); },
+      {"linear 3-D",
+       [&] {
+         at::linear(at::randn({2, 3, 4}), b.t(), bias);
+       },
+       2.0 * 6 * 4 * 5, "aten::addmm"},
+      {"matmul 3-D x 2-D",
+       [&] {
+         at::matmul(at::randn({2, 3, 4}), b);
+       },
+       2.0 * 6 * 4 * 5, "aten::mm"},
+      {"matmul 3-D x 3-D",
+       [&] {
+         at::matmul(at::randn({2, 3, 4}), at::randn({2, 4, 5}));
+       },
        2.0 * 2 * 3 * 4 * 5, "aten::bmm"},
   };
   for (const auto& c : cases) {
@@ -79,12 +102,11 @@ TEST_CASE("matmul FLOP counter: each product op forward, by hand", "[unit]") {
 
 TEST_CASE("matmul FLOP counter: forward and backward of a small graph, by hand", "[unit]") {
   const auto x = leaf({3, 4}), w = leaf({4, 5}), bias = leaf({5});  // addmm: 120 each way
-  const auto c = at::randn({2, 6}), d = leaf({6, 7});                 // mm, only d learns: 168 x 2
-  const auto p = leaf({2, 3, 4}), q = leaf({2, 4, 5});                // bmm: 240 each way
-  const auto m = leaf({3, 4}), v = leaf({4});                         // mv: 24 each way
+  const auto c = at::randn({2, 6}), d = leaf({6, 7});               // mm, only d learns: 168 x 2
+  const auto p = leaf({2, 3, 4}), q = leaf({2, 4, 5});              // bmm: 240 each way
+  const auto m = leaf({3, 4}), v = leaf({4});                       // mv: 24 each way
   const auto n = bench::count_matmul_flops([&] {
-    const auto loss = at::addmm(bias, x, w).sum() + at::mm(c, d).sum() + at::bmm(p, q).sum() +
-                      at::mv(m, v).sum();
+    const auto loss = at::addmm(bias, x, w).sum() + at::mm(c, d).sum() + at::bmm(p, q).sum() + at::mv(m, v).sum();
     loss.backward();
   });
   // forward: 120 + 168 + 240 + 24; backward: addmm dX, dW (mm each) 240; mm dW only 168;
@@ -151,13 +173,12 @@ TEST_CASE("matmul rate measurement returns a positive rate", "[unit]") {
 }
 
 TEST_CASE("python reference: only the exact rate line is read", "[unit][bench]") {
-  CHECK(bench::python_rate_line("td3", "python td3: 123.5 updates/s (median of 5 rounds of 200 updates)\n") ==
-        123.5);
+  CHECK(bench::python_rate_line("td3", "python td3: 123.5 updates/s (median of 5 rounds of 200 updates)\n") == 123.5);
   CHECK(bench::python_rate_line("td3", "python td3: 98 updates/s\n") == 98.0);
   // the CAE-TD3 script prints its parameter count first
-  CHECK(bench::python_rate_line("cae_td3", "python cae_td3 params: actor+critics 1234, paper rule 567\n"
-                                           "python cae_td3: 12.25 updates/s (median of 1 rounds of 1 updates)\n") ==
-        12.25);
+  CHECK(bench::python_rate_line("cae_td3",
+                                "python cae_td3 params: actor+critics 1234, paper rule 567\n"
+                                "python cae_td3: 12.25 updates/s (median of 1 rounds of 1 updates)\n") == 12.25);
   for (const char* bad : {"sh: 1: /nonexistent: not found\n", "python td3: 300junk updates/s\n",
                           "python td3: nan updates/s\n", "python td3: inf updates/s\n", "python td3: 0 updates/s\n",
                           "python td3: -5 updates/s\n", "python td3: 5 updates/sec\n", "python td3: 5\n",
@@ -204,12 +225,14 @@ TEST_CASE("op timer: outermost scopes only, autograd nodes named, the callback r
   REQUIRE_FALSE(at::hasGlobalCallbacks());
   const auto w = leaf({8, 8});
   const auto x = at::randn({4, 8});
-  const auto b = bench::time_top_level_ops([&] {
-    for (int i = 0; i < 3; ++i) {
-      // aten::linear dispatches aten::t and aten::addmm/matmul inside it: only linear is timed
-      at::linear(x, w).sum().backward();
-    }
-  }, 3);
+  const auto b = bench::time_top_level_ops(
+      [&] {
+        for (int i = 0; i < 3; ++i) {
+          // aten::linear dispatches aten::t and aten::addmm/matmul inside it: only linear is timed
+          at::linear(x, w).sum().backward();
+        }
+      },
+      3);
   CHECK_FALSE(at::hasGlobalCallbacks());
   CHECK(b.updates == 3);
   CHECK(b.total_s > 0.0);

@@ -2,12 +2,13 @@
 // wrap-around, sequences, save/load, memory.
 #include "buffer/replay_buffer.h"
 
-#include <catch2/catch.hpp>
 #include <map>
 #include <set>
+#include <sstream>
 #include <utility>
 #include <vector>
-#include <sstream>
+
+#include <catch2/catch.hpp>
 
 #include "buffer/history.h"
 
@@ -99,8 +100,7 @@ TEST_CASE("random_prefix samples only steps with a full history", "[unit][buffer
                     Catch::Contains("no sampleable window with history 3"));
 }
 
-TEST_CASE("the final observation of an episode is stored once and never sampled as a step",
-          "[unit][buffer]") {
+TEST_CASE("the final observation of an episode is stored once and never sampled as a step", "[unit][buffer]") {
   ReplayBuffer b(1, 1, 100);
   add_episode(b, 1, 1, true);
   add_episode(b, 2, 1, false);
@@ -118,8 +118,7 @@ TEST_CASE("the final observation of an episode is stored once and never sampled 
   CHECK(ones < 140);  // uniform over the two
 }
 
-TEST_CASE("wrap-around: the oldest steps are overwritten and windows stop at the oldest slot",
-          "[unit][buffer]") {
+TEST_CASE("wrap-around: the oldest steps are overwritten and windows stop at the oldest slot", "[unit][buffer]") {
   ReplayBuffer b(1, 1, 64);  // 64 + 1 + 2 = 67 slots
   REQUIRE(b.slots() == 67);
   add_episode(b, 1, 50, true);  // global slots 0..50
@@ -245,16 +244,15 @@ void add_steps(ReplayBuffer& b, int episode, int from, int to, bool end_terminat
     for (int j = 0; j < b.act_dim(); ++j) a[static_cast<std::size_t>(j)] = act_value(episode, t, j);
     fill_obs(t + 1);
     const bool last = ends && t == to - 1;
-    b.add_step(a.data(), static_cast<float>(100 * episode + t) + 0.25f, last && end_terminates,
-               last && !end_terminates, o.data());
+    b.add_step(a.data(), static_cast<float>(100 * episode + t) + 0.25f, last && end_terminates, last && !end_terminates,
+               o.data());
   }
 }
 // (episode, t) of the step whose o_t is `v` (component 0)
 std::pair<int, int> step_of(float v) { return {static_cast<int>(v) / 100, static_cast<int>(v) % 100}; }
 }  // namespace
 
-TEST_CASE("several observation and action components keep their places in windows and subsequences",
-          "[unit][buffer]") {
+TEST_CASE("several observation and action components keep their places in windows and subsequences", "[unit][buffer]") {
   const int D = 3, A = 2;
   ReplayBuffer b(D, A, 1000);
   add_steps(b, 1, 0, 12, true, true);
@@ -374,8 +372,7 @@ TEST_CASE("1,000,000 Ant-v4 steps fit in 200 MB", "[unit][buffer]") {
   CHECK(b.bytes() <= 200u * 1000u * 1000u);
 }
 
-TEST_CASE("the acting window matches the sampled window at every step, across episode resets",
-          "[unit][buffer]") {
+TEST_CASE("the acting window matches the sampled window at every step, across episode resets", "[unit][buffer]") {
   // what the policy sees when it acts at step t is the row the buffer samples for step t: the
   // observation window, its mask, and the past actions (the action window without a_t)
   const int D = 3, A = 2, N = 3, W = N + 1;

@@ -55,8 +55,9 @@ TEST_CASE("option checks: integers", "[unit][cli]") {
         "--x: expected a positive integer, got -99999999999999999999");
   CHECK(check_value(cli::positive_integer(), "123456789012345678901") ==
         "--x: expected a positive integer up to 1000000000, got 123456789012345678901");
-  CHECK(check_value(cli::positive_integer(), "010") == "--x: expected a positive integer, got 010 (a leading 0 would "
-                                                       "read as octal)");
+  CHECK(check_value(cli::positive_integer(), "010") ==
+        "--x: expected a positive integer, got 010 (a leading 0 would "
+        "read as octal)");
   CHECK(check_value(cli::non_negative_integer(), "0") == "");
   CHECK(check_value(cli::positive_integer(), "3000000000") ==
         "--x: expected a positive integer up to 1000000000, got 3000000000");
@@ -74,8 +75,7 @@ TEST_CASE("option checks: integers", "[unit][cli]") {
 TEST_CASE("option checks: numbers, NaN and inf rejected", "[unit][cli]") {
   for (const char* bad : {"0", "-1", "nan", "NaN", "inf", "-inf", "1e999", "x"}) {
     INFO(bad);
-    CHECK(check_value(cli::positive_number(), bad) ==
-          std::string("--x: expected a finite number > 0, got ") + bad);
+    CHECK(check_value(cli::positive_number(), bad) == std::string("--x: expected a finite number > 0, got ") + bad);
   }
   CHECK(check_value(cli::positive_number(), "1e-3") == "");
   for (const char* bad : {"nan", "inf", "-inf", "0", "0.001", "1.5", "x"}) {
@@ -90,13 +90,11 @@ TEST_CASE("option checks: numbers, NaN and inf rejected", "[unit][cli]") {
 
 TEST_CASE("option checks: one of a list of ids, with a suggestion", "[unit][cli]") {
   const auto check = cli::one_of({"td3", "fw_td3", "rmf"});
-  CHECK(check_value(check, "td4") ==
-        "--x: unknown value 'td4'; did you mean 'td3'? known: td3, fw_td3, rmf");
+  CHECK(check_value(check, "td4") == "--x: unknown value 'td4'; did you mean 'td3'? known: td3, fw_td3, rmf");
   CHECK(check_value(check, "rmf") == "");
 }
 
-TEST_CASE("bench: --batch, --updates, --rounds, --steps must be positive; --algo and --env known",
-          "[unit][cli]") {
+TEST_CASE("bench: --batch, --updates, --rounds, --steps must be positive; --algo and --env known", "[unit][cli]") {
   const auto bench_error = [](std::vector<std::string> args) {
     CLI::App app;
     cli::add_bench_command(app);
@@ -105,25 +103,19 @@ TEST_CASE("bench: --batch, --updates, --rounds, --steps must be positive; --algo
   };
   CHECK(bench_error({"update", "--batch", "0"}) == "--batch: expected a positive integer, got 0");
   CHECK(bench_error({"update", "--batch", "-3"}) == "--batch: expected a positive integer, got -3");
-  CHECK(bench_error({"update", "--updates", "0"}) ==
-        "--updates: expected a positive integer, got 0");
-  CHECK(bench_error({"update", "--rounds", "-1"}) ==
-        "--rounds: expected a positive integer, got -1");
+  CHECK(bench_error({"update", "--updates", "0"}) == "--updates: expected a positive integer, got 0");
+  CHECK(bench_error({"update", "--rounds", "-1"}) == "--rounds: expected a positive integer, got -1");
   CHECK(bench_error({"env", "--steps", "0"}) == "--steps: expected a positive integer, got 0");
   CHECK(bench_error({"env", "--rounds", "0"}) == "--rounds: expected a positive integer, got 0");
   CHECK(bench_error({"buffer", "--steps", "-5"}) == "--steps: expected a positive integer, got -5");
   CHECK_THAT(bench_error({"update", "--algo", "td4"}),
              Catch::StartsWith("--algo: unknown value 'td4'; did you mean 'td3'? known: "));
-  CHECK_THAT(
-      bench_error({"update", "--env", "Pendulum-v2"}),
-      Catch::StartsWith("--env: unknown value 'Pendulum-v2'; did you mean 'Pendulum-v1'? known: "));
-  CHECK_THAT(bench_error({"env", "--env", "Foo-v1"}),
-             Catch::StartsWith("--env: unknown value 'Foo-v1'"));
+  CHECK_THAT(bench_error({"update", "--env", "Pendulum-v2"}),
+             Catch::StartsWith("--env: unknown value 'Pendulum-v2'; did you mean 'Pendulum-v1'? known: "));
+  CHECK_THAT(bench_error({"env", "--env", "Foo-v1"}), Catch::StartsWith("--env: unknown value 'Foo-v1'"));
 }
 
-TEST_CASE(
-    "report: --final-fraction must be a finite number in [0.01, 1], --smooth a positive integer",
-    "[unit][cli]") {
+TEST_CASE("report: --final-fraction must be a finite number in [0.01, 1], --smooth a positive integer", "[unit][cli]") {
   const auto report_error = [](const std::vector<std::string>& flags) {
     CLI::App app;
     cli::add_report_command(app);
@@ -143,10 +135,9 @@ TEST_CASE("option checks: observation models, and the commands that take --obs",
   CHECK(check_value(cli::observation_model(), "position+noise:0.1") == "");
   CHECK(check_value(cli::observation_model(), "xx").rfind("--x: unknown base 'xx'", 0) == 0);
   // named after the option, not after a --set the user never typed
-  const std::vector<std::vector<std::string>> commands = {
-      {"params", "--obs", "full+bad"},
-      {"rollout", "--env", "Hopper-v4", "--obs", "full+bad"},
-      {"bench", "update", "--obs", "full+bad"}};
+  const std::vector<std::vector<std::string>> commands = {{"params", "--obs", "full+bad"},
+                                                          {"rollout", "--env", "Hopper-v4", "--obs", "full+bad"},
+                                                          {"bench", "update", "--obs", "full+bad"}};
   for (const auto& args : commands) {
     CAPTURE(args[0]);
     CLI::App app;

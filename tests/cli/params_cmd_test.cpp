@@ -41,8 +41,7 @@ TEST_CASE("params: an unknown --algo or --env is blamed on that option", "[unit]
              Catch::StartsWith("--env: unknown value 'Pendulum-v2'; did you mean 'Pendulum-v1'?"));
 }
 
-TEST_CASE("params: a --set changing the algorithm, env or observation conflicts with the options",
-          "[unit][cli]") {
+TEST_CASE("params: a --set changing the algorithm, env or observation conflicts with the options", "[unit][cli]") {
   CHECK(params_error({"--env", "Pendulum-v1", "--algo", "td3", "--set", "env.id=Hopper-v4"}) ==
         "--set env.id=Hopper-v4: env.id Hopper-v4 conflicts with --env Pendulum-v1; choose it with "
         "--env Hopper-v4 "
@@ -70,8 +69,7 @@ TEST_CASE("params: a --set changing the algorithm, env or observation conflicts 
         "every algorithm)");
 }
 
-TEST_CASE("params: a --set repeating the options' values, or tuning the algorithm, is fine",
-          "[unit][cli]") {
-  CHECK(params_error({"--env", "Pendulum-v1", "--algo", "td3", "--set", "env.id=Pendulum-v1",
-                      "--set", "algo.name=td3", "--set", "algo.hidden=[32, 32]"}) == "");
+TEST_CASE("params: a --set repeating the options' values, or tuning the algorithm, is fine", "[unit][cli]") {
+  CHECK(params_error({"--env", "Pendulum-v1", "--algo", "td3", "--set", "env.id=Pendulum-v1", "--set", "algo.name=td3",
+                      "--set", "algo.hidden=[32, 32]"}) == "");
 }

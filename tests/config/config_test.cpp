@@ -1,13 +1,13 @@
-#include <unistd.h>
-
-#include <catch2/catch.hpp>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "algos/ids.h"
 #include "config/checks.h"
@@ -68,8 +68,7 @@ TEST_CASE("defaults round-trip through to_yaml", "[unit][config]") {
   const std::string text = to_yaml(d, true);
   CHECK_THAT(text, Catch::Contains("seed: 0\n"));
   CHECK_THAT(text, Catch::Contains("\nenv:\n  # environment id"));
-  CHECK_THAT(text, Catch::Contains(
-                       "  # Polyak averaging rate of the target networks; in (0, 1]\n  tau: 0.005\n"));
+  CHECK_THAT(text, Catch::Contains("  # Polyak averaging rate of the target networks; in (0, 1]\n  tau: 0.005\n"));
   CHECK_THAT(text, Catch::Contains("  hidden: [256, 256]\n"));
   CHECK_THAT(text, Catch::Contains("  actor_lr: 0.0003\n"));
   CHECK_THAT(text, Catch::Contains("  assets: \"\"\n"));
@@ -91,9 +90,8 @@ TEST_CASE("unusual values round-trip through to_yaml", "[unit][config]") {
   c.experiment = "a.b-c_1";
   c.seed = 9'000'000'000'000'000'000;
   c.train.start_steps = 0;
-  for (const std::string assets :
-       {"", "null", "true", "123", "1e5", "auto", "a: b # c", "x\"y\\z\nw\t", "- x", "~", "é/ü",
-        "/abs/path", "dir:", "[a]"}) {
+  for (const std::string assets : {"", "null", "true", "123", "1e5", "auto", "a: b # c", "x\"y\\z\nw\t", "- x", "~",
+                                   "é/ü", "/abs/path", "dir:", "[a]"}) {
     c.env.assets = assets;
     const std::string text = to_yaml(c, false);
     INFO(text);
@@ -127,23 +125,20 @@ TEST_CASE("docs/config.md holds the current `caerl print-config` output", "[unit
   ss << in.rdbuf();
   // regenerate with: caerl print-config, pasted into the fenced block of docs/config.md
   CHECK_THAT(without_env_list(ss.str()),
-             Catch::Contains("```yaml\n" + without_env_list(to_yaml(resolved_defaults(), true)) +
-                             "```"));
+             Catch::Contains("```yaml\n" + without_env_list(to_yaml(resolved_defaults(), true)) + "```"));
 }
 
 TEST_CASE("the stable public schema paths exist", "[unit][config]") {
   const std::vector<std::string> paths = field_paths();
-  for (const char* p : {"seed", "env.id", "env.obs", "algo.name", "train.total_steps",
-                        "train.start_steps", "train.batch_size", "train.threads",
-                        "train.checkpoint_every", "eval.every", "eval.episodes"}) {
+  for (const char* p : {"seed", "env.id", "env.obs", "algo.name", "train.total_steps", "train.start_steps",
+                        "train.batch_size", "train.threads", "train.checkpoint_every", "eval.every", "eval.episodes"}) {
     INFO(p);
     CHECK(std::find(paths.begin(), paths.end(), p) != paths.end());
   }
   CHECK(paths.front() == "seed");
 }
 
-TEST_CASE("includes merge in order: included files first, then the file's own keys",
-          "[unit][config]") {
+TEST_CASE("includes merge in order: included files first, then the file's own keys", "[unit][config]") {
   caerl::test::TempDir dir("config_test");
   dir.write("base.yaml",
             "seed: 1\n"
@@ -166,13 +161,13 @@ TEST_CASE("includes merge in order: included files first, then the file's own ke
                                      "algo:\n"
                                      "  gamma: 0.95\n");
   const RunConfig c = load_run_config(main, {});
-  CHECK(c.seed == 3);                                  // own key over the include
-  CHECK(c.algo.gamma == 0.95);                         // own key, maps merged
-  CHECK(c.algo.tau == 0.02);                           // the later include over the earlier
+  CHECK(c.seed == 3);                                     // own key over the include
+  CHECK(c.algo.gamma == 0.95);                            // own key, maps merged
+  CHECK(c.algo.tau == 0.02);                              // the later include over the earlier
   CHECK(c.algo.hidden == std::vector<std::int64_t>{64});  // sequences replace
-  CHECK(c.train.batch_size == 128);                    // from base, untouched
-  CHECK(c.buffer.capacity == 5000);                    // nested include, relative to sub/
-  CHECK(c.algo.critic_lr == AlgoConfig{}.critic_lr);   // defaults where nobody set a key
+  CHECK(c.train.batch_size == 128);                       // from base, untouched
+  CHECK(c.buffer.capacity == 5000);                       // nested include, relative to sub/
+  CHECK(c.algo.critic_lr == AlgoConfig{}.critic_lr);      // defaults where nobody set a key
 
   // a single path; a bad value in an include is fine when a later file replaces it
   dir.write("bad_tau.yaml", "algo:\n  tau: 7\n");
@@ -190,13 +185,12 @@ TEST_CASE("--set overrides apply after the files, in order", "[unit][config]") {
   caerl::test::TempDir dir("config_test");
   const std::string main = dir.write("exp.yaml", "algo:\n  tau: 0.01\n  hidden: [32]\n");
   const RunConfig c = load_run_config(
-      main, {"algo.hidden=[64,64]", "env.id=Hopper-v4", "algo.tau=0.2", "algo.tau=0.3",
-             "train.start_steps=auto", "algo={gamma: 0.5}", "env.obs=position+flicker:0.2",
-             " seed = 7"});
+      main, {"algo.hidden=[64,64]", "env.id=Hopper-v4", "algo.tau=0.2", "algo.tau=0.3", "train.start_steps=auto",
+             "algo={gamma: 0.5}", "env.obs=position+flicker:0.2", " seed = 7"});
   CHECK(c.algo.hidden == std::vector<std::int64_t>{64, 64});
   CHECK(c.env.id == "Hopper-v4");
-  CHECK(c.algo.tau == 0.3);      // the last one wins
-  CHECK(c.algo.gamma == 0.5);    // a map value merges like one more file
+  CHECK(c.algo.tau == 0.3);              // the last one wins
+  CHECK(c.algo.gamma == 0.5);            // a map value merges like one more file
   CHECK(c.train.start_steps == 25'000);  // auto, resolved for Hopper
   CHECK(c.env.obs == "position+flicker:0.2");
   CHECK(c.seed == 7);
@@ -213,41 +207,31 @@ TEST_CASE("unknown keys are rejected with the nearest key", "[unit][config]") {
   CHECK(errors_of_text("includes: a.yaml\n") ==
         "t.yaml:1:1: includes: unknown key 'includes'; did you mean 'include'? known: seed, "
         "experiment, env, algo, buffer, train, eval, include");
-  CHECK(errors_of_text("eval:\n  xyz: 1\n") ==
-        "t.yaml:2:3: eval.xyz: unknown key 'xyz'; known: every, episodes");
+  CHECK(errors_of_text("eval:\n  xyz: 1\n") == "t.yaml:2:3: eval.xyz: unknown key 'xyz'; known: every, episodes");
 }
 
 TEST_CASE("wrong types name the key, the expected type and the value", "[unit][config]") {
   CHECK(errors_of_text("seed: abc\n") == "t.yaml:1:7: seed: expected an integer, got abc");
   CHECK(errors_of_text("seed: \"5\"\n") == "t.yaml:1:7: seed: expected an integer, got \"5\"");
-  CHECK(errors_of_text("train:\n  batch_size: 1.5\n") ==
-        "t.yaml:2:15: train.batch_size: expected an integer, got 1.5");
+  CHECK(errors_of_text("train:\n  batch_size: 1.5\n") == "t.yaml:2:15: train.batch_size: expected an integer, got 1.5");
   CHECK(errors_of_text("seed: 99999999999999999999\n") ==
         "t.yaml:1:7: seed: expected an integer, got 99999999999999999999 (outside the 64-bit "
         "range)");
-  CHECK(errors_of_text("algo:\n  tau: [0.1]\n") ==
-        "t.yaml:2:8: algo.tau: expected a number, got a list");
-  CHECK(errors_of_text("algo:\n  tau: []\n") ==
-        "t.yaml:2:8: algo.tau: expected a number, got an empty list");
-  CHECK(errors_of_text("algo:\n  tau: 0x10\n") ==
-        "t.yaml:2:8: algo.tau: expected a number, got 0x10");
-  CHECK(errors_of_text("env:\n  id: {a: 1}\n") ==
-        "t.yaml:2:7: env.id: expected a string, got a map");
+  CHECK(errors_of_text("algo:\n  tau: [0.1]\n") == "t.yaml:2:8: algo.tau: expected a number, got a list");
+  CHECK(errors_of_text("algo:\n  tau: []\n") == "t.yaml:2:8: algo.tau: expected a number, got an empty list");
+  CHECK(errors_of_text("algo:\n  tau: 0x10\n") == "t.yaml:2:8: algo.tau: expected a number, got 0x10");
+  CHECK(errors_of_text("env:\n  id: {a: 1}\n") == "t.yaml:2:7: env.id: expected a string, got a map");
   CHECK(errors_of_text("env:\n  assets:\neval: {}\n") ==
         "t.yaml:2:3: env.assets: expected a string, got null (write \"\" for an empty string)");
   CHECK(errors_of_text("algo: 5\n") == "t.yaml:1:7: algo: expected a map of keys, got 5");
   CHECK(errors_of_text("algo:\n  hidden: 64\n") ==
         "t.yaml:2:11: algo.hidden: expected a list of integers, e.g. [256, 256], got 64");
-  CHECK(errors_of_text("algo:\n  hidden: [64, x]\n") ==
-        "t.yaml:2:16: algo.hidden[1]: expected an integer, got x");
+  CHECK(errors_of_text("algo:\n  hidden: [64, x]\n") == "t.yaml:2:16: algo.hidden[1]: expected an integer, got x");
   CHECK(errors_of_text("train:\n  start_steps: many\n") ==
         "t.yaml:2:16: train.start_steps: expected an integer or auto, got many");
-  CHECK(errors_of_text("- a\n- b\n") ==
-        "t.yaml:1:1: expected a map of keys at the top level, got a list");
-  CHECK(errors_of_text("seed: 1\n---\nseed: 2\n") ==
-        "t.yaml:3:1: expected one YAML document, got 2 (a second '---'?)");
-  CHECK(errors_of_text("seed: 1\nseed: 2\n") ==
-        "t.yaml:2:1: seed: duplicate key (first set at line 1)");
+  CHECK(errors_of_text("- a\n- b\n") == "t.yaml:1:1: expected a map of keys at the top level, got a list");
+  CHECK(errors_of_text("seed: 1\n---\nseed: 2\n") == "t.yaml:3:1: expected one YAML document, got 2 (a second '---'?)");
+  CHECK(errors_of_text("seed: 1\nseed: 2\n") == "t.yaml:2:1: seed: duplicate key (first set at line 1)");
 }
 
 namespace {
@@ -282,8 +266,7 @@ TEST_CASE("bool fields accept true and false only", "[unit][config]") {
   CHECK(!v);
   CHECK(read_flags("flag: yes\n", v) == "f.yaml:1:7: flag: expected true or false, got yes");
   CHECK(read_flags("flag: 1\n", v) == "f.yaml:1:7: flag: expected true or false, got 1");
-  CHECK(read_flags("flag: \"true\"\n", v) ==
-        "f.yaml:1:7: flag: expected true or false, got \"true\"");
+  CHECK(read_flags("flag: \"true\"\n", v) == "f.yaml:1:7: flag: expected true or false, got \"true\"");
 }
 
 TEST_CASE("an unclosed quote is an error, not a string that swallows the rest of the file", "[unit][config]") {
@@ -350,12 +333,9 @@ TEST_CASE("checks across fields name the field the user wrote", "[unit][config]"
 }
 
 TEST_CASE("range and choice checks", "[unit][config]") {
-  CHECK(errors_of_text("algo:\n  tau: 1.5\n") ==
-        "t.yaml:2:8: algo.tau: expected a number in (0, 1], got 1.5");
-  CHECK(errors_of_text("algo:\n  tau: 0\n") ==
-        "t.yaml:2:8: algo.tau: expected a number in (0, 1], got 0");
-  CHECK(errors_of_text("algo:\n  gamma: .nan\n") ==
-        "t.yaml:2:10: algo.gamma: expected a number in [0, 1], got .nan");
+  CHECK(errors_of_text("algo:\n  tau: 1.5\n") == "t.yaml:2:8: algo.tau: expected a number in (0, 1], got 1.5");
+  CHECK(errors_of_text("algo:\n  tau: 0\n") == "t.yaml:2:8: algo.tau: expected a number in (0, 1], got 0");
+  CHECK(errors_of_text("algo:\n  gamma: .nan\n") == "t.yaml:2:10: algo.gamma: expected a number in [0, 1], got .nan");
   CHECK(errors_of_text("algo:\n  actor_lr: -1e-3\n") ==
         "t.yaml:2:13: algo.actor_lr: expected a positive finite number, got -0.001");
   // bounded below only: infinity is not a learning rate or a noise scale either
@@ -402,11 +382,9 @@ TEST_CASE("range and choice checks", "[unit][config]") {
 
 TEST_CASE("unknown env ids and algorithm names suggest the nearest", "[unit][config]") {
   CHECK(errors_of_text("env:\n  id: Hoper-v4\n") ==
-        "t.yaml:2:7: env.id: unknown value 'Hoper-v4'; did you mean 'Hopper-v4'? known: " +
-            join(envs::env_ids()));
+        "t.yaml:2:7: env.id: unknown value 'Hoper-v4'; did you mean 'Hopper-v4'? known: " + join(envs::env_ids()));
   CHECK(errors_of_text("algo:\n  name: td4\n") ==
-        "t.yaml:2:9: algo.name: unknown value 'td4'; did you mean 'td3'? known: " +
-            join(algos::algo_ids()));
+        "t.yaml:2:9: algo.name: unknown value 'td4'; did you mean 'td3'? known: " + join(algos::algo_ids()));
 }
 
 TEST_CASE("malformed YAML reports the line", "[unit][config]") {
@@ -415,17 +393,18 @@ TEST_CASE("malformed YAML reports the line", "[unit][config]") {
         "t.yaml:4:1: YAML syntax error: end of sequence flow not found");
   CHECK(errors_of_text("algo:\n  tau: 0.1\n gamma: 0.9\nseed: 1\n") ==
         "t.yaml:3:2: YAML syntax error: end of map not found");
-  CHECK(errors_of_text("seed: 1\nenv: {id: Hopper-v4]\n") ==
-        "t.yaml:2:20: YAML syntax error: illegal flow end");
-  CHECK(errors_of_text(std::string("seed: 1\nenv: \"a\\") + '\0' + "\"\n") == "t.yaml:2:9: a NUL byte: not a YAML text file");
+  CHECK(errors_of_text("seed: 1\nenv: {id: Hopper-v4]\n") == "t.yaml:2:20: YAML syntax error: illegal flow end");
+  CHECK(errors_of_text(std::string("seed: 1\nenv: \"a\\") + '\0' + "\"\n") ==
+        "t.yaml:2:9: a NUL byte: not a YAML text file");
   // nesting deeper than a config needs: refused where it passes the limit (yaml-cpp's own limit
   // would report where it gave up, and its message would be "bad file")
   const std::string deep = std::string(1500, '[') + std::string(1500, ']');
   CHECK(errors_of_text("algo:\n  hidden: " + deep + "\n") ==
         "t.yaml:2:209: lists or maps nested deeper than 200 levels (here); a config is far shallower");
   CHECK(errors_of_text("", {"algo.hidden=" + deep}) ==
-        "--set algo.hidden=" + deep + ": algo.hidden: YAML syntax error: lists or maps nested too deep for yaml-cpp "
-        "(~500 levels); a config is far shallower");
+        "--set algo.hidden=" + deep +
+            ": algo.hidden: YAML syntax error: lists or maps nested too deep for yaml-cpp "
+            "(~500 levels); a config is far shallower");
 }
 
 TEST_CASE("nested YAML aliases that expand to millions of values are refused at once", "[unit][config]") {
@@ -436,8 +415,9 @@ TEST_CASE("nested YAML aliases that expand to millions of values are refused at 
     for (int i = 0; i < 10; ++i) bomb += std::string(i ? ", " : "") + "*" + static_cast<char>(c - 1);
     bomb += "]\n";
   }
-  CHECK(errors_of_text(bomb) == "t.yaml:1:1: the YAML expands to more than 100000 values (nested aliases?); a config "
-                                "is far smaller");
+  CHECK(errors_of_text(bomb) ==
+        "t.yaml:1:1: the YAML expands to more than 100000 values (nested aliases?); a config "
+        "is far smaller");
   // ... and so in a --set value: [&a [1 x 10], &b [*a x 10], ...]
   std::string flow = "[&a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]";
   for (char c = 'b'; c <= 'g'; ++c) {
@@ -461,14 +441,12 @@ TEST_CASE("include problems name the file and the including line", "[unit][confi
   const std::string a = dir.write("a.yaml", "include: b.yaml\nseed: 1\n");
   dir.write("b.yaml", "seed: 2\ninclude: [c.yaml]\n");
   dir.write("c.yaml", "include: a.yaml\n");
-  CHECK(errors_of([&] { load_run_config(a, {}); }) ==
-        d + "/c.yaml:1:10: include: include cycle: " + d + "/a.yaml -> " + d + "/b.yaml -> " +
-            d + "/c.yaml -> " + d + "/a.yaml");
+  CHECK(errors_of([&] { load_run_config(a, {}); }) == d + "/c.yaml:1:10: include: include cycle: " + d + "/a.yaml -> " +
+                                                          d + "/b.yaml -> " + d + "/c.yaml -> " + d + "/a.yaml");
 
   const std::string self = dir.write("self.yaml", "include: ./self.yaml\n");
   CHECK(errors_of([&] { load_run_config(self, {}); }) ==
-        d + "/self.yaml:1:10: include: include cycle: " + d + "/self.yaml -> " + d +
-            "/self.yaml");
+        d + "/self.yaml:1:10: include: include cycle: " + d + "/self.yaml -> " + d + "/self.yaml");
 
   dir.write("ok.yaml", "seed: 5\n");
   const std::string missing = dir.write("missing.yaml", "seed: 1\ninclude: [ok.yaml, nope.yaml]\n");
@@ -477,8 +455,7 @@ TEST_CASE("include problems name the file and the including line", "[unit][confi
 
   CHECK(errors_of([&] { load_run_config(d + "/absent.yaml", {}); }) ==
         d + "/absent.yaml: cannot read the config file: no such file");
-  CHECK(errors_of([&] { load_run_config(d, {}); }) ==
-        d + ": cannot read the config file: is a directory");
+  CHECK(errors_of([&] { load_run_config(d, {}); }) == d + ": cannot read the config file: is a directory");
 
   // a device or a FIFO would block or never end: only regular files are read
   const std::string dev = dir.write("dev.yaml", "include: /dev/zero\n");
@@ -493,7 +470,8 @@ TEST_CASE("include problems name the file and the including line", "[unit][confi
   const std::string chain_error = errors_of([&] { load_run_config(d + "/chain0.yaml", {}); });
   CHECK_THAT(chain_error, Catch::Matchers::Contains(
                               ": include: more than 1000 files read for one config (a file included from several "
-                              "places in a deep chain of includes?); not reading '" + d + "/chain"));
+                              "places in a deep chain of includes?); not reading '" +
+                              d + "/chain"));
   CHECK(std::count(chain_error.begin(), chain_error.end(), '\n') == 0);
   // ... and the 100,000-value budget is one for the file and all it includes
   std::string big = "x: [0";
@@ -504,18 +482,18 @@ TEST_CASE("include problems name the file and the including line", "[unit][confi
   const std::string bigs = dir.write("bigs.yaml", "include: [big1.yaml, big2.yaml, big3.yaml]\n");
   // (and big1's x is an unknown key; big3, read after the budget ran out, gets no message of its own)
   // (counted as the parse goes: refused at the value past the budget, before a tree of it is built)
-  CHECK_THAT(errors_of([&] { load_run_config(bigs, {}); }),
-             Catch::Matchers::EndsWith(
-        "\n" + d + "/big2.yaml:1:119969: more than 100000 values with the files read before it for this "
-            "config; a config is far smaller"));
+  CHECK_THAT(
+      errors_of([&] { load_run_config(bigs, {}); }),
+      Catch::Matchers::EndsWith("\n" + d +
+                                "/big2.yaml:1:119969: more than 100000 values with the files read before it for this "
+                                "config; a config is far smaller"));
 
   const std::string bad = dir.write("bad_include.yaml", "include: {a: 1}\n");
   CHECK(errors_of([&] { load_run_config(bad, {}); }) ==
         d + "/bad_include.yaml:1:10: include: expected a file path or a list of paths, got a map");
 }
 
-TEST_CASE("all errors of all files are reported together, sorted by file and line",
-          "[unit][config]") {
+TEST_CASE("all errors of all files are reported together, sorted by file and line", "[unit][config]") {
   caerl::test::TempDir dir("config_test");
   const std::string& d = dir.path();
   // visit order is algo before train; the report follows the lines
@@ -538,39 +516,34 @@ TEST_CASE("all errors of all files are reported together, sorted by file and lin
                                      "seed: -1\n"
                                      "env:\n"
                                      "  id: hopper-v4\n");
-  const std::string what = errors_of([&] {
-    load_run_config(main, {"algo.gamma=2", "algo.tua=0.1", "nokey"});
-  });
+  const std::string what = errors_of([&] { load_run_config(main, {"algo.gamma=2", "algo.tua=0.1", "nokey"}); });
   const std::string known_envs = join(envs::env_ids());
-  CHECK(what == d + "/exp.yaml:3:13: eval.episodes: expected an integer in [1, 1000000], got 0\n" +
-                    d + "/exp.yaml:4:3: eval.evry: unknown key 'evry'; did you mean 'every'? "
-                        "known: every, episodes\n" +
-                    d + "/exp.yaml:5:7: seed: expected an integer >= 0, got -1\n" + d +
-                    "/exp.yaml:7:7: env.id: unknown value 'hopper-v4'; did you mean "
-                    "'Hopper-v4'? known: " +
-                    known_envs + "\n" + d +
-                    "/base.yaml:6:1: YAML syntax error: end of sequence flow not found\n" + d +
-                    "/inc.yaml:2:12: train.threads: expected an integer, got lots\n" + d +
-                    "/inc.yaml:4:8: algo.tau: expected a number in (0, 1], got 2\n"
-                    "--set algo.gamma=2: algo.gamma: expected a number in [0, 1], got 2\n"
-                    "--set algo.tua=0.1: algo.tua: unknown key 'tua'; did you mean 'tau'? "
-                    "known: name, hidden, history, gamma, tau, actor_lr, critic_lr, "
-                    "policy_noise, noise_clip, policy_delay, exploration_noise, policy_pre_activation_weight, cae, lstm, rmf\n"
-                    "--set nokey: expected key=value, e.g. --set algo.tau=0.01");
+  CHECK(what ==
+        d + "/exp.yaml:3:13: eval.episodes: expected an integer in [1, 1000000], got 0\n" + d +
+            "/exp.yaml:4:3: eval.evry: unknown key 'evry'; did you mean 'every'? "
+            "known: every, episodes\n" +
+            d + "/exp.yaml:5:7: seed: expected an integer >= 0, got -1\n" + d +
+            "/exp.yaml:7:7: env.id: unknown value 'hopper-v4'; did you mean "
+            "'Hopper-v4'? known: " +
+            known_envs + "\n" + d + "/base.yaml:6:1: YAML syntax error: end of sequence flow not found\n" + d +
+            "/inc.yaml:2:12: train.threads: expected an integer, got lots\n" + d +
+            "/inc.yaml:4:8: algo.tau: expected a number in (0, 1], got 2\n"
+            "--set algo.gamma=2: algo.gamma: expected a number in [0, 1], got 2\n"
+            "--set algo.tua=0.1: algo.tua: unknown key 'tua'; did you mean 'tau'? "
+            "known: name, hidden, history, gamma, tau, actor_lr, critic_lr, "
+            "policy_noise, noise_clip, policy_delay, exploration_noise, policy_pre_activation_weight, cae, lstm, rmf\n"
+            "--set nokey: expected key=value, e.g. --set algo.tau=0.01");
 }
 
 TEST_CASE("--set problems name the argument", "[unit][config]") {
   CHECK(errors_of_text("", {"experiment=a\n---\nb"}) ==
         "--set experiment=a\n---\nb: experiment: expected one YAML value, got 2 documents (a '---'?)");
-  CHECK(errors_of_text("", {"algo.tau=1.5"}) ==
-        "--set algo.tau=1.5: algo.tau: expected a number in (0, 1], got 1.5");
+  CHECK(errors_of_text("", {"algo.tau=1.5"}) == "--set algo.tau=1.5: algo.tau: expected a number in (0, 1], got 1.5");
   CHECK(errors_of_text("", {"trian.batch_size=5"}) ==
         "--set trian.batch_size=5: trian: unknown key 'trian'; did you mean 'train'? known: "
         "seed, experiment, env, algo, buffer, train, eval, include");
-  CHECK(errors_of_text("", {"algo.tau"}) ==
-        "--set algo.tau: expected key=value, e.g. --set algo.tau=0.01");
-  CHECK(errors_of_text("", {"algo..tau=1"}) ==
-        "--set algo..tau=1: expected a key path like algo.tau, got 'algo..tau'");
+  CHECK(errors_of_text("", {"algo.tau"}) == "--set algo.tau: expected key=value, e.g. --set algo.tau=0.01");
+  CHECK(errors_of_text("", {"algo..tau=1"}) == "--set algo..tau=1: expected a key path like algo.tau, got 'algo..tau'");
   CHECK(errors_of_text("", {"algo.hidden=[64,"}) ==
         "--set algo.hidden=[64,: algo.hidden: YAML syntax error in the value: end of sequence "
         "flow not found");
@@ -582,11 +555,10 @@ TEST_CASE("--set problems name the argument", "[unit][config]") {
 TEST_CASE("optional fields take null, ~ and auto as absent", "[unit][config]") {
   for (const char* absent : {"null", "~", "auto", ""}) {
     INFO(absent);
-    CHECK(parse_run_config_string(std::string("train:\n  start_steps: ") + absent + "\n", "t.yaml")
-              .train.start_steps == 1'000);
+    CHECK(parse_run_config_string(std::string("train:\n  start_steps: ") + absent + "\n", "t.yaml").train.start_steps ==
+          1'000);
   }
-  CHECK(parse_run_config_string("train:\n  start_steps: 123\n", "t.yaml").train.start_steps ==
-        123);
+  CHECK(parse_run_config_string("train:\n  start_steps: 123\n", "t.yaml").train.start_steps == 123);
   // rmf's auto warm-up is pomdp-baselines': ten episodes at the time limit
   CHECK(parse_run_config_string("algo: {name: rmf}\nenv: {id: Pendulum-v1}\n", "t.yaml").train.start_steps == 2'000);
   CHECK(parse_run_config_string("algo: {name: rmf}\nenv: {id: Hopper-v4}\n", "t.yaml").train.start_steps == 10'000);
@@ -658,8 +630,8 @@ TEST_CASE("a run's saved config reads back without the preset: keys added later 
           "[unit][config]") {
   // a cae_td3 config.yaml written before algo.policy_pre_activation_weight existed (session 7:
   // actor lr 1e-4, no such line), while cae_td3's preset now sets the key to 0.001
-  RunConfig old = parse_run_config_string("", "t", {"algo.name=cae_td3", "algo.actor_lr=0.0001",
-                                                    "algo.policy_pre_activation_weight=0"});
+  RunConfig old = parse_run_config_string(
+      "", "t", {"algo.name=cae_td3", "algo.actor_lr=0.0001", "algo.policy_pre_activation_weight=0"});
   std::string text = to_yaml(old, true);
   const std::string line = "  policy_pre_activation_weight: 0.0\n";
   REQUIRE(text.find(line) != std::string::npos);
@@ -683,15 +655,15 @@ TEST_CASE("a run's saved config reads back without the preset: keys added later 
 }
 
 TEST_CASE("algo.policy_pre_activation_weight is refused for rmf", "[unit][config]") {
-  CHECK_THROWS_WITH(parse_run_config_string("algo:\n  name: rmf\n  policy_pre_activation_weight: 0.001\n", "r.yaml"),
-                    Catch::Matchers::Contains("r.yaml:3:33: algo.policy_pre_activation_weight: applies to the TD3-core actors"));
+  CHECK_THROWS_WITH(
+      parse_run_config_string("algo:\n  name: rmf\n  policy_pre_activation_weight: 0.001\n", "r.yaml"),
+      Catch::Matchers::Contains("r.yaml:3:33: algo.policy_pre_activation_weight: applies to the TD3-core actors"));
   CHECK_NOTHROW(parse_run_config_string("algo:\n  name: lstm_td3\n  policy_pre_activation_weight: 0.001\n", "l.yaml"));
   CHECK_THROWS_WITH(parse_run_config_string("", "t", {"algo.policy_pre_activation_weight=-1"}),
                     Catch::Matchers::Contains("algo.policy_pre_activation_weight"));
 }
 
-TEST_CASE("a huge config is refused at the value past the budget, before a tree of it is built",
-          "[unit][config]") {
+TEST_CASE("a huge config is refused at the value past the budget, before a tree of it is built", "[unit][config]") {
   // the shape that took 3 GB to parse whole: a dense flow list of nested lists
   std::string text = "algo:\n  hidden: [";
   for (int i = 0; i < 60'000; ++i) text += "[1, [2, [3]]], ";

@@ -1,5 +1,13 @@
 // core/gemm: LibTorch's float matrix products reach caerl's sgemm_, and oneDNN and the BLAS
 // give the same products (to float rounding) for every operand layout LibTorch passes.
+#include "core/gemm.h"
+
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/ops/addmm.h>
 #include <ATen/ops/bmm.h>
@@ -8,15 +16,7 @@
 #include <ATen/ops/full.h>
 #include <ATen/ops/linear.h>
 #include <ATen/ops/mm.h>
-
 #include <catch2/catch.hpp>
-#include <cstdlib>
-#include <functional>
-#include <limits>
-#include <string>
-#include <vector>
-
-#include "core/gemm.h"
 
 using namespace caerl;
 

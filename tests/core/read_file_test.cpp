@@ -2,11 +2,11 @@
 // than the file holds; length fields checked against the bytes left.
 #include "core/read_file.h"
 
+#include <cstdint>
+#include <limits>
 #include <sys/stat.h>
 
 #include <catch2/catch.hpp>
-#include <cstdint>
-#include <limits>
 
 #include "core/binary_io.h"
 #include "core/error.h"
@@ -20,7 +20,8 @@ TEST_CASE("read_file refuses FIFOs, devices and directories at once, and caps th
   const std::string fifo = dir.path() + "/fifo";
   REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
   // a FIFO without a writer would block a plain open forever; /dev/zero never ends
-  CHECK_THROWS_WITH(read_file(fifo, "checkpoint"), "checkpoint " + fifo + ": not a regular file (a device, FIFO or socket)");
+  CHECK_THROWS_WITH(read_file(fifo, "checkpoint"),
+                    "checkpoint " + fifo + ": not a regular file (a device, FIFO or socket)");
   CHECK_THROWS_WITH(read_file("/dev/zero", "checkpoint"),
                     "checkpoint /dev/zero: not a regular file (a device, FIFO or socket)");
   CHECK_THROWS_WITH(read_file(dir.path(), "x"), "x " + dir.path() + ": is a directory");
@@ -32,8 +33,8 @@ TEST_CASE("read_file refuses FIFOs, devices and directories at once, and caps th
 }
 
 TEST_CASE("a length field longer than the bytes left is refused before anything is allocated", "[unit][core]") {
-  for (const std::uint64_t n : {std::uint64_t{100}, std::numeric_limits<std::uint64_t>::max(),
-                                std::numeric_limits<std::uint64_t>::max() - 3}) {
+  for (const std::uint64_t n :
+       {std::uint64_t{100}, std::numeric_limits<std::uint64_t>::max(), std::numeric_limits<std::uint64_t>::max() - 3}) {
     CAPTURE(n);
     BinaryWriter w;
     w.put(n);  // a string of n bytes, of which 4 follow

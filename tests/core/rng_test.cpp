@@ -1,7 +1,8 @@
 #include "core/rng.h"
 
-#include <catch2/catch.hpp>
 #include <cmath>
+
+#include <catch2/catch.hpp>
 
 using caerl::Rng;
 

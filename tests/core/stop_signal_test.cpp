@@ -1,13 +1,13 @@
 #include "core/stop_signal.h"
 
+#include <atomic>
+#include <chrono>
 #include <pthread.h>
 #include <signal.h>
+#include <thread>
 #include <unistd.h>
 
-#include <atomic>
 #include <catch2/catch.hpp>
-#include <chrono>
-#include <thread>
 
 namespace {
 
@@ -65,8 +65,7 @@ TEST_CASE("StopSignal leaves the flag alone without a signal", "[unit][core]") {
   CHECK_FALSE(stop.load());
 }
 
-TEST_CASE("StopSignal: a thread started before it may take the signal, which still means stop",
-          "[unit][core]") {
+TEST_CASE("StopSignal: a thread started before it may take the signal, which still means stop", "[unit][core]") {
   // this thread does not block the signals (it predates the StopSignal): the kernel may deliver
   // a process-directed SIGTERM to it; without the fallback handler that would be the default
   // action, and the test binary would die
@@ -89,7 +88,8 @@ TEST_CASE("StopSignal: a thread started before it may take the signal, which sti
 }
 
 TEST_CASE("StopSignal leaves a signal the parent ignores ignored (nohup's SIGHUP)", "[unit][core]") {
-  struct sigaction ign {}, before {};
+  struct sigaction ign {
+  }, before{};
   ign.sa_handler = SIG_IGN;
   sigemptyset(&ign.sa_mask);
   sigaction(SIGHUP, &ign, &before);

@@ -1,7 +1,8 @@
 #include "core/strings.h"
 
-#include <catch2/catch.hpp>
 #include <cmath>
+
+#include <catch2/catch.hpp>
 
 using namespace caerl;
 

@@ -1,8 +1,8 @@
 // Ant-v4 against ENV_SPEC 2.3 and 7.
-#include <mujoco/mujoco.h>
+#include <limits>
 
 #include <catch2/catch.hpp>
-#include <limits>
+#include <mujoco/mujoco.h>
 
 #include "envs/mujoco_env.h"
 #include "envs/rules.h"
@@ -82,8 +82,7 @@ TEST_CASE("Ant-v4 pays the healthy reward on the terminating step", "[unit][envs
   CHECK_THAT(r.reward, WithinAbs((m->data()->xpos[3 * torso] - before) / 0.05 + 1.0, 1e-12));
 }
 
-TEST_CASE("Ant-v4 reset noise: uniform qpos, Gaussian qvel, quaternion renormalised",
-          "[unit][envs][ant]") {
+TEST_CASE("Ant-v4 reset noise: uniform qpos, Gaussian qvel, quaternion renormalised", "[unit][envs][ant]") {
   const auto samples = testing::reset_noise_samples("Ant-v4", 4000);
   REQUIRE(samples.size() == 29);
   // x, y and the hinges: Uniform(-0.1, 0.1); (z shifts by the same noise; quaternion entries

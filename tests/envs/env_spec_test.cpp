@@ -1,7 +1,8 @@
 // The Env base class: time limit, terminated vs truncated, bad input, determinism.
-#include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+
+#include <catch2/catch.hpp>
 
 #include "envs/agent_env.h"
 #include "envs/registry.h"
@@ -52,8 +53,8 @@ TEST_CASE("the base class truncates at the time limit; both flags can be set", "
     CHECK(r.truncated == (t == 5));
   }
   CHECK(never.episode_over());
-  CHECK_THROWS_WITH(never.step(&a, 1), Catch::Contains("Fake-v0: step 6") &&
-                                           Catch::Contains("after the episode ended"));
+  CHECK_THROWS_WITH(never.step(&a, 1),
+                    Catch::Contains("Fake-v0: step 6") && Catch::Contains("after the episode ended"));
   never.reset();
   CHECK(never.elapsed_steps() == 0);
   CHECK_FALSE(never.step(&a, 1).truncated);
@@ -88,7 +89,8 @@ TEST_CASE("bad actions raise errors naming the env and the step", "[unit][envs]"
   // the failed calls did not advance the env
   CHECK(env->elapsed_steps() == 1);
 
-  envs::AgentEnv agent(envs::make_env("Walker2d-v4"), envs::ObsModel::parse("position", envs::env_spec("Walker2d-v4")), 0);
+  envs::AgentEnv agent(envs::make_env("Walker2d-v4"), envs::ObsModel::parse("position", envs::env_spec("Walker2d-v4")),
+                       0);
   agent.reset();
   CHECK_THROWS_WITH(agent.step(std::vector<double>(5, 0.0)),
                     Catch::Contains("Walker2d-v4: step 1: action has 5 entries, expected 6"));

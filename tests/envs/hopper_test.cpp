@@ -1,5 +1,6 @@
 // Hopper-v4 against ENV_SPEC 2.1 and the regression numbers of ENV_SPEC 7.
 #include <algorithm>
+
 #include <catch2/catch.hpp>
 
 #include "envs/rules.h"
@@ -55,8 +56,7 @@ TEST_CASE("Hopper-v4 health bounds are strict", "[unit][envs][hopper]") {
   CHECK_FALSE(envs::rules::hopper_healthy(qpos, 6, qvel, 6));
 }
 
-TEST_CASE("Hopper-v4 reward decomposes into forward, healthy and control terms",
-          "[unit][envs][hopper]") {
+TEST_CASE("Hopper-v4 reward decomposes into forward, healthy and control terms", "[unit][envs][hopper]") {
   auto env = envs::make_env("Hopper-v4");
   std::vector<double> state = {0.3, 1.2, 0.05, -0.1, -0.2, 0.1, 0.7, -0.3, 0.2, 0.1, -0.4, 0.5};
   env->reset_to_state(state);
@@ -76,8 +76,7 @@ TEST_CASE("Hopper-v4 reward decomposes into forward, healthy and control terms",
   }
 }
 
-TEST_CASE("Hopper-v4 clips observed velocities but the control cost sees the raw action",
-          "[unit][envs][hopper]") {
+TEST_CASE("Hopper-v4 clips observed velocities but the control cost sees the raw action", "[unit][envs][hopper]") {
   auto env = envs::make_env("Hopper-v4");
   std::vector<double> state(12, 0.0);
   state[1] = 1.25;
@@ -107,8 +106,7 @@ TEST_CASE("Hopper-v4 pays the healthy reward on the terminating step", "[unit][e
   CHECK_THAT(r.reward, WithinAbs((env->state()[0] - x0) / 0.008 + 1.0, 1e-12));
 }
 
-TEST_CASE("Hopper-v4 reset noise is Uniform(-0.005, 0.005) on every qpos and qvel",
-          "[unit][envs][hopper]") {
+TEST_CASE("Hopper-v4 reset noise is Uniform(-0.005, 0.005) on every qpos and qvel", "[unit][envs][hopper]") {
   const auto samples = testing::reset_noise_samples("Hopper-v4", 4000);
   REQUIRE(samples.size() == 12);
   for (const auto& s : samples) {

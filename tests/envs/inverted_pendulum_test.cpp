@@ -1,6 +1,7 @@
 // InvertedPendulum-v4 against ENV_SPEC 2.4 and 7.
-#include <catch2/catch.hpp>
 #include <limits>
+
+#include <catch2/catch.hpp>
 
 #include "envs/agent_env.h"
 #include "envs/rules.h"
@@ -9,8 +10,7 @@
 using namespace caerl;
 using Catch::Matchers::WithinAbs;
 
-TEST_CASE("InvertedPendulum-v4 reproduces the ENV_SPEC regression numbers",
-          "[unit][envs][inverted_pendulum]") {
+TEST_CASE("InvertedPendulum-v4 reproduces the ENV_SPEC regression numbers", "[unit][envs][inverted_pendulum]") {
   const auto r = testing::spec_rollout("InvertedPendulum-v4");
   CHECK(r.rewards[0] == 1.0);
   const double obs1[] = {-0.0000037821, 0.0000389472, -0.0001872291, 0.0019288722};

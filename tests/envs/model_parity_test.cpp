@@ -1,13 +1,13 @@
 // Our MJCF models against Gymnasium's reference copies (../shared/reference, when present):
 // the compiled models agree, and 1000-step rollouts agree to 1e-9. Without the reference
 // directory the test reports that it skipped (ctest: "Skipped").
-#include <mujoco/mujoco.h>
-
-#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+
+#include <catch2/catch.hpp>
+#include <mujoco/mujoco.h>
 
 #include "envs/assets.h"
 #include "envs/mujoco_env.h"
@@ -49,10 +49,10 @@ void compare_models(const mjModel* ours, const mjModel* ref) {
   CHECK(ours->opt.timestep == ref->opt.timestep);
   CHECK(ours->opt.integrator == ref->opt.integrator);
   CHECK(max_diff(ours->opt.gravity, ref->opt.gravity, 3) == 0.0);
-#define CAERL_FIELD(name, count)                                                        \
-  {                                                                                     \
-    INFO(#name);                                                                        \
-    CHECK(max_diff(ours->name, ref->name, static_cast<long>(count)) <= 1e-12);          \
+#define CAERL_FIELD(name, count)                                               \
+  {                                                                            \
+    INFO(#name);                                                               \
+    CHECK(max_diff(ours->name, ref->name, static_cast<long>(count)) <= 1e-12); \
   }
   CAERL_FIELD(qpos0, ours->nq)
   CAERL_FIELD(body_mass, ours->nbody)
@@ -114,10 +114,10 @@ TEST_CASE("our MJCF models match Gymnasium's reference models", "[parity][envs]"
     const char* id;
     const char* file;
   };
-  for (const Case& c : {Case{"Hopper-v4", "hopper.xml"}, Case{"Walker2d-v4", "walker2d.xml"},
-                        Case{"Ant-v4", "ant.xml"}, Case{"InvertedPendulum-v4", "inverted_pendulum.xml"},
-                        Case{"Hopper-v4", "legacy-pre-v0.29/hopper.xml"},
-                        Case{"Walker2d-v4", "legacy-pre-v0.29/walker2d.xml"}}) {
+  for (const Case& c :
+       {Case{"Hopper-v4", "hopper.xml"}, Case{"Walker2d-v4", "walker2d.xml"}, Case{"Ant-v4", "ant.xml"},
+        Case{"InvertedPendulum-v4", "inverted_pendulum.xml"}, Case{"Hopper-v4", "legacy-pre-v0.29/hopper.xml"},
+        Case{"Walker2d-v4", "legacy-pre-v0.29/walker2d.xml"}}) {
     DYNAMIC_SECTION(c.id << " vs reference " << c.file) {
       const std::string ref_path = (ref / c.file).string();
       REQUIRE(fs::exists(ref_path));

@@ -1,13 +1,14 @@
 // MujocoEnv (src/envs/mujoco_env.cpp): a model must fit its env's spec; MuJoCo's errors throw.
-#include <mujoco/mujoco.h>
+#include "envs/mujoco_env.h"
 
-#include <catch2/catch.hpp>
 #include <cstdio>
 #include <string>
 
+#include <catch2/catch.hpp>
+#include <mujoco/mujoco.h>
+
 #include "core/error.h"
 #include "envs/assets.h"
-#include "envs/mujoco_env.h"
 #include "envs/registry.h"
 #include "support/temp_dir.h"
 
@@ -57,7 +58,8 @@ TEST_CASE("a MuJoCo run-time error throws caerl::Error instead of waiting for En
   // MuJoCo 2.2's default handler prints and waits for a key; ours must be in place and throw
   envs::install_mujoco_handlers();
   CHECK_THROWS_AS(mju_error("caerl test error"), Error);
-  CHECK_THROWS_WITH(mju_error("caerl test error"), Catch::Contains("MuJoCo error") && Catch::Contains("caerl test error"));
+  CHECK_THROWS_WITH(mju_error("caerl test error"),
+                    Catch::Contains("MuJoCo error") && Catch::Contains("caerl test error"));
   // and an env built afterwards still works
   auto env = envs::make_env("InvertedPendulum-v4");
   env->reset();

@@ -1,15 +1,17 @@
 // Observation models: layouts of ENV_SPEC 2.5 and the LSTM-TD3 corruptions.
-#include <catch2/catch.hpp>
+#include "envs/observation.h"
+
 #include <cmath>
 
+#include <catch2/catch.hpp>
+
 #include "envs/agent_env.h"
-#include "envs/observation.h"
 #include "envs/registry.h"
 #include "support/env_helpers.h"
 
 using namespace caerl;
-using envs::ObsModel;
 using Catch::Matchers::WithinAbs;
+using envs::ObsModel;
 
 TEST_CASE("position and velocity models select the ENV_SPEC indices", "[unit][envs][obs]") {
   struct Row {

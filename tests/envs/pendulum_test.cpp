@@ -1,6 +1,7 @@
 // Pendulum-v1 against ENV_SPEC 3 and 7.
-#include <catch2/catch.hpp>
 #include <cmath>
+
+#include <catch2/catch.hpp>
 
 #include "envs/agent_env.h"
 #include "support/env_helpers.h"
@@ -36,8 +37,7 @@ TEST_CASE("Pendulum-v1 reproduces the ENV_SPEC regression numbers", "[unit][envs
   CHECK_THAT(ret, WithinAbs(-1153.9615360576, 1e-8));
 }
 
-TEST_CASE("Pendulum-v1 clips the torque, then the velocity, before integrating the angle",
-          "[unit][envs][pendulum]") {
+TEST_CASE("Pendulum-v1 clips the torque, then the velocity, before integrating the angle", "[unit][envs][pendulum]") {
   auto env = envs::make_env("Pendulum-v1");
   // torque 5 is clipped to 2: the cost uses the clipped torque
   env->reset_to_state({0.5, 0.0});
@@ -73,8 +73,7 @@ TEST_CASE("Pendulum-v1 truncates at 200 steps and never terminates", "[unit][env
   CHECK_THROWS_WITH(env->step(&u, 1), Catch::Contains("after the episode ended"));
 }
 
-TEST_CASE("Pendulum-v1 resets uniformly over theta in [-pi, pi) and theta_dot in [-1, 1)",
-          "[unit][envs][pendulum]") {
+TEST_CASE("Pendulum-v1 resets uniformly over theta in [-pi, pi) and theta_dot in [-1, 1)", "[unit][envs][pendulum]") {
   auto env = envs::make_env("Pendulum-v1");
   env->seed(11);
   std::vector<double> th, thd;

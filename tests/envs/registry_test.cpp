@@ -1,14 +1,15 @@
-#include <catch2/catch.hpp>
+#include "envs/registry.h"
+
 #include <cstdlib>
 
+#include <catch2/catch.hpp>
+
 #include "envs/assets.h"
-#include "envs/registry.h"
 
 using namespace caerl;
 
 TEST_CASE("the registry lists Gymnasium's ids verbatim", "[unit][envs]") {
-  const std::vector<std::string> gym = {"Hopper-v4", "Walker2d-v4", "Ant-v4", "InvertedPendulum-v4",
-                                        "Pendulum-v1"};
+  const std::vector<std::string> gym = {"Hopper-v4", "Walker2d-v4", "Ant-v4", "InvertedPendulum-v4", "Pendulum-v1"};
   const auto ids = envs::env_ids();  // (test toys may be registered after these)
   REQUIRE(ids.size() >= gym.size());
   CHECK(std::vector<std::string>(ids.begin(), ids.begin() + 5) == gym);
@@ -30,9 +31,8 @@ TEST_CASE("an unknown env id lists the known ones", "[unit][envs]") {
 TEST_CASE("a missing asset names the path tried", "[unit][envs]") {
   envs::EnvOptions o;
   o.asset_dir = "/nonexistent/assets";
-  CHECK_THROWS_WITH(envs::make_env("Ant-v4", o),
-                    Catch::Contains("asset 'ant.xml' not found; tried:") &&
-                        Catch::Contains("/nonexistent/assets/ant.xml"));
+  CHECK_THROWS_WITH(envs::make_env("Ant-v4", o), Catch::Contains("asset 'ant.xml' not found; tried:") &&
+                                                     Catch::Contains("/nonexistent/assets/ant.xml"));
   // Pendulum has no asset
   CHECK_NOTHROW(envs::make_env("Pendulum-v1", o));
   ::setenv("CAERL_ASSETS", "/also/missing", 1);

@@ -3,6 +3,12 @@
 // whole encoder against plain at:: implementations, parameter budget, variants.
 #include "nets/cae.h"
 
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include <ATen/Parallel.h>
 #include <ATen/ops/allclose.h>
 #include <ATen/ops/constant_pad_nd.h>
 #include <ATen/ops/conv2d.h>
@@ -16,16 +22,10 @@
 #include <ATen/ops/randn.h>
 #include <ATen/ops/softmax.h>
 #include <ATen/ops/zeros.h>
-#include <ATen/Parallel.h>
+#include <catch2/catch.hpp>
 #include <torch/autograd.h>
 #include <torch/nn/modules/activation.h>
 #include <torch/nn/modules/conv.h>
-
-#include <catch2/catch.hpp>
-#include <cmath>
-#include <map>
-#include <sstream>
-#include <string>
 
 #include "algos/algorithm.h"
 #include "config/yaml_reader.h"
@@ -48,7 +48,9 @@ double max_abs(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).
 // packed_attention written with plain at:: ops: qkv [B, L, 3C], additive mask [B, L] or undefined
 torch::Tensor plain_attention(const torch::Tensor& qkv, const torch::Tensor& mask, int64_t H) {
   const auto B = qkv.size(0), L = qkv.size(1), C = qkv.size(2) / 3, dh = C / H;
-  auto head = [&](int64_t part) { return qkv.slice(2, part * C, (part + 1) * C).reshape({B, L, H, dh}).transpose(1, 2); };
+  auto head = [&](int64_t part) {
+    return qkv.slice(2, part * C, (part + 1) * C).reshape({B, L, H, dh}).transpose(1, 2);
+  };
   auto s = at::matmul(head(0), head(1).transpose(2, 3)) / std::sqrt(static_cast<double>(dh));  // [B, H, L, L]
   if (mask.defined()) s = s + mask.view({B, 1, 1, L});
   return at::matmul(at::softmax(s, -1), head(2)).transpose(1, 2).reshape({B, L, C});
@@ -64,8 +66,8 @@ torch::Tensor plain_encoder(std::map<std::string, torch::Tensor>& p, const nets:
   const auto xp = at::constant_pad_nd(x.unsqueeze(1), {0, 0, (kt - 1) / 2, kt - 1 - (kt - 1) / 2});
   auto t1 = at::conv2d(xp, p["time_weight"].view({C, 1, kt, 1}), p["time_bias"]);  // [B, C, T, D]
   t1 = at::constant_pad_nd(t1, {(kf - 1) / 2, kf - 1 - (kf - 1) / 2});
-  auto t2 = at::conv2d(t1, p["feature_weight"].t().reshape({C, 1, 1, kf}), p["feature_bias"],
-                       at::IntArrayRef{1, 1}, at::IntArrayRef{0, 0}, at::IntArrayRef{1, 1}, C);  // depthwise
+  auto t2 = at::conv2d(t1, p["feature_weight"].t().reshape({C, 1, 1, kf}), p["feature_bias"], at::IntArrayRef{1, 1},
+                       at::IntArrayRef{0, 0}, at::IntArrayRef{1, 1}, C);                          // depthwise
   auto z = at::conv2d(t2, p["pointwise.weight"].view({C, C, 1, 1}), p["pointwise.bias"]).relu();  // [B, C, T, D]
   torch::Tensor tokens, valid;
   if (o.grid_tokens) {
@@ -84,8 +86,8 @@ torch::Tensor plain_encoder(std::map<std::string, torch::Tensor>& p, const nets:
     tokens = at::layer_norm(tokens + att, {C}, p[n + "weight"], p[n + "bias"], 1e-5);
   }
   const auto w = valid.unsqueeze(2);
-  const auto pooled = o.max_pooling ? std::get<0>((tokens + (1.0 - w) * -1e9).max(1))
-                                    : (tokens * w).sum(1) / w.sum(1).clamp_min(1.0);
+  const auto pooled =
+      o.max_pooling ? std::get<0>((tokens + (1.0 - w) * -1e9).max(1)) : (tokens * w).sum(1) / w.sum(1).clamp_min(1.0);
   return at::layer_norm(at::linear(pooled, p["project.weight"], p["project.bias"]), {o.out}, p["out_norm.weight"],
                         p["out_norm.bias"], 1e-5);
 }
@@ -131,8 +133,7 @@ TEST_CASE("the CAE encoder can tell the order of the history", "[unit][nets][cae
   CHECK(((y - enc->forward(swapped, m)).abs().sum(1) > 1e-3).all().item<bool>());
 }
 
-TEST_CASE("the fused convolution equals the layer-by-layer depthwise-separable convolution",
-          "[unit][nets][cae]") {
+TEST_CASE("the fused convolution equals the layer-by-layer depthwise-separable convolution", "[unit][nets][cae]") {
   torch::manual_seed(2);
   nets::CaeEncoderOptions o;
   o.steps = 6;
@@ -163,8 +164,7 @@ TEST_CASE("the fused convolution equals the layer-by-layer depthwise-separable c
   CHECK(max_abs(ref, ours) < 1e-5);
 }
 
-TEST_CASE("the hand-written attention equals torch::nn::MultiheadAttention, gradients too",
-          "[unit][nets][cae]") {
+TEST_CASE("the hand-written attention equals torch::nn::MultiheadAttention, gradients too", "[unit][nets][cae]") {
   torch::manual_seed(3);
   const int64_t B = 5, L = 9, C = 16, H = 4;
   nets::SelfAttention ours(C, H);
@@ -186,17 +186,16 @@ TEST_CASE("the hand-written attention equals torch::nn::MultiheadAttention, grad
   CHECK(max_abs(ours->in_proj_weight.grad(), stock->in_proj_weight.grad()) < 1e-4);
 }
 
-TEST_CASE("the vectorised attention kernel equals a plain at:: implementation, gradients too",
-          "[unit][nets][cae]") {
+TEST_CASE("the vectorised attention kernel equals a plain at:: implementation, gradients too", "[unit][nets][cae]") {
   torch::manual_seed(7);
   struct Shape {
     int64_t B, L, C, H;
   };
   // dh = 8 (the default, one vector), dh not a multiple of 8 (3, 10, 1), dh = 16 (two vectors);
   // L = 1, L not a multiple of 8 or of the 4-row block, L = 20 and 12 (Hopper's tokens)
-  for (const Shape sh : {Shape{3, 20, 32, 4}, Shape{2, 12, 32, 4}, Shape{4, 1, 32, 4}, Shape{2, 9, 12, 4},
-                         Shape{2, 17, 20, 2}, Shape{2, 5, 48, 3}, Shape{1, 7, 6, 6}, Shape{2, 30, 16, 2},
-                         Shape{1, 1, 3, 1}}) {
+  for (const Shape sh :
+       {Shape{3, 20, 32, 4}, Shape{2, 12, 32, 4}, Shape{4, 1, 32, 4}, Shape{2, 9, 12, 4}, Shape{2, 17, 20, 2},
+        Shape{2, 5, 48, 3}, Shape{1, 7, 6, 6}, Shape{2, 30, 16, 2}, Shape{1, 1, 3, 1}}) {
     for (bool masked : {false, true}) {
       const auto [B, L, C, H] = sh;
       INFO("B " << B << " L " << L << " C " << C << " H " << H << (masked ? " masked" : ""));
@@ -270,8 +269,7 @@ TEST_CASE("residual_layer_norm equals at::layer_norm(x + a), gradients too", "[u
   }
 }
 
-TEST_CASE("the CAE encoder equals a plain layer-by-layer implementation, gradients too",
-          "[unit][nets][cae]") {
+TEST_CASE("the CAE encoder equals a plain layer-by-layer implementation, gradients too", "[unit][nets][cae]") {
   torch::manual_seed(9);
   struct Case {
     bool grid, max_pooling, padded;
@@ -298,14 +296,15 @@ TEST_CASE("the CAE encoder equals a plain layer-by-layer implementation, gradien
     const int64_t B = 6;
     auto mask = at::ones({B, c.T});
     if (c.padded && c.T > 1) {
-      mask.slice(0, 0, 3).slice(1, 0, 1).fill_(0);  // rows 0-2: the oldest step padded
+      mask.slice(0, 0, 3).slice(1, 0, 1).fill_(0);      // rows 0-2: the oldest step padded
       mask.select(0, 4).slice(0, 0, c.T - 1).fill_(0);  // row 4: only the current step
     }
     const auto x0 = at::randn({B, c.T, c.D}) * mask.unsqueeze(2);
     auto x = x0.clone().set_requires_grad(true);  // the input may need a gradient (actor loss)
     auto xr = x0.to(at::kDouble).set_requires_grad(true);
     std::map<std::string, torch::Tensor> ref;
-    for (const auto& kv : enc->named_parameters()) ref[kv.key()] = kv.value().detach().to(at::kDouble).set_requires_grad(true);
+    for (const auto& kv : enc->named_parameters())
+      ref[kv.key()] = kv.value().detach().to(at::kDouble).set_requires_grad(true);
     const auto y = enc->forward(x, mask);
     const auto yr = plain_encoder(ref, o, xr, mask.to(at::kDouble));
     REQUIRE(y.sizes() == yr.sizes());
@@ -322,8 +321,7 @@ TEST_CASE("the CAE encoder equals a plain layer-by-layer implementation, gradien
   }
 }
 
-TEST_CASE("the attention kernels give the same bits however the batch is split over threads",
-          "[unit][nets][cae]") {
+TEST_CASE("the attention kernels give the same bits however the batch is split over threads", "[unit][nets][cae]") {
   torch::manual_seed(11);
   const int64_t B = 70, L = 20, C = 32, H = 4;  // B > 2 x the kernels' 32 samples per task
   const auto base = at::randn({B, L, 3 * C});
@@ -404,9 +402,9 @@ TEST_CASE("CAE-TD3 networks: shapes at every boundary and for every variant", "[
   CHECK(max_abs(rw.slice(1, 0, W - 1), act.slice(1, 0, W - 1)) > 0.0);
 }
 
-TEST_CASE("CAE-TD3 on Hopper-v4 position-only is within 10% of the paper's 200,231 parameters",
-          "[unit][nets][cae]") {
-  const auto cfg = config::parse_run_config_string("", "t", {"algo.name=cae_td3", "env.id=Hopper-v4", "env.obs=position"});
+TEST_CASE("CAE-TD3 on Hopper-v4 position-only is within 10% of the paper's 200,231 parameters", "[unit][nets][cae]") {
+  const auto cfg =
+      config::parse_run_config_string("", "t", {"algo.name=cae_td3", "env.id=Hopper-v4", "env.obs=position"});
   auto algo = algos::make_algorithm(cfg, {5, 3});
   const auto p = algo->params();
   INFO("paper rule " << p.paper_rule << ", total " << p.total);
@@ -416,8 +414,8 @@ TEST_CASE("CAE-TD3 on Hopper-v4 position-only is within 10% of the paper's 200,2
 TEST_CASE("cae_td3 and cae_td3_fo save and load through the Algorithm interface", "[unit][algos][cae]") {
   for (const std::string name : {"cae_td3", "cae_td3_fo"}) {
     INFO(name);
-    const auto cfg = config::parse_run_config_string("", "t", {"algo.name=" + name, "env.id=Hopper-v4",
-                                                               "env.obs=position", "train.batch_size=8"});
+    const auto cfg = config::parse_run_config_string(
+        "", "t", {"algo.name=" + name, "env.id=Hopper-v4", "env.obs=position", "train.batch_size=8"});
     auto a = algos::make_algorithm(cfg, {5, 3});
     auto b = algos::make_algorithm(cfg, {5, 3});
     CHECK(a->history() == 3);

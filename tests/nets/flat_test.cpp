@@ -1,15 +1,15 @@
 // TD3's and FW-TD3's flat networks: which window positions they read, and in which order.
 #include "nets/flat.h"
 
+#include <string>
+#include <vector>
+
 #include <ATen/ops/cat.h>
 #include <ATen/ops/ones.h>
 #include <ATen/ops/randn.h>
 #include <ATen/ops/tanh.h>
-#include <torch/utils.h>
-
 #include <catch2/catch.hpp>
-#include <string>
-#include <vector>
+#include <torch/utils.h>
 
 #include "algos/algorithm.h"
 #include "config/yaml_reader.h"
@@ -24,8 +24,7 @@ nets::MlpImpl& child_mlp(torch::nn::Module& m, const std::string& name) {
 }
 }  // namespace
 
-TEST_CASE("flat networks read the last K observations oldest first and the current action only",
-          "[unit][nets][flat]") {
+TEST_CASE("flat networks read the last K observations oldest first and the current action only", "[unit][nets][flat]") {
   torch::manual_seed(1);
   nets::FlatOptions o;
   o.obs_dim = 2;

@@ -1,12 +1,12 @@
 // The MLP as one autograd node: values and gradients bit-identical to the stock Linear + ReLU chain.
 #include "nets/mlp.h"
 
+#include <vector>
+
 #include <ATen/ops/randn.h>
 #include <ATen/ops/relu.h>
-#include <torch/autograd.h>
-
 #include <catch2/catch.hpp>
-#include <vector>
+#include <torch/autograd.h>
 
 using namespace caerl;
 
@@ -37,12 +37,11 @@ bool same(const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>&
 }
 }  // namespace
 
-TEST_CASE("forward_mlps: values and gradients bit-identical to the stock Linear + ReLU chains",
-          "[unit][nets][mlp]") {
+TEST_CASE("forward_mlps: values and gradients bit-identical to the stock Linear + ReLU chains", "[unit][nets][mlp]") {
   torch::manual_seed(3);
   // odd sizes (vector-loop tails), one and three hidden layers, no hidden layer
-  for (const std::vector<std::int64_t>& hidden : {std::vector<std::int64_t>{37, 19}, {64},
-                                                  std::vector<std::int64_t>{}, {16, 16, 16}}) {
+  for (const std::vector<std::int64_t>& hidden :
+       {std::vector<std::int64_t>{37, 19}, {64}, std::vector<std::int64_t>{}, {16, 16, 16}}) {
     CAPTURE(hidden.size());
     nets::Mlp a(nets::MlpOptions{13, hidden, 3}), b(nets::MlpOptions{13, hidden, 3});
     const auto x = at::randn({29, 13}).requires_grad_(true);

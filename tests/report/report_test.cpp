@@ -41,9 +41,7 @@ std::string make_run(const std::string& root, const std::string& name, const std
   return d;
 }
 
-std::string good_rows() {
-  return std::string(kHeader) + "0,-1200,1\n100,-1100,1\n200,-1000,1\n300,-900,1\n";
-}
+std::string good_rows() { return std::string(kHeader) + "0,-1200,1\n100,-1100,1\n200,-1000,1\n300,-900,1\n"; }
 
 // the message of collect_runs's error, or else the causes of its unreadable runs, one per line
 // ("" when it does not throw and every run is readable)
@@ -114,37 +112,32 @@ TEST_CASE("report: a bad cell names the file, line and column", "[unit][report]"
   for (const auto& c : cases) {
     INFO(c.row);
     std::filesystem::remove_all(root);
-    const std::string run = make_run(
-        root, "r1", std::string(kHeader) + "0,-1200,1\n100,-1100,1\n200,-1000,1\n" + c.row + "\n");
+    const std::string run =
+        make_run(root, "r1", std::string(kHeader) + "0,-1200,1\n100,-1100,1\n200,-1000,1\n" + c.row + "\n");
     const std::string e = collect_error(root);
     CHECK_THAT(e, Catch::StartsWith(run + "/metrics.csv:5: " + c.message));
   }
 }
 
-TEST_CASE("report: duplicated, out-of-order and beyond-total_steps rows are errors",
-          "[unit][report]") {
+TEST_CASE("report: duplicated, out-of-order and beyond-total_steps rows are errors", "[unit][report]") {
   TempDir dir("report_test");
   const std::string root = dir.path() + "/runs";
   SECTION("a duplicated step") {
     const std::string run = make_run(root, "r1", good_rows() + "300,99999,1\n");
-    CHECK(collect_error(root) ==
-          run +
-              "/metrics.csv:6: step 300 repeats the step of line 5 (300): a duplicated or "
-              "out-of-order row");
+    CHECK(collect_error(root) == run +
+                                     "/metrics.csv:6: step 300 repeats the step of line 5 (300): a duplicated or "
+                                     "out-of-order row");
   }
   SECTION("a step going back") {
-    const std::string run =
-        make_run(root, "r1", std::string(kHeader) + "0,-1,1\n200,-1,1\n100,-1,1\n");
-    CHECK(collect_error(root) ==
-          run +
-              "/metrics.csv:4: step 100 comes before the step of line 3 (200): a "
-              "duplicated or out-of-order row");
+    const std::string run = make_run(root, "r1", std::string(kHeader) + "0,-1,1\n200,-1,1\n100,-1,1\n");
+    CHECK(collect_error(root) == run +
+                                     "/metrics.csv:4: step 100 comes before the step of line 3 (200): a "
+                                     "duplicated or out-of-order row");
   }
   SECTION("a step beyond train.total_steps") {
     const std::string run = make_run(root, "r1", good_rows() + "400,-800,1\n");
     CHECK(collect_error(root) ==
-          run + "/metrics.csv:6: step 400 is beyond the run's train.total_steps (300 in " + run +
-              "/config.yaml)");
+          run + "/metrics.csv:6: step 400 is beyond the run's train.total_steps (300 in " + run + "/config.yaml)");
   }
   SECTION("a negative step") {
     const std::string run = make_run(root, "r1", std::string(kHeader) + "-5,-1,1\n");
@@ -160,8 +153,8 @@ TEST_CASE("report: a run with bad rows is unreadable (its first bad row and a co
   make_run(root, "b", good_rows(), "finished", 300, 1);
   const std::string c = make_run(root, "c", std::string(kHeader) + "0,nan,1\n", "finished", 300, 2);
   CHECK(collect_error(root) ==
-        a + "/metrics.csv:2: column eval/return_mean: 'x' is not a number (and 1 more bad rows)\n" +
-            c + "/metrics.csv:2: column eval/return_mean: 'nan' is not a finite number");
+        a + "/metrics.csv:2: column eval/return_mean: 'x' is not a number (and 1 more bad rows)\n" + c +
+            "/metrics.csv:2: column eval/return_mean: 'nan' is not a finite number");
   const auto runs = report::collect_runs(root, 0.2);
   REQUIRE(runs.size() == 3);
   CHECK(runs[1].state == "done");
@@ -172,7 +165,8 @@ TEST_CASE("report: a run with bad rows is unreadable (its first bad row and a co
   std::string rows = kHeader;
   for (int i = 0; i < 8; ++i) rows += std::to_string(i) + ",bad,1\n";
   const std::string d = make_run(root, "d", rows);
-  CHECK(collect_error(root) == d + "/metrics.csv:2: column eval/return_mean: 'bad' is not a number (and 7 more bad rows)");
+  CHECK(collect_error(root) ==
+        d + "/metrics.csv:2: column eval/return_mean: 'bad' is not a number (and 7 more bad rows)");
 }
 
 TEST_CASE("report: every readable run is reported; unreadable ones are listed with their cause; --strict fails",
@@ -207,8 +201,7 @@ TEST_CASE(
   TempDir dir("report_test");
   const std::string root = dir.path() + "/runs";
   const std::string empty = make_run(root, "Pendulum-v1__td3__s0", "");
-  const std::string header_only =
-      make_run(root, "Pendulum-v1__td3__s1", kHeader, "finished", 300, 1);
+  const std::string header_only = make_run(root, "Pendulum-v1__td3__s1", kHeader, "finished", 300, 1);
   // a run that is not finished may have no rows yet: nothing to say
   make_run(root, "Pendulum-v1__td3__s2", kHeader, "interrupted", 0, 2);
   const auto runs = report::collect_runs(root, 0.2);
@@ -223,19 +216,15 @@ TEST_CASE(
   const auto o = options_for(dir, root);
   report::write_report(o);
   const std::string md = read_file(o.out_dir + "/results.md");
-  CHECK_THAT(
-      md,
-      Catch::Contains(
-          "not finished: s0 incomplete at 300/300 (" + empty +
-          "/metrics.csv: empty file (no header, no evaluations)), s1 incomplete at 300/300 (" +
-          header_only + "/metrics.csv: no evaluations (a header only)), s2 interrupted at 0/300"));
+  CHECK_THAT(md,
+             Catch::Contains("not finished: s0 incomplete at 300/300 (" + empty +
+                             "/metrics.csv: empty file (no header, no evaluations)), s1 incomplete at 300/300 (" +
+                             header_only + "/metrics.csv: no evaluations (a header only)), s2 interrupted at 0/300"));
   CHECK_THAT(md, Catch::Contains("| Pendulum-v1__td3__s0 | incomplete | 300/300 | - |"));
-  CHECK_THAT(read_file(o.out_dir + "/results.txt"),
-             Catch::Contains("s0 incomplete at 300/300 (" + empty));
+  CHECK_THAT(read_file(o.out_dir + "/results.txt"), Catch::Contains("s0 incomplete at 300/300 (" + empty));
 }
 
-TEST_CASE("report: a finished run without an evaluation in its final window says so",
-          "[unit][report]") {
+TEST_CASE("report: a finished run without an evaluation in its final window says so", "[unit][report]") {
   TempDir dir("report_test");
   const std::string root = dir.path() + "/runs";
   make_run(root, "r1", std::string(kHeader) + "0,-1200,1\n");
@@ -245,8 +234,7 @@ TEST_CASE("report: a finished run without an evaluation in its final window says
   CHECK(runs[0].problem == "no evaluation at step >= 240, the final 20%");
 }
 
-TEST_CASE("report: the row a live or killed trainer is writing is skipped, not an error",
-          "[unit][report]") {
+TEST_CASE("report: the row a live or killed trainer is writing is skipped, not an error", "[unit][report]") {
   TempDir dir("report_test");
   const std::string root = dir.path() + "/runs";
   // status says running and no process holds the lock: stopped (killed), possibly mid-row
@@ -268,8 +256,7 @@ TEST_CASE("report: the row a live or killed trainer is writing is skipped, not a
   CHECK(runs[0].final_score == Approx(-900.0));
 }
 
-TEST_CASE("report: an evaluation exactly at the window's first step counts, whatever the rounding",
-          "[unit][report]") {
+TEST_CASE("report: an evaluation exactly at the window's first step counts, whatever the rounding", "[unit][report]") {
   TempDir dir("report_test");
   const std::string root = dir.path() + "/runs";
   // evaluations every 100 of 1000 steps: the final 70% starts at step 300, (1 - 0.7) * 1000 =
@@ -294,8 +281,7 @@ TEST_CASE("report: the final fraction must be a number in (0, 1]", "[unit][repor
     CHECK_THROWS_WITH(report::collect_runs(root, f),
                       Catch::StartsWith("final fraction: expected a number in (0, 1], got "));
   }
-  CHECK_THROWS_WITH(report::collect_runs(root, std::nan("")),
-                    "final fraction: expected a number in (0, 1], got nan");
+  CHECK_THROWS_WITH(report::collect_runs(root, std::nan("")), "final fraction: expected a number in (0, 1], got nan");
   CHECK(report::collect_runs(root, 1.0).size() == 1);
 }
 
@@ -327,7 +313,8 @@ TEST_CASE("report: results.tex escapes names, bolds whole cells and every tie, a
   const auto o = options_for(dir, root);
   report::write_report(o);
   const std::string tex = read_file(o.out_dir + "/results.tex");
-  CHECK_THAT(tex, Catch::Contains("fw\\_td3 & {\\boldmath$-900.00 \\pm 0.00$} {\\scriptsize $n{=}1$} ($-160.70 \\pm 10.44$)"));
+  CHECK_THAT(
+      tex, Catch::Contains("fw\\_td3 & {\\boldmath$-900.00 \\pm 0.00$} {\\scriptsize $n{=}1$} ($-160.70 \\pm 10.44$)"));
   CHECK_THAT(tex, Catch::Contains("td3 & {\\boldmath$-900.00 \\pm 0.00$} {\\scriptsize $n{=}2$}"));
   CHECK_THAT(tex, Catch::Contains("\\usepackage{booktabs}"));
   CHECK(bare_underscores(tex).empty());
@@ -341,9 +328,8 @@ TEST_CASE("report: a run finished at a smaller budget than its sweep now plans i
   const std::string root = dir.path() + "/runs";
   make_run(root, "Pendulum-v1__td3__s0", good_rows());
   std::filesystem::create_directories(root + "/configs");
-  std::ofstream(root + "/configs/Pendulum-v1__td3__s0.yaml")
-      << config::to_yaml(config::parse_run_config_string(
-             "", "t", {"algo.name=td3", "env.id=Pendulum-v1", "env.obs=position", "train.total_steps=600", "seed=0"}));
+  std::ofstream(root + "/configs/Pendulum-v1__td3__s0.yaml") << config::to_yaml(config::parse_run_config_string(
+      "", "t", {"algo.name=td3", "env.id=Pendulum-v1", "env.obs=position", "train.total_steps=600", "seed=0"}));
   const auto runs = report::collect_runs(root, 0.2);
   REQUIRE(runs.size() == 1);
   CHECK(runs[0].state == "partial");
@@ -369,7 +355,8 @@ TEST_CASE("report: runs.csv and the curves quote a name with a comma", "[unit][r
   make_run(root + "/a,b", "Pendulum-v1__td3__s0", good_rows());
   const auto o = options_for(dir, root);
   report::write_report(o);
-  CHECK_THAT(read_file(o.out_dir + "/runs.csv"), Catch::Contains("\n\"a,b/Pendulum-v1__td3__s0\",Pendulum-v1,position,td3,"));
+  CHECK_THAT(read_file(o.out_dir + "/runs.csv"),
+             Catch::Contains("\n\"a,b/Pendulum-v1__td3__s0\",Pendulum-v1,position,td3,"));
 }
 
 TEST_CASE("report: runs of one cell with different configs are an error naming the setting", "[unit][report]") {
@@ -380,11 +367,13 @@ TEST_CASE("report: runs of one cell with different configs are an error naming t
   make_run(root + "/b", "Pendulum-v1__td3__s1", good_rows() + "400,-800,1\n", "finished", 400, 1,
            {"experiment=other", "train.total_steps=400", "train.checkpoint_every=100"});
   CHECK(collect_error(root).empty());
-  const std::string c = make_run(root + "/c", "Pendulum-v1__td3__s2", good_rows(), "finished", 300, 2, {"algo.tau=0.5"});
-  CHECK(collect_error(root) == c + "/config.yaml: another config than " + root +
-                                   "/a/Pendulum-v1__td3__s0/config.yaml (algo.tau: first 0.005, this 0.5) in one table "
-                                   "cell (Pendulum-v1 / position / td3): a cell averages the seeds of one setting; give "
-                                   "the other setting its own group (a sweep axis names it) or report the two apart");
+  const std::string c =
+      make_run(root + "/c", "Pendulum-v1__td3__s2", good_rows(), "finished", 300, 2, {"algo.tau=0.5"});
+  CHECK(collect_error(root) ==
+        c + "/config.yaml: another config than " + root +
+            "/a/Pendulum-v1__td3__s0/config.yaml (algo.tau: first 0.005, this 0.5) in one table "
+            "cell (Pendulum-v1 / position / td3): a cell averages the seeds of one setting; give "
+            "the other setting its own group (a sweep axis names it) or report the two apart");
   // an unfinished run counts too: it is listed in the cell
   std::filesystem::remove_all(root + "/c");
   make_run(root + "/c", "Pendulum-v1__td3__s2", good_rows(), "running", 200, 2, {"algo.hidden=[64, 64]"});

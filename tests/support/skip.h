@@ -7,8 +7,8 @@
 
 #include <catch2/catch.hpp>
 
-#define CAERL_SKIP(reason)                                   \
-  do {                                                       \
-    WARN("SKIPPED: " << (reason));                           \
-    std::exit(77);                                           \
+#define CAERL_SKIP(reason)         \
+  do {                             \
+    WARN("SKIPPED: " << (reason)); \
+    std::exit(77);                 \
   } while (false)

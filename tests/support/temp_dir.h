@@ -1,11 +1,10 @@
 // A scratch directory for tests that need files.
 #pragma once
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <unistd.h>
 
 namespace caerl::test {
 

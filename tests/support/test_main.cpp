@@ -1,12 +1,11 @@
 // The test main, compiled once: installs the MuJoCo handlers (never the default one that waits for
 // Enter) and quiets logging below warnings.
 #define CATCH_CONFIG_RUNNER
-#include <spdlog/spdlog.h>
-
-#include <catch2/catch.hpp>
-
 #include <cstdio>
 #include <exception>
+
+#include <catch2/catch.hpp>
+#include <spdlog/spdlog.h>
 
 #include "core/gemm.h"
 #include "envs/mujoco_env.h"

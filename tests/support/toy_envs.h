@@ -55,15 +55,13 @@ class BanditEnv : public envs::Env {
     envs::StepResult r;
     ++steps_;
     r.reward = mode_ == Mode::kNanReward && steps_ >= 50 ? std::numeric_limits<double>::quiet_NaN()
-               : mode_ == Mode::kHugeReward ? 1e30
-                                            : -(a[0] - c_) * (a[0] - c_);
+               : mode_ == Mode::kHugeReward              ? 1e30
+                                                         : -(a[0] - c_) * (a[0] - c_);
     r.terminated = true;
     obs_[0] = mode_ == Mode::kNanFinalObs ? std::numeric_limits<double>::quiet_NaN() : 0.0;
     return r;
   }
-  std::string save_model_state() const override {
-    return std::string(reinterpret_cast<const char*>(&c_), sizeof c_);
-  }
+  std::string save_model_state() const override { return std::string(reinterpret_cast<const char*>(&c_), sizeof c_); }
   void load_model_state(const std::string& b) override { std::memcpy(&c_, b.data(), sizeof c_); }
 
  private:
@@ -180,9 +178,9 @@ inline void register_toy_envs() {
   if (done) return;
   done = true;
   using Mode = BanditEnv::Mode;
-  for (const auto& [id, mode] : {std::pair{"ToyBandit-v0", Mode::kPlain}, std::pair{"ToyNaN-v0", Mode::kNanReward},
-                                 std::pair{"ToyHuge-v0", Mode::kHugeReward},
-                                 std::pair{"ToyNaNObs-v0", Mode::kNanFinalObs}}) {
+  for (const auto& [id, mode] :
+       {std::pair{"ToyBandit-v0", Mode::kPlain}, std::pair{"ToyNaN-v0", Mode::kNanReward},
+        std::pair{"ToyHuge-v0", Mode::kHugeReward}, std::pair{"ToyNaNObs-v0", Mode::kNanFinalObs}}) {
     const std::string name = id;
     const Mode m = mode;
     envs::register_env(BanditEnv::make_spec(name),

@@ -1,20 +1,21 @@
 // Sweep expansion (product, order, names, errors), run status from run directories, and the
 // report's scoring.
-#include <sys/stat.h>
+#include "sweep/sweep.h"
 
-#include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <string>
+#include <sys/stat.h>
 #include <vector>
+
+#include <catch2/catch.hpp>
 
 #include "config/checks.h"
 #include "config/yaml_reader.h"
 #include "report/report.h"
 #include "support/temp_dir.h"
 #include "sweep/runner.h"
-#include "sweep/sweep.h"
 #include "train/run_lock.h"
 
 using namespace caerl;
@@ -53,17 +54,17 @@ sweep:
 )");
   const auto s = sweep::load_sweep(p);
   CHECK(s.experiment == "demo");
-  CHECK(names(s) == std::vector<std::string>{
-                        "Pendulum-v1__cae_td3__s0", "Pendulum-v1__cae_td3__s1", "Pendulum-v1__fw_td3__s0",
-                        "Pendulum-v1__fw_td3__s1", "Hopper-v4__cae_td3__s0", "Hopper-v4__cae_td3__s1",
-                        "Hopper-v4__fw_td3__s0", "Hopper-v4__fw_td3__s1"});
+  CHECK(names(s) == std::vector<std::string>{"Pendulum-v1__cae_td3__s0", "Pendulum-v1__cae_td3__s1",
+                                             "Pendulum-v1__fw_td3__s0", "Pendulum-v1__fw_td3__s1",
+                                             "Hopper-v4__cae_td3__s0", "Hopper-v4__cae_td3__s1",
+                                             "Hopper-v4__fw_td3__s0", "Hopper-v4__fw_td3__s1"});
   const auto& r = s.runs[5];
   CHECK(r.seed == 1);
   CHECK(r.config.seed == 1);
   CHECK(r.config.env.id == "Hopper-v4");
   CHECK(r.config.env.obs == "position");
   CHECK(r.config.algo.name == "cae_td3");
-  CHECK(r.config.algo.history == 3);          // the cae_td3 preset still applies
+  CHECK(r.config.algo.history == 3);           // the cae_td3 preset still applies
   CHECK(r.config.train.start_steps == 25000);  // resolved per run: Hopper's default
   CHECK(s.runs[0].config.train.start_steps == 1000);
   CHECK(r.assignments == std::vector<std::string>{"env.id=Hopper-v4", "algo.name=cae_td3"});
@@ -72,9 +73,9 @@ sweep:
 
   sweep::ExpandOptions only;
   only.only = {"Hopper-v4__*__s1", "*fw_td3__s0"};
-  CHECK(names(sweep::load_sweep(p, only)) ==
-        std::vector<std::string>{"Pendulum-v1__fw_td3__s0", "Hopper-v4__cae_td3__s1", "Hopper-v4__fw_td3__s0",
-                                 "Hopper-v4__fw_td3__s1"});
+  CHECK(names(sweep::load_sweep(p, only)) == std::vector<std::string>{"Pendulum-v1__fw_td3__s0",
+                                                                      "Hopper-v4__cae_td3__s1", "Hopper-v4__fw_td3__s0",
+                                                                      "Hopper-v4__fw_td3__s1"});
   only.only = {"Ant-v4__*"};
   CHECK_THROWS_WITH(sweep::load_sweep(p, only), Catch::Contains("--only 'Ant-v4__*' matches none of the 8 runs"));
   // the example name survives the first pattern's matches being taken out
@@ -158,16 +159,19 @@ sweep:
 
   // a product too large to expand is refused at once
   const auto big = dir.write("big.yaml", "sweep:\n  seeds: 5000\n  axes:\n    algo.name: [td3, fw_td3, cae_td3]\n");
-  CHECK(errors_of_sweep(big) == dir.path() + "/big.yaml:2:3: sweep: expands to 5000 seeds x 3 (algo.name) = 15000 runs, "
-                                             "more than 10000: split it into several sweep files");
+  CHECK(errors_of_sweep(big) == dir.path() +
+                                    "/big.yaml:2:3: sweep: expands to 5000 seeds x 3 (algo.name) = 15000 runs, "
+                                    "more than 10000: split it into several sweep files");
 
   // what goes into #SBATCH lines: one word each (a space would end it, a line break add a line)
-  const auto g = dir.write("sbatch.yaml", "sweep:\n  seeds: [0]\n  slurm:\n    mem: \"\"\n    time: \"1 day\"\n"
-                                          "    partition: \"a b\"\n    extra: [--qos=x, \"--a\\n#SBATCH --b\", qos]\n");
+  const auto g = dir.write("sbatch.yaml",
+                           "sweep:\n  seeds: [0]\n  slurm:\n    mem: \"\"\n    time: \"1 day\"\n"
+                           "    partition: \"a b\"\n    extra: [--qos=x, \"--a\\n#SBATCH --b\", qos]\n");
   const std::string eg = errors_of_sweep(g);
   const std::string fg = dir.path() + "/sbatch.yaml";
-  CHECK_THAT(eg, Catch::Contains(fg + ":4:10: sweep.slurm.mem: expected a non-empty value without spaces or line breaks, "
-                                      "got an empty string"));
+  CHECK_THAT(eg,
+             Catch::Contains(fg + ":4:10: sweep.slurm.mem: expected a non-empty value without spaces or line breaks, "
+                                  "got an empty string"));
   CHECK_THAT(eg, Catch::Contains(fg + ":5:11: sweep.slurm.time: expected a non-empty value without spaces or line "
                                       "breaks, got '1 day'"));
   CHECK_THAT(eg, Catch::Contains(fg + ":6:16: sweep.slurm.partition: expected a value without spaces or line breaks, "
@@ -175,8 +179,9 @@ sweep:
   CHECK_THAT(eg, Catch::Contains(fg + ":7:22: sweep.slurm.extra[1]: expected an sbatch option ('--qos=long') without "
                                       "line breaks, got '--a\n#SBATCH --b'"));
   // ... and none of the options the script sets itself (sbatch would take the later line)
-  const auto own = dir.write("own.yaml", "sweep:\n  seeds: [0]\n  slurm:\n    extra: [--qos=x, --job-name=mine, -Jmine, "
-                                         "--job=mine, --mem-per-cpu=2G, -o, --time 1:00]\n");
+  const auto own = dir.write("own.yaml",
+                             "sweep:\n  seeds: [0]\n  slurm:\n    extra: [--qos=x, --job-name=mine, -Jmine, "
+                             "--job=mine, --mem-per-cpu=2G, -o, --time 1:00]\n");
   const std::string eo = errors_of_sweep(own);
   const std::string fo = dir.path() + "/own.yaml";
   CHECK_THAT(eo, Catch::Contains(fo + ":4:22: sweep.slurm.extra[1]: '--job-name=mine' sets --job-name, which the job "
@@ -185,7 +190,7 @@ sweep:
   const auto line = config::sbatch_line();  // (a list reports its first bad element)
   CHECK_THAT(line("-Jmine"), Catch::StartsWith("'-Jmine' sets --job-name"));
   CHECK_THAT(line("--job=mine"), Catch::StartsWith("'--job=mine' sets --job-name"));  // sbatch takes a unique prefix
-  CHECK(line("--mem-per-cpu=2G").empty());  // not --mem
+  CHECK(line("--mem-per-cpu=2G").empty());                                            // not --mem
   CHECK(line("--qos=x").empty());
   CHECK_THAT(line("-o"), Catch::StartsWith("'-o' sets --output"));
   CHECK(line("--time 1:00") == "'--time 1:00' sets --time, which the job script sets itself: use sweep.slurm.time");
@@ -231,7 +236,7 @@ sweep:
 )");
   CHECK_THAT(errors_of_sweep(section),
              Catch::Contains(dir.path() + "/section.yaml:4:13: sweep.axes.algo[0].tau: a list of maps is a bundle "
-                             "axis, whose keys are full key paths: did you mean 'algo.tau'"));
+                                          "axis, whose keys are full key paths: did you mean 'algo.tau'"));
   const auto r = dir.write("none.yaml", "env: {id: Ant-v4}\n");
   CHECK_THAT(errors_of_sweep(r), Catch::Contains("a sweep file needs a `sweep:` map"));
 }
@@ -257,10 +262,12 @@ TEST_CASE("run status: pending, running (lock held), done, partial, stopped", "[
   const std::string run = dir.path() + "/run";
   std::filesystem::create_directories(run);
   CHECK(sweep::read_status(run, 100).state == "pending");
-  auto status = [&](const std::string& state, int step) {
-    std::ofstream(run + "/status.yaml") << "state: " << state << "\nstep: " << step
-                                        << "\ntotal_steps: 100\nsteps_per_s: 50\nlast_eval_return: -3.5\nlast_eval_step: 80\n";
-  };
+  auto status =
+      [&](const std::string& state, int step) {
+        std::ofstream(run + "/status.yaml")
+            << "state: " << state << "\nstep: " << step
+            << "\ntotal_steps: 100\nsteps_per_s: 50\nlast_eval_return: -3.5\nlast_eval_step: 80\n";
+      };
   status("finished", 100);
   auto s = sweep::read_status(run, 100);
   CHECK(s.state == "done");
@@ -346,9 +353,8 @@ TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, p
   }
   // a run the sweep configured but never started
   std::filesystem::create_directories(root + "/configs");
-  std::ofstream(root + "/configs/Pendulum-v1__fw_td3__s3.yaml")
-      << config::to_yaml(config::parse_run_config_string(
-             "", "t", {"algo.name=fw_td3", "env.obs=position", "train.total_steps=1000", "seed=3"}));
+  std::ofstream(root + "/configs/Pendulum-v1__fw_td3__s3.yaml") << config::to_yaml(config::parse_run_config_string(
+      "", "t", {"algo.name=fw_td3", "env.obs=position", "train.total_steps=1000", "seed=3"}));
   const auto runs = report::collect_runs(root, 0.2);
   REQUIRE(runs.size() == 5);
   CHECK(runs[3].state == "done");
@@ -379,7 +385,7 @@ TEST_CASE("report: final-20% scores per seed, mean +- std over finished seeds, p
   CHECK_THAT(tex, Catch::Contains("$^\\dagger$: some runs of the cell had not finished and are not included "
                                   "(fw\\_td3, Pendulum-v1: s2 interrupted at 600/1k, s3 not started at 0/1k)"));
   CHECK_THAT(md, Catch::Contains("| td3 | -1414.41 ± 0.00 (n=1) |"));  // not the best: not bold
-  CHECK_THAT(md, Catch::Contains("| 250.0 | 1.11 | 0.56 |"));  // steps/s, hours and CPU-hours per 1M steps
+  CHECK_THAT(md, Catch::Contains("| 250.0 | 1.11 | 0.56 |"));          // steps/s, hours and CPU-hours per 1M steps
   CHECK_THAT(md, Catch::Contains("| Pendulum-v1__td3__s0 | done | 1000/1000 | -1414.41 (3) ‡ |"));
   CHECK_THAT(md, Catch::Contains("‡ Every evaluation in the final window returned exactly the same value"));
   std::ifstream c(o.out_dir + "/curves_position.csv");
@@ -459,7 +465,8 @@ sweep:
       std::ifstream in(f.path());
       std::string line, lines;
       while (std::getline(in, line)) {
-        if (line.rfind("#SBATCH --array=", 0) == 0 || line.rfind("#SBATCH --cpus-per-task=", 0) == 0) lines += line + ";";
+        if (line.rfind("#SBATCH --array=", 0) == 0 || line.rfind("#SBATCH --cpus-per-task=", 0) == 0)
+          lines += line + ";";
       }
       out[f.path().filename().string()] = lines;
     }
@@ -472,8 +479,7 @@ sweep:
   CHECK(scripts({"train.threads=2"}) == M{{"sweep_cpus2.sbatch", "#SBATCH --array=1;#SBATCH --cpus-per-task=2;"},
                                           {"sweep_cpus4.sbatch", "#SBATCH --array=0;#SBATCH --cpus-per-task=4;"}});
   // the same cores for every run: one array, sweep.sbatch
-  CHECK(scripts({"train.critic_threads=1"}) ==
-        M{{"sweep.sbatch", "#SBATCH --array=0-1;#SBATCH --cpus-per-task=1;"}});
+  CHECK(scripts({"train.critic_threads=1"}) == M{{"sweep.sbatch", "#SBATCH --array=0-1;#SBATCH --cpus-per-task=1;"}});
   // the scripts of an earlier submission into the same root go (nothing stale to resubmit)
   CHECK(scripts({}, true) == M{{"sweep_cpus1.sbatch", "#SBATCH --array=1;#SBATCH --cpus-per-task=1;"},
                                {"sweep_cpus2.sbatch", "#SBATCH --array=0;#SBATCH --cpus-per-task=2;"}});

@@ -1,11 +1,12 @@
 // The trainer: learning on a toy, determinism, checkpoint round-trip and refusal, NaN stop.
 #include "train/trainer.h"
 
-#include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <catch2/catch.hpp>
 
 #include "config/yaml_reader.h"
 #include "support/toy_envs.h"
@@ -26,9 +27,11 @@ std::string slurp(const std::string& path) {
 config::RunConfig toy_config(const std::string& env, std::int64_t steps) {
   testing::register_toy_envs();
   return config::parse_run_config_string(
-      "env: {id: " + env + "}\n"
-      "algo: {name: td3, hidden: [32, 32]}\n"
-      "train: {total_steps: " + std::to_string(steps) +
+      "env: {id: " + env +
+          "}\n"
+          "algo: {name: td3, hidden: [32, 32]}\n"
+          "train: {total_steps: " +
+          std::to_string(steps) +
           ", start_steps: 200, batch_size: 32, checkpoint_every: 400, log_every: 1000000}\n"
           "eval: {every: 400, episodes: 20}\n",
       "toy.yaml");
@@ -69,8 +72,8 @@ TEST_CASE("TD3 learns the contextual bandit", "[behaviour][train]") {
   INFO("final eval return " << r.last_eval_return);
   CHECK(r.last_eval_return > -0.05);
   CHECK(last_eval("test_runs/bandit/metrics.csv") == Approx(r.last_eval_return).margin(1e-8));
-  for (const char* f : {"config.yaml", "metrics.csv", "episodes.csv", "log.txt", "status.yaml",
-                        "timing.yaml", "checkpoints/latest.ckpt"}) {
+  for (const char* f : {"config.yaml", "metrics.csv", "episodes.csv", "log.txt", "status.yaml", "timing.yaml",
+                        "checkpoints/latest.ckpt"}) {
     CHECK(fs::exists(fs::path("test_runs/bandit") / f));
   }
   const std::string header = slurp("test_runs/bandit/metrics.csv").substr(0, 30);
@@ -163,8 +166,9 @@ TEST_CASE("checkpoints from another config or truncated files are refused", "[un
   auto other = cfg;
   other.algo.tau = 0.01;
   const train::TrainOptions o = resume_in("test_runs/refuse");
-  CHECK_THROWS_WITH(train::train(other, o), Catch::Contains("different config (algo.tau: checkpoint 0.005, now 0.01)") &&
-                                                 Catch::Contains("refusing to resume"));
+  CHECK_THROWS_WITH(train::train(other, o),
+                    Catch::Contains("different config (algo.tau: checkpoint 0.005, now 0.01)") &&
+                        Catch::Contains("refusing to resume"));
 
   // a checkpoint hashed under an earlier rule (more settings counted) is judged by the config it
   // carries: it resumes under its own config, and under another it names the difference
@@ -192,8 +196,7 @@ TEST_CASE("checkpoints from another config or truncated files are refused", "[un
 
 TEST_CASE("non-finite losses stop the run with a clear error and a checkpoint", "[unit][train]") {
   const auto cfg = toy_config("ToyHuge-v0", 1000);  // rewards of 1e30: the squared error overflows
-  CHECK_THROWS_WITH(train::train(cfg, quiet("test_runs/nan")),
-                    Catch::Contains("non-finite loss at step 200"));
+  CHECK_THROWS_WITH(train::train(cfg, quiet("test_runs/nan")), Catch::Contains("non-finite loss at step 200"));
   CHECK(fs::exists("test_runs/nan/checkpoints/failed_step_200.ckpt"));
   CHECK(slurp("test_runs/nan/status.yaml").find("state: failed") != std::string::npos);
   // the checkpoint is a usable one (that no step was taken on the loss: registry_test.cpp)
@@ -205,8 +208,7 @@ TEST_CASE("non-finite losses stop the run with a clear error and a checkpoint", 
                     Catch::Contains("checkpoints/latest.ckpt is the last good one"));
   auto late = cfg;
   late.train.checkpoint_every = 1000;
-  CHECK_THROWS_WITH(train::train(late, quiet("test_runs/nan_late")),
-                    Catch::Contains("there is no earlier checkpoint"));
+  CHECK_THROWS_WITH(train::train(late, quiet("test_runs/nan_late")), Catch::Contains("there is no earlier checkpoint"));
 }
 
 TEST_CASE("a non-finite reward stops the run before it is stored; a non-finite terminal observation is stored as 0",
@@ -257,13 +259,16 @@ TEST_CASE("caerl eval evaluates a run's checkpoint", "[unit][train]") {
   CHECK(e.episodes == 7);
   CHECK(e.checkpoint_step == 800);
   CHECK(e.return_mean <= 0.0);
-  CHECK_THROWS_WITH(train::evaluate_run("test_runs/nonexistent", 1, ""), Catch::Contains("test_runs/nonexistent: does not exist"));
+  CHECK_THROWS_WITH(train::evaluate_run("test_runs/nonexistent", 1, ""),
+                    Catch::Contains("test_runs/nonexistent: does not exist"));
   // --trajectory never overwrites the run's own files
-  const std::string metrics = slurp("test_runs/evalrun/metrics.csv"), ckpt = slurp("test_runs/evalrun/checkpoints/latest.ckpt");
+  const std::string metrics = slurp("test_runs/evalrun/metrics.csv"),
+                    ckpt = slurp("test_runs/evalrun/checkpoints/latest.ckpt");
   CHECK_THROWS_WITH(train::evaluate_run("test_runs/evalrun", 1, "", "test_runs/evalrun/checkpoints/latest.ckpt"),
                     Catch::Contains("test_runs/evalrun/checkpoints/latest.ckpt: is the checkpoint being evaluated"));
-  CHECK_THROWS_WITH(train::evaluate_run("test_runs/evalrun", 1, "", "test_runs/evalrun/./metrics.csv"),
-                    Catch::Contains("test_runs/evalrun/./metrics.csv: an existing file of the run directory test_runs/evalrun"));
+  CHECK_THROWS_WITH(
+      train::evaluate_run("test_runs/evalrun", 1, "", "test_runs/evalrun/./metrics.csv"),
+      Catch::Contains("test_runs/evalrun/./metrics.csv: an existing file of the run directory test_runs/evalrun"));
   CHECK(slurp("test_runs/evalrun/metrics.csv") == metrics);
   CHECK(slurp("test_runs/evalrun/checkpoints/latest.ckpt") == ckpt);
 
