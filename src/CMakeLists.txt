@@ -33,6 +33,10 @@ add_library(caerl_core STATIC
   sweep/sweep.cpp
   sweep/runner.cpp
   report/report.cpp
+  # the kernel layer: torch-free, raw pointers (nets/kernels/)
+  nets/kernels/attention.cpp
+  nets/kernels/lstm_gates.cpp
+  nets/kernels/rnn_gates.cpp
   # torch translation units (keep them few: ~15 s each to compile)
   nets/mlp.cpp
   nets/flat.cpp
@@ -41,7 +45,6 @@ add_library(caerl_core STATIC
   algos/td3.cpp
   nets/lstm_td3.cpp
   algos/lstm_td3.cpp
-  nets/attention_kernels.cpp
   nets/cae.cpp
   algos/cae_td3.cpp
   nets/rmf.cpp

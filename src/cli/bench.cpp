@@ -124,7 +124,7 @@ void print_count(const bench::UpdateBenchResult& r) {
   std::printf("\n");
   if (c.custom_flops > 0) {
     std::printf(
-        "  of which %.3f GFLOP in the hand-written attention kernel (nets/attention_kernels.cpp, no aten op: "
+        "  of which %.3f GFLOP in the hand-written attention kernel (nets/kernels/attention.cpp, no aten op: "
         "4*B*L^2*C forward, 8*B*L^2*C backward, added explicitly)\n",
         c.custom_flops * per / 1e9);
   }

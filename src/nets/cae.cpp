@@ -21,7 +21,7 @@
 #include <torch/types.h>
 
 #include "core/error.h"
-#include "nets/attention_kernels.h"
+#include "nets/kernels/attention.h"
 
 namespace caerl::nets {
 

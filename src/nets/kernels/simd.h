@@ -1,4 +1,4 @@
-// Vectorised float math shared by the hand-written kernels (nets/attention_kernels.cpp,
+// Vectorised float math shared by the hand-written kernels (nets/kernels/attention.cpp,
 // nets/lstm_td3.cpp): GCC vector extensions over any lane count, no ISA-specific code (the callers
 // compile clones per instruction set with target_clones). No torch.
 #pragma once

@@ -1,8 +1,8 @@
 // The hand-written kernels of the CAE encoder's attention block (declared in
-// nets/attention_kernels.h): scaled dot-product attention forward and backward, residual +
+// nets/kernels/attention.h): scaled dot-product attention forward and backward, residual +
 // LayerNorm forward and backward. Raw float pointers, no torch: nets/cae.cpp wraps them in autograd
 // functions.
-#include "nets/attention_kernels.h"
+#include "nets/kernels/attention.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 #include <limits>
 #include <vector>
 
-#include "nets/simd.h"
+#include "nets/kernels/simd.h"
 
 namespace caerl::nets::kernels {
 

@@ -1,7 +1,7 @@
 // The hand-written CPU kernels of the CAE encoder's attention block, on raw float pointers (no
 // torch; nets/cae.cpp wraps them in autograd functions and splits the batch over threads). Each
 // call is single-threaded with a fixed summation order and each sample's arithmetic is independent
-// of the others: bit-identical from run to run and whatever the split. attention_kernels.cpp says how they are
+// of the others: bit-identical from run to run and whatever the split. attention.cpp says how they are
 // vectorised.
 #pragma once
 
