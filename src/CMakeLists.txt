@@ -3,6 +3,7 @@ add_library(caerl_core STATIC
   core/strings.cpp
   core/read_file.cpp
   core/gemm.cpp
+  core/process_setup.cpp
   core/stop_signal.cpp
   envs/env.cpp
   envs/mujoco_env.cpp
@@ -60,10 +61,13 @@ target_link_libraries(caerl_core
   PUBLIC torch
   PRIVATE mujoco::mujoco yaml-cpp Threads::Threads caerl_warnings caerl_sanitizers
   PUBLIC ${CMAKE_DL_LIBS})
-# core/gemm.cpp defines the BLAS symbol sgemm_ that LibTorch calls for every float matrix
-# product; every executable linking the core exports it, so LibTorch's calls resolve to it
-# (--undefined keeps core/gemm.o in the link even when nothing else references it)
-target_link_options(caerl_core INTERFACE "LINKER:--undefined=sgemm_" "LINKER:--export-dynamic-symbol=sgemm_")
+# The process-wide choices, opted into by executables (the caerl binary and the tests), never by
+# the library: core/gemm_interpose.cpp defines and exports the BLAS symbol sgemm_ that LibTorch
+# calls for every float matrix product, so that they reach core/gemm.h's backend choice.
+add_library(caerl_gemm_interpose OBJECT core/gemm_interpose.cpp)
+target_link_libraries(caerl_gemm_interpose PRIVATE caerl_warnings caerl_sanitizers)
+target_include_directories(caerl_gemm_interpose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_options(caerl_gemm_interpose INTERFACE "LINKER:--export-dynamic-symbol=sgemm_")
 
 # the subcommands (cli/*.cpp but main), compiled once: linked by `caerl` and by the tests that
 # check the real option wiring
@@ -74,7 +78,7 @@ target_compile_definitions(caerl_cli PRIVATE CAERL_SOURCE_DIR="${PROJECT_SOURCE_
   CAERL_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}")
 
 add_executable(caerl cli/main.cpp)
-target_link_libraries(caerl PRIVATE caerl_cli caerl_warnings caerl_sanitizers)
+target_link_libraries(caerl PRIVATE caerl_cli caerl_gemm_interpose caerl_warnings caerl_sanitizers)
 
 install(TARGETS caerl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY envs/assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/caerl/assets FILES_MATCHING PATTERN "*.xml")

@@ -14,7 +14,6 @@
 #include <cmath>
 #include <istream>
 #include <limits>
-#include <malloc.h>
 #include <memory>
 #include <ostream>
 
@@ -47,21 +46,6 @@ Tensor view(const std::vector<float>& v, at::IntArrayRef shape) {
   return at::from_blob(const_cast<float*>(v.data()), shape, at::kFloat);
 }
 
-// An update allocates and frees a few hundred MB of activations (4-6 MB tensors). Above its trim
-// threshold glibc hands freed heap back to the kernel and the next update faults every page in
-// again: ~70 ms of a ~230 ms update on the benchmark VM. Keep freed memory in the process
-// (process-wide, once; it changes where memory comes from, never what is computed).
-void keep_freed_memory() {
-#ifdef __GLIBC__
-  static const bool done = [] {
-    mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's maximum: blocks up to 32 MB from the heap
-    mallopt(M_TRIM_THRESHOLD, 1 << 30);
-    return true;
-  }();
-  (void)done;
-#endif
-}
-
 nets::RmfOptions rmf_options(const config::RunConfig& cfg, const AlgoSpec& spec) {
   const auto& r = cfg.algo.rmf;
   nets::RmfOptions o;
@@ -82,7 +66,6 @@ class RmfAgent final : public Algorithm {
  public:
   RmfAgent(const nets::RmfOptions& net, const Td3Options& o, int seq_len, std::uint64_t seed)
       : spec_{static_cast<int>(net.obs_dim), static_cast<int>(net.act_dim)}, o_(o), seq_len_(seq_len) {
-    keep_freed_memory();
     torch::manual_seed(seed);
     actor_ = nets::RmfActor(net);
     actor_target_ = nets::RmfActor(net);

@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
-#include <malloc.h>
 #include <string>
 #include <vector>
 
@@ -12,14 +11,11 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "core/gemm.h"
+#include "core/process_setup.h"
 #include "core/strings.h"
 
 int main(int argc, char** argv) {
-  // glibc's default trim/mmap thresholds cause page-fault storms with LibTorch's allocation
-  // pattern (run-to-run swings of 2x on small VMs): keep freed memory in the heap instead
-  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);  // glibc maximum on 64-bit
-  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
-  mallopt(M_TOP_PAD, 64 * 1024 * 1024);
+  caerl::keep_freed_memory();
 
   CLI::App app{"caerl: reinforcement learning under partial observability (CAE-TD3 and baselines)"};
   app.require_subcommand(1);

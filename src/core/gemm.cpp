@@ -77,14 +77,15 @@ char upper(char t) { return t == 'n' ? 'N' : t == 't' ? 'T' : t == 'c' || t == '
 
 }  // namespace
 
-// The Fortran BLAS entry point LibTorch calls (column-major; any trailing hidden string-length
-// arguments of the Fortran ABI are ignored). Column-major C = op(A) op(B) is row-major
-// C^T = op(B)^T op(A)^T: dnnl_sgemm gets the operands swapped.
-extern "C" __attribute__((visibility("default"))) void sgemm_(const char* transa, const char* transb, const int* m,
-                                                              const int* n, const int* k, const float* alpha,
-                                                              const float* a, const int* lda, const float* b,
-                                                              const int* ldb, const float* beta, float* c,
-                                                              const int* ldc) {
+namespace {
+const void* g_interposer = nullptr;  // the exported sgemm_ of core/gemm_interpose.cpp, when linked
+}  // namespace
+
+// The product behind the Fortran BLAS entry point (column-major). Column-major C = op(A) op(B) is
+// row-major C^T = op(B)^T op(A)^T: dnnl_sgemm gets the operands swapped.
+void caerl::gemm::detail::sgemm(const char* transa, const char* transb, const int* m, const int* n, const int* k,
+                                const float* alpha, const float* a, const int* lda, const float* b, const int* ldb,
+                                const float* beta, float* c, const int* ldc) {
   State& s = state();
   s.calls.fetch_add(1, std::memory_order_relaxed);
   if (caerl::gemm::backend() == caerl::gemm::Backend::kOneDnn && *m > 0 && *n > 0 && *k > 0) {
@@ -149,7 +150,9 @@ bool onednn_available() {
 
 const char* name(Backend b) { return b == Backend::kOneDnn ? "onednn" : "blas"; }
 
-bool interposed() { return dlsym(RTLD_DEFAULT, "sgemm_") == reinterpret_cast<void*>(&sgemm_); }
+bool interposed() { return g_interposer != nullptr && dlsym(RTLD_DEFAULT, "sgemm_") == g_interposer; }
+
+void detail::register_interposer(const void* symbol) { g_interposer = symbol; }
 
 std::string describe() {
   resolve();

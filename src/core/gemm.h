@@ -40,4 +40,14 @@ bool interposed();
 // number of sgemm_ calls that went through this module (both backends), for tests
 std::uint64_t calls();
 
+namespace detail {
+// the product LibTorch's sgemm_ calls are handed to (Fortran BLAS arguments, column-major; any
+// trailing hidden string-length arguments of the Fortran ABI are ignored), by the backend above
+void sgemm(const char* transa, const char* transb, const int* m, const int* n, const int* k, const float* alpha,
+           const float* a, const int* lda, const float* b, const int* ldb, const float* beta, float* c, const int* ldc);
+// core/gemm_interpose.cpp registers the sgemm_ it exports (interposed() compares it with the
+// symbol the dynamic linker resolves)
+void register_interposer(const void* symbol);
+}  // namespace detail
+
 }  // namespace caerl::gemm

@@ -1,5 +1,5 @@
 // The test main, compiled once: installs the MuJoCo handlers (never the default one that waits for
-// Enter) and quiets logging below warnings.
+// Enter), keeps freed memory as caerl does, and quiets logging below warnings.
 #define CATCH_CONFIG_RUNNER
 #include <cstdio>
 #include <exception>
@@ -8,9 +8,11 @@
 #include <spdlog/spdlog.h>
 
 #include "core/gemm.h"
+#include "core/process_setup.h"
 #include "envs/mujoco_env.h"
 
 int main(int argc, char* argv[]) {
+  caerl::keep_freed_memory();  // as caerl does
   caerl::envs::install_mujoco_handlers();
   try {
     caerl::gemm::check_environment();  // as caerl does: an unusable CAERL_GEMM is an error
