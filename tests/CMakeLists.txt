@@ -38,7 +38,7 @@ add_executable(caerl_tests
   cli/option_checks_test.cpp
   cli/params_cmd_test.cpp
 )
-target_link_libraries(caerl_tests PRIVATE caerl_test_main caerl_gemm_interpose caerl_cli caerl_core mujoco::mujoco Catch2::Catch2
+target_link_libraries(caerl_tests PRIVATE caerl_test_main caerl_gemm_interpose caerl_cli caerl_bench caerl_core mujoco::mujoco Catch2::Catch2
   caerl_warnings)
 target_include_directories(caerl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(caerl_tests PRIVATE
