@@ -28,7 +28,9 @@ add_library(caerl_core STATIC
   train/trainer.cpp
   train/run_lock.cpp
   sweep/sweep.cpp
-  sweep/runner.cpp
+  sweep/status.cpp
+  sweep/local.cpp
+  sweep/slurm.cpp
   report/report.cpp
   # the kernel layer: torch-free, raw pointers (nets/kernels/)
   nets/kernels/attention.cpp

@@ -137,6 +137,12 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
   return out + "known: " + join(candidates);
 }
 
+std::string format_fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
 std::string format_duration(double s) {
   if (!std::isfinite(s) || s < 0) return "?";
   const auto total = static_cast<long>(s);

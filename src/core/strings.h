@@ -32,6 +32,8 @@ std::string did_you_mean(const std::string& word, const std::vector<std::string>
 
 // "12m05s" below an hour, "3h07m" above; "?" for negative or non-finite seconds
 std::string format_duration(double seconds);
+// v with `digits` digits after the point ("%.*f")
+std::string format_fixed(double v, int digits);
 
 // 1234567 -> "1,234,567"
 std::string with_commas(long long v);

@@ -1,0 +1,189 @@
+// The status of runs read back from their directories, the conflict rules between a sweep and
+// the runs already on disk, and the terminal table of a sweep's runs.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <pwd.h>
+#include <set>
+#include <signal.h>
+#include <sstream>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include "config/yaml_reader.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/read_file.h"
+#include "core/strings.h"
+#include "sweep/runner.h"
+#include "train/run_lock.h"
+
+namespace caerl::sweep {
+
+namespace fs = std::filesystem;
+
+std::string self_executable() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  CAERL_CHECK(!ec, "cannot find this executable (/proc/self/exe): ", ec.message());
+  return p.string();
+}
+
+RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps, bool lock_is_ours) {
+  RunStatus s;
+  s.total_steps = configured_total_steps;
+  const std::string path = run_dir + "/status.yaml";
+  std::string trainer_state;
+  const auto bad = [&](int line, const std::string& key, const std::string& what, const std::string& value) {
+    if (s.problem.empty()) {
+      s.problem =
+          path + ":" + std::to_string(line) + ": " + key + ": expected " + what + ", got '" + printable(value) + "'";
+    }
+  };
+  // no status.yaml: the run has not started. One that is there is the trainer's (written
+  // atomically): anything else in it (empty, binary, a bare scalar) makes the run unreadable
+  std::optional<std::string> text;
+  try {
+    text = read_file_if_exists(path, "", 1 << 20);
+  } catch (const Error& e) {
+    s.problem = e.what();
+  }
+  if (text) {
+    std::istringstream f(*text);
+    std::string line;
+    int n = 1;
+    if (text->find('\0') != std::string::npos) s.problem = path + ": holds NUL bytes: not a status file";
+    for (; s.problem.empty() && std::getline(f, line); ++n) {
+      const auto colon = line.find(':');
+      if (colon == std::string::npos) {
+        if (!trim(line).empty() && trim(line)[0] != '#') {
+          s.problem = path + ":" + std::to_string(n) + ": expected 'key: value', got '" + printable(line) + "'";
+        }
+        continue;
+      }
+      const std::string key = trim(line.substr(0, colon));
+      const std::string value = trim(line.substr(colon + 1));
+      std::int64_t i = 0;
+      double x = 0.0;
+      if (key == "state") {
+        trainer_state = value;
+        if (value != "running" && value != "finished" && value != "interrupted" && value != "failed") {
+          bad(n, key, "running, finished, interrupted or failed", value);
+        }
+      } else if (key == "step" || key == "last_eval_step") {
+        if (!parse_int(value, i) || i < (key == "step" ? 0 : -1)) {
+          bad(n, key, "a step count", value);
+        } else {
+          (key == "step" ? s.step : s.last_eval_step) = i;
+        }
+      } else if (key == "steps_per_s" || key == "last_eval_return") {
+        // the trainer writes nan for a return it does not have yet: any number is fine
+        if (!parse_double(value, x)) {
+          bad(n, key, "a number", value);
+        } else {
+          (key == "steps_per_s" ? s.steps_per_s : s.last_eval_return) = x;
+        }
+      }
+    }
+    if (s.problem.empty() && trainer_state.empty()) {
+      s.problem = path + (text->empty() ? ": empty file" : ":1: state: missing") +
+                  " (expected state: running, finished, interrupted or failed)";
+    }
+  }
+  if (!lock_is_ours && train::run_dir_locked(run_dir)) {
+    s.state = "running";
+  } else if (!s.problem.empty()) {
+    s.state = "unreadable";
+  } else if (trainer_state.empty()) {
+    s.state = "pending";
+  } else if (trainer_state == "finished") {
+    s.state = s.step >= configured_total_steps ? "done" : "partial";
+  } else if (trainer_state == "running") {
+    s.state = "stopped";  // no process holds the lock: it was killed
+  } else {
+    s.state = trainer_state;  // interrupted, failed
+  }
+  return s;
+}
+
+std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg, const std::string& who) {
+  const std::string path = run_dir + "/config.yaml";
+  if (!fs::exists(path)) return "";
+  config::RunConfig old;
+  try {
+    old = config::load_saved_run_config(path, {});
+  } catch (const Error& e) {
+    return path + ": cannot be read as a run config (" + std::string(e.what()) + ")";
+  }
+  if (config::config_hash(old) == config::config_hash(cfg)) return "";
+  // the first differing setting (the keys config_hash leaves out may differ: a sweep with a larger
+  // budget extends its runs)
+  const std::string diff = config::first_difference(old, cfg, "run", who);
+  if (!diff.empty()) return path + ": trained with a different config than the " + who + "'s (" + diff + ")";
+  return path + ": trained with a different config than the " + who + "'s";
+}
+
+void check_no_conflicts(const Sweep& s, const std::string& root) {
+  std::string all;
+  int n = 0;
+  for (const Run& r : s.runs) {
+    const std::string c = config_conflict(run_dir(root, r), r.config);
+    if (c.empty()) continue;
+    all += "\n  " + c;
+    ++n;
+  }
+  CAERL_CHECK(n == 0, s.file, ": ", n, " run director", n == 1 ? "y" : "ies", " under ", root,
+              " hold runs of another config (the sweep file or --set changed since they ran); "
+              "nothing was started. Use another --out, or restore the settings they ran with:",
+              all);
+}
+
+namespace {
+
+std::string pad(const std::string& s, std::size_t w, bool right = false) {
+  if (s.size() >= w) return s;
+  return right ? std::string(w - s.size(), ' ') + s : s + std::string(w - s.size(), ' ');
+}
+
+}  // namespace
+
+std::string format_status_table(const Sweep& s, const std::vector<RunStatus>& st,
+                                const std::vector<std::string>& extra) {
+  std::size_t wname = 3;
+  for (const Run& r : s.runs) wname = std::max(wname, r.name.size());
+  std::vector<std::string> states(st.size());
+  std::size_t wstate = 5;
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    states[i] = i < extra.size() && !extra[i].empty() ? extra[i] : st[i].state;
+    wstate = std::max(wstate, states[i].size());
+  }
+  std::ostringstream os;
+  os << pad("run", wname) << "  " << pad("state", wstate) << "  " << pad("step", 21, true) << "  "
+     << pad("steps/s", 8, true) << "  " << pad("last eval", 10, true) << "  " << pad("ETA", 8, true) << "\n";
+  for (std::size_t i = 0; i < st.size(); ++i) {
+    const RunStatus& r = st[i];
+    const bool live = r.state == "running";
+    const std::string step = with_commas(r.step) + "/" + with_commas(r.total_steps);
+    const std::string sps = live && r.steps_per_s > 0 ? format_fixed(r.steps_per_s, 1) : "-";
+    const std::string eval = r.last_eval_step >= 0 ? format_fixed(r.last_eval_return, 1) : "-";
+    std::string eta = "-";
+    if (live && r.steps_per_s > 0) {
+      eta = format_duration(static_cast<double>(r.total_steps - r.step) / r.steps_per_s);
+    }
+    os << pad(s.runs[i].name, wname) << "  " << pad(states[i], wstate) << "  " << pad(step, 21, true) << "  "
+       << pad(sps, 8, true) << "  " << pad(eval, 10, true) << "  " << pad(eta, 8, true) << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace caerl::sweep
