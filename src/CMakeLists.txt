@@ -31,6 +31,10 @@ add_library(caerl_core STATIC
   sweep/status.cpp
   sweep/local.cpp
   sweep/slurm.cpp
+  report/paper.cpp
+  report/collect.cpp
+  report/model.cpp
+  report/render.cpp
   report/report.cpp
   # the kernel layer: torch-free, raw pointers (nets/kernels/)
   nets/kernels/attention.cpp

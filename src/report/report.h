@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "report/paper.h"
+
 namespace caerl::report {
 
 struct ReportOptions {
@@ -72,10 +74,6 @@ struct RunRecord {
 // read cannot be placed in a table: it goes to `lost` as "DIR: cause" (when given).
 std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction,
                                     std::vector<std::string>* lost = nullptr);
-
-// the paper's Table 2 cell ("-157.70 \pm 11.77" as mean, std) for an algorithm on an env under
-// an observation class ("position" or "full"); false when the paper has none
-bool paper_table2(const std::string& algo, const std::string& env, const std::string& obs, double& mean, double& std);
 
 // writes everything; returns the list of files written
 std::vector<std::string> write_report(const ReportOptions& o);
