@@ -25,6 +25,8 @@ add_library(caerl_core STATIC
   config/yaml_writer.cpp
   buffer/replay_buffer.cpp
   train/checkpoint.cpp
+  train/run_dir.cpp
+  train/evaluator.cpp
   train/trainer.cpp
   train/run_lock.cpp
   sweep/sweep.cpp

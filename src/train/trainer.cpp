@@ -32,6 +32,8 @@
 #include "envs/agent_env.h"
 #include "envs/registry.h"
 #include "train/checkpoint.h"
+#include "train/evaluator.h"
+#include "train/run_dir.h"
 #include "train/run_lock.h"
 
 namespace caerl::train {
@@ -51,105 +53,8 @@ double process_cpu_seconds() {
   return sec(u.ru_utime) + sec(u.ru_stime);
 }
 
-// what differs between the config a checkpoint was written with and `cfg` in a setting
-// config_hash counts: "" when nothing does, else the first difference, or the two hashes when the
-// checkpoint's config cannot tell (checkpoints before session 5 carry only its hash)
-std::string checkpoint_difference(const Checkpoint& c, const config::RunConfig& cfg) {
-  if (c.config_hash == config::config_hash(cfg)) return "";
-  const auto it = c.sections.find("config");
-  if (it != c.sections.end()) {
-    try {
-      // a checkpoint hashed when more settings counted (before session 9 train.checkpoint_every
-      // and train.log_every did) fits a config that differs from its own only in those
-      return config::first_difference(config::parse_saved_run_config_string(it->second, "<checkpoint>"), cfg,
-                                      "checkpoint", "now");
-    } catch (const Error&) {
-      // an older build's config, no longer readable: the hashes below
-    }
-  }
-  return "hash " + std::to_string(c.config_hash) + ", now " + std::to_string(config::config_hash(cfg));
-}
-
-std::unique_ptr<envs::AgentEnv> make_agent_env(const config::RunConfig& cfg, std::uint64_t seed) {
-  envs::EnvOptions eo;
-  eo.asset_dir = cfg.env.assets;
-  auto env = envs::make_env(cfg.env.id, eo);
-  auto model = envs::ObsModel::parse(cfg.env.obs, env->spec());
-  return std::make_unique<envs::AgentEnv>(std::move(env), std::move(model), seed);
-}
-
 void uniform_action(Rng& rng, std::vector<float>& a) {
   for (float& v : a) v = static_cast<float>(rng.uniform(-1.0, 1.0));
-}
-
-// deterministic evaluation; the env is re-seeded each time, so every evaluation of a run starts
-// from the same initial states (as in the reference TD3's eval_policy)
-// trajectory (optional): one CSV row per step, episode,t,obs_*,action_*,reward (the observation
-// the action was taken on, the reward it earned)
-EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episodes, std::uint64_t seed,
-                          buffer::EpisodeStart mode, std::FILE* trajectory = nullptr) {
-  const int N = algo.history();
-  const auto ctx = algos::ActContext::kEval;
-  env.seed(derive_seed(seed, "eval"));
-  Rng prefix_rng(derive_seed(seed, "eval-prefix"));
-  buffer::HistoryWindow hist(N, env.obs_dim(), env.act_dim());
-  std::vector<float> a(static_cast<std::size_t>(env.act_dim())), prev(a.size());
-  std::vector<double> returns, lengths;
-  if (trajectory != nullptr) {
-    std::fprintf(trajectory, "episode,t");
-    for (int i = 0; i < env.obs_dim(); ++i) std::fprintf(trajectory, ",obs_%d", i);
-    for (int i = 0; i < env.act_dim(); ++i) std::fprintf(trajectory, ",action_%d", i);
-    std::fprintf(trajectory, ",reward\n");
-  }
-  for (int k = 0; k < episodes; ++k) {
-    hist.reset(env.reset().data());
-    algo.begin_episode(ctx);
-    std::fill(prev.begin(), prev.end(), 0.0f);
-    float prev_reward = 0.0f;
-    double ret = 0.0;
-    int len = 0;
-    for (;;) {
-      const algos::ActInput in{hist.obs(), hist.past_act(), hist.mask(), prev.data(), prev_reward};
-      if (mode == buffer::EpisodeStart::kRandomPrefix && len < N) {
-        uniform_action(prefix_rng, a);
-        algo.observe(in, a.data(), ctx);
-      } else {
-        algo.act(in, a.data(), ctx);
-      }
-      std::vector<double> ad(a.begin(), a.end());
-      const auto r = env.step(ad);
-      if (trajectory != nullptr) {
-        std::fprintf(trajectory, "%d,%d", k, len);
-        const float* o = hist.obs() + static_cast<std::ptrdiff_t>(N) * env.obs_dim();  // o_t
-        for (int i = 0; i < env.obs_dim(); ++i) std::fprintf(trajectory, ",%.9g", static_cast<double>(o[i]));
-        for (float v : a) std::fprintf(trajectory, ",%.9g", static_cast<double>(v));
-        std::fprintf(trajectory, ",%.17g\n", r.reward);
-      }
-      // a NaN return would reach metrics.csv as an empty cell, which no report can score
-      CAERL_CHECK(std::isfinite(r.reward), env.env().id(), ": evaluation episode ", k + 1, ", step ", len + 1,
-                  ": the environment returned a non-finite reward (", r.reward,
-                  "): the simulation diverged under the policy");
-      hist.push(a.data(), env.observation().data());
-      prev = a;
-      prev_reward = static_cast<float>(r.reward);
-      ret += r.reward;
-      ++len;
-      if (r.terminated || r.truncated) break;
-    }
-    returns.push_back(ret);
-    lengths.push_back(len);
-  }
-  EvalResult e;
-  e.episodes = episodes;
-  for (std::size_t i = 0; i < returns.size(); ++i) {
-    e.return_mean += returns[i];
-    e.length_mean += lengths[i];
-  }
-  e.return_mean /= episodes;
-  e.length_mean /= episodes;
-  for (double r : returns) e.return_std += (r - e.return_mean) * (r - e.return_mean);
-  e.return_std = std::sqrt(e.return_std / episodes);  // population std over episodes
-  return e;
 }
 
 std::shared_ptr<spdlog::logger> make_logger(const std::string& run_dir, bool quiet) {
@@ -161,63 +66,6 @@ std::shared_ptr<spdlog::logger> make_logger(const std::string& run_dir, bool qui
   log->flush_on(spdlog::level::info);
   return log;
 }
-
-// a CSV file that can be truncated back to a checkpoint's byte offset on resume
-class CsvFile {
- public:
-  CsvFile(const std::string& path, const std::string& header, bool resume, std::int64_t offset) : path_(path) {
-    if (resume) {
-      // the checkpoint says how much of the file it covers: a file missing or shorter than that
-      // was truncated or replaced since (resize_file would pad it with NUL bytes, a fresh one
-      // would drop every earlier row): refuse rather than lose or invent rows
-      std::error_code ec;
-      const std::uintmax_t size = fs::file_size(path, ec);
-      CAERL_CHECK(!ec, path, ": ", ec == std::errc::no_such_file_or_directory ? "missing" : ec.message(),
-                  ", but the checkpoint covers ", offset,
-                  " bytes of it; restore the file or start the run afresh (remove the run directory)");
-      CAERL_CHECK(size >= static_cast<std::uintmax_t>(offset), path, ": ", size, " bytes, but the checkpoint covers ",
-                  offset,
-                  "; the file was truncated or replaced after the checkpoint; restore it or start the run "
-                  "afresh (remove the run directory)");
-      fs::resize_file(path, static_cast<std::uintmax_t>(offset));
-      f_ = std::fopen(path.c_str(), "a");
-    } else {
-      f_ = std::fopen(path.c_str(), "w");
-      CAERL_CHECK(f_, path, ": cannot open for writing");
-      std::fprintf(f_, "%s\n", header.c_str());
-    }
-    CAERL_CHECK(f_, path, ": cannot open for writing");
-    std::fflush(f_);
-  }
-  ~CsvFile() {
-    if (f_) std::fclose(f_);
-  }
-  std::FILE* get() { return f_; }
-  // the offset a checkpoint records: flushed and synced first, so that a checkpoint (itself
-  // fsynced) never covers bytes a host crash could still lose
-  std::int64_t flush_offset() {
-    std::fflush(f_);
-    ::fsync(::fileno(f_));
-    return static_cast<std::int64_t>(std::ftell(f_));
-  }
-
- private:
-  std::string path_;
-  std::FILE* f_ = nullptr;
-};
-
-void write_double(std::FILE* f, double v) {
-  if (std::isnan(v)) {
-    std::fputs(",", f);
-  } else {
-    std::fprintf(f, ",%.10g", v);
-  }
-}
-
-constexpr const char* kMetricsHeader =
-    "step,eval/return_mean,eval/return_std,eval/length_mean,train/episodes,"
-    "train/episode_return_mean,train/critic_loss,train/actor_loss,train/q_mean,train/updates";
-constexpr const char* kEpisodesHeader = "step,episode,return,length,terminated";
 
 class Run {
  public:
@@ -540,23 +388,13 @@ class Run {
   }
 
   void write_status(const std::string& state) {
-    std::ostringstream s;
-    s << "state: " << state << "\nstep: " << t_ << "\ntotal_steps: " << cfg_.train.total_steps
-      << "\nsteps_per_s: " << sps_ << "\nlast_eval_return: " << last_eval_ << "\nlast_eval_step: " << last_eval_step_
-      << "\n";
-    write_file_atomically(dir_ + "/status.yaml", s.str());  // the sweep's status table reads it live
+    train::write_status(dir_, {state, t_, cfg_.train.total_steps, sps_, last_eval_, last_eval_step_});
   }
 
   void write_timing(double wall, double cpu, std::int64_t steps) {
-    std::ostringstream s;
-    s << "# wall-clock breakdown of the last session (not deterministic; metrics.csv is); cpu_s: the\n"
-      << "# process's CPU seconds in it (all threads), which time spent waiting for a shared core leaves out\n"
-      << "steps: " << steps << "\nwall_s: " << wall
-      << "\nsteps_per_s: " << static_cast<double>(steps) / std::max(wall, 1e-9) << "\ncpu_s: " << cpu
-      << "\nenv_s: " << time_env_ << "\nact_s: " << time_act_ << "\nsample_s: " << time_sample_
-      << "\nupdate_s: " << time_update_ << "\neval_s: " << time_eval_ << "\ncheckpoint_s: " << time_ckpt_ << "\n";
     try {
-      write_file_atomically(dir_ + "/timing.yaml", s.str());
+      train::write_timing(dir_,
+                          {steps, wall, cpu, time_env_, time_act_, time_sample_, time_update_, time_eval_, time_ckpt_});
     } catch (const std::exception& e) {  // a record of the session, not a result: the run stands
       log_->warn("could not write timing.yaml: {}", e.what());
     }
@@ -673,79 +511,9 @@ class Run {
 
 }  // namespace
 
-std::string default_run_dir(const config::RunConfig& cfg, const std::string& root) {
-  return (fs::path(root) / cfg.experiment / (cfg.env.id + "__" + cfg.algo.name + "__s" + std::to_string(cfg.seed)))
-      .string();
-}
-
-std::string run_config_path(const std::string& run_dir) {
-  CAERL_CHECK(fs::exists(run_dir), run_dir, ": does not exist");
-  const std::string path = (fs::path(run_dir) / "config.yaml").string();
-  CAERL_CHECK(fs::exists(path), run_dir, ": not a run directory (no config.yaml)",
-              fs::exists(fs::path(run_dir) / "metrics.csv")
-                  ? "; a run whose start never completed (e.g. on a full disk) leaves one like it: start it "
-                    "again with the command that started it (caerl train CONFIG.yaml --out " +
-                        run_dir + ")"
-                  : "");
-  return path;
-}
-
-std::string latest_checkpoint_path(const std::string& run_dir) {
-  return (fs::path(run_dir) / "checkpoints" / "latest.ckpt").string();
-}
-
 TrainResult train(const config::RunConfig& cfg, const TrainOptions& opts) {
   Run run(cfg, opts);
   return run.run();
-}
-
-EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::string& checkpoint,
-                        const std::string& trajectory, AttentionRecord* attention) {
-  const std::string cfg_path = run_config_path(run_dir);
-  const config::RunConfig cfg = config::load_saved_run_config(cfg_path, {});
-  const std::string ckpt_path = checkpoint.empty() ? latest_checkpoint_path(run_dir) : checkpoint;
-  std::error_code ec;
-  CAERL_CHECK(!checkpoint.empty() || fs::exists(ckpt_path, ec), run_dir,
-              ": the run has no checkpoint yet (it writes checkpoints/latest.ckpt every train.checkpoint_every = ",
-              cfg.train.checkpoint_every, " steps and when it stops); train it further (caerl train --resume ", run_dir,
-              ") or give --checkpoint FILE");
-  const Checkpoint c = read_checkpoint(ckpt_path);
-  const std::string diff = checkpoint_difference(c, cfg);
-  CAERL_CHECK(diff.empty(), "checkpoint ", ckpt_path, " was written by a different config than ", cfg_path, " (", diff,
-              ")");
-  CAERL_CHECK(c.sections.count("algo"), "checkpoint ", ckpt_path, ": no algorithm state");
-  auto env = make_agent_env(cfg, static_cast<std::uint64_t>(cfg.seed));
-  auto algo = algos::make_algorithm(cfg, {env->obs_dim(), env->act_dim()});
-  std::istringstream is(c.sections.at("algo"));
-  algo->load(is);
-  if (attention != nullptr) {
-    algo->record_attention(&attention->weights);
-    attention->layout = algo->attention_layout();
-    attention->algo = cfg.algo.name;
-  }
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> traj(nullptr, std::fclose);
-  if (!trajectory.empty()) {
-    // a new file, or one outside the run directory: never the run's own results or checkpoints
-    CAERL_CHECK(!fs::equivalent(trajectory, ckpt_path, ec), trajectory,
-                ": is the checkpoint being evaluated; give --trajectory a new file");
-    if (fs::exists(trajectory, ec)) {
-      const fs::path t = fs::weakly_canonical(trajectory, ec), d = fs::weakly_canonical(run_dir, ec);
-      const auto rel = t.lexically_relative(d);
-      CAERL_CHECK(rel.empty() || *rel.begin() == "..", trajectory, ": an existing file of the run directory ", run_dir,
-                  " (--trajectory would overwrite it); give a new file, or one outside the run directory");
-    }
-    traj.reset(std::fopen(trajectory.c_str(), "w"));
-    CAERL_CHECK(traj != nullptr, trajectory, ": cannot write the trajectory file (", std::strerror(errno), ")");
-  }
-  EvalResult e = run_evaluation(*algo, *env, episodes > 0 ? episodes : static_cast<int>(cfg.eval.episodes),
-                                static_cast<std::uint64_t>(cfg.seed),
-                                buffer::parse_episode_start(cfg.buffer.episode_start), traj.get());
-  if (traj != nullptr) {
-    const bool failed = std::ferror(traj.get()) != 0;
-    CAERL_CHECK(std::fclose(traj.release()) == 0 && !failed, trajectory, ": write failed (disk full?)");
-  }
-  e.checkpoint_step = c.step;
-  return e;
 }
 
 }  // namespace caerl::train
