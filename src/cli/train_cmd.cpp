@@ -115,7 +115,7 @@ void run_train(const TrainArgs& a) {
                   "them: choose another --out");
       // ... and never over a finished run whose checkpoints were removed, or one whose
       // status.yaml cannot be read
-      const sweep::RunStatus st = sweep::read_status(opts.run_dir, cfg.train.total_steps, true);
+      const train::RunStatus st = train::read_status(opts.run_dir, cfg.train.total_steps, true);
       CAERL_CHECK(st.problem.empty(), st.problem,
                   "; refusing to train over this run directory: "
                   "fix or remove status.yaml, or choose another --out");

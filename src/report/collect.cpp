@@ -17,7 +17,7 @@
 #include "core/strings.h"
 #include "report/format.h"
 #include "report/report.h"
-#include "sweep/runner.h"
+#include "train/run_dir.h"
 
 namespace caerl::report {
 
@@ -228,7 +228,7 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
       if (lost != nullptr) lost->push_back(d + ": " + e.what());
       continue;
     }
-    const sweep::RunStatus st = sweep::read_status(d, r.total_steps);
+    const train::RunStatus st = train::read_status(d, r.total_steps);
     r.state = st.state;
     // a run not known to be finished may be mid-row: running (appending), stopped (killed),
     // failed (e.g. a full disk), pending (killed before its first status.yaml), interrupted

@@ -1,5 +1,6 @@
 // The report: the runs' model (report/model.h), its renderers (report/render.h), the cost rows
-// (the one part that builds networks, to count their parameters) and the plotter call.
+// (parameter counts from each run's meta.yaml; networks are built only for runs without one)
+// and the plotter call.
 #include "report/report.h"
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include "report/format.h"
 #include "report/model.h"
 #include "report/render.h"
+#include "train/run_dir.h"
 
 namespace caerl::report {
 
@@ -35,12 +37,17 @@ std::vector<CostRow> cost_rows(const Model& m) {
         const Cell* c = m.cell(obs, e, g);
         if (c == nullptr) continue;
         const RunRecord& first = c->done.empty() ? *c->partial.front() : *c->done.front();
-        const config::RunConfig cfg = config::load_saved_run_config(first.config_path);
-        const auto& spec = envs::env_spec(cfg.env.id);
-        const auto model = envs::ObsModel::parse(cfg.env.obs, spec);
-        const auto algo = algos::make_algorithm(cfg, {model.dim(), spec.act_dim});
-        const auto p = algo->params();
-        CostRow row{e, obs, g, static_cast<long long>(p.paper_rule), static_cast<long long>(p.total)};
+        // the counts the trainer wrote (meta.yaml); runs from before it: the networks built here
+        train::MetaFile meta;
+        if (!train::read_meta(first.dir, meta)) {
+          const config::RunConfig cfg = config::load_saved_run_config(first.config_path);
+          const auto& spec = envs::env_spec(cfg.env.id);
+          const auto model = envs::ObsModel::parse(cfg.env.obs, spec);
+          const auto p = algos::make_algorithm(cfg, {model.dim(), spec.act_dim})->params();
+          meta = {p.paper_rule, p.total};
+        }
+        CostRow row{e, obs, g, static_cast<long long>(meta.params_paper_rule),
+                    static_cast<long long>(meta.params_total)};
         // pooled over the finished runs that have the figures: total steps over total seconds (a
         // mean of rates would weigh a short session like a long one); 0 when none has them
         double steps = 0.0, wall = 0.0, cpu_steps = 0.0, cpu_s = 0.0;

@@ -9,29 +9,13 @@
 #include <vector>
 
 #include "sweep/sweep.h"
+#include "train/run_dir.h"
 
 namespace caerl::sweep {
 
-// where one run stands, from <run>/status.yaml (written by the trainer) and its lock
-struct RunStatus {
-  // pending (nothing yet), running (a process holds the run's lock), done (finished at the
-  // configured steps), interrupted (stopped with a checkpoint), failed (the trainer reported an
-  // error), stopped (status says running but no process holds the lock: killed), partial
-  // (finished at fewer steps than now configured: resumes), unreadable (status.yaml holds a value
-  // the trainer never writes: `problem` says where)
-  std::string state = "pending";
-  std::int64_t step = 0;
-  std::int64_t total_steps = 0;
-  double steps_per_s = 0.0;
-  double last_eval_return = 0.0;
-  std::int64_t last_eval_step = -1;  // -1: no evaluation yet
-  std::string problem;               // "RUN/status.yaml:LINE: key: expected ..., got '...'" when unreadable
-  // the trainer wrote "finished" (done or partial)
-  bool finished() const { return state == "done" || state == "partial"; }
-};
-// lock_is_ours: the caller holds the run directory's lock (train::RunDirLock), so the lock says
-// nothing of another process
-RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps, bool lock_is_ours = false);
+// where one run stands: train/run_dir.h, which owns the files (re-exported for the sweep's code)
+using train::read_status;
+using train::RunStatus;
 // "" when run_dir holds no run yet or a run of cfg (train.total_steps aside); else why not,
 // naming run_dir/config.yaml and the first differing setting; `who` names where cfg comes from
 // ("sweep": "... than the sweep's (run: 'tau: 0.005', sweep: 'tau: 0.01')")

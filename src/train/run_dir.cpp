@@ -8,6 +8,9 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/read_file.h"
+#include "core/strings.h"
+#include "train/run_lock.h"
 
 namespace caerl::train {
 
@@ -88,6 +91,115 @@ void write_status(const std::string& run_dir, const StatusFile& f) {
     << "\nsteps_per_s: " << f.steps_per_s << "\nlast_eval_return: " << f.last_eval_return
     << "\nlast_eval_step: " << f.last_eval_step << "\n";
   write_file_atomically(run_dir + "/status.yaml", s.str());  // the sweep's status table reads it live
+}
+
+RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps, bool lock_is_ours) {
+  RunStatus s;
+  s.total_steps = configured_total_steps;
+  const std::string path = run_dir + "/status.yaml";
+  std::string trainer_state;
+  const auto bad = [&](int line, const std::string& key, const std::string& what, const std::string& value) {
+    if (s.problem.empty()) {
+      s.problem =
+          path + ":" + std::to_string(line) + ": " + key + ": expected " + what + ", got '" + printable(value) + "'";
+    }
+  };
+  // no status.yaml: the run has not started. One that is there is the trainer's (written
+  // atomically): anything else in it (empty, binary, a bare scalar) makes the run unreadable
+  std::optional<std::string> text;
+  try {
+    text = read_file_if_exists(path, "", 1 << 20);
+  } catch (const Error& e) {
+    s.problem = e.what();
+  }
+  if (text) {
+    std::istringstream f(*text);
+    std::string line;
+    int n = 1;
+    if (text->find('\0') != std::string::npos) s.problem = path + ": holds NUL bytes: not a status file";
+    for (; s.problem.empty() && std::getline(f, line); ++n) {
+      const auto colon = line.find(':');
+      if (colon == std::string::npos) {
+        if (!trim(line).empty() && trim(line)[0] != '#') {
+          s.problem = path + ":" + std::to_string(n) + ": expected 'key: value', got '" + printable(line) + "'";
+        }
+        continue;
+      }
+      const std::string key = trim(line.substr(0, colon));
+      const std::string value = trim(line.substr(colon + 1));
+      std::int64_t i = 0;
+      double x = 0.0;
+      if (key == "state") {
+        trainer_state = value;
+        if (value != "running" && value != "finished" && value != "interrupted" && value != "failed") {
+          bad(n, key, "running, finished, interrupted or failed", value);
+        }
+      } else if (key == "step" || key == "last_eval_step") {
+        if (!parse_int(value, i) || i < (key == "step" ? 0 : -1)) {
+          bad(n, key, "a step count", value);
+        } else {
+          (key == "step" ? s.step : s.last_eval_step) = i;
+        }
+      } else if (key == "steps_per_s" || key == "last_eval_return") {
+        // the trainer writes nan for a return it does not have yet: any number is fine
+        if (!parse_double(value, x)) {
+          bad(n, key, "a number", value);
+        } else {
+          (key == "steps_per_s" ? s.steps_per_s : s.last_eval_return) = x;
+        }
+      }
+    }
+    if (s.problem.empty() && trainer_state.empty()) {
+      s.problem = path + (text->empty() ? ": empty file" : ":1: state: missing") +
+                  " (expected state: running, finished, interrupted or failed)";
+    }
+  }
+  if (!lock_is_ours && train::run_dir_locked(run_dir)) {
+    s.state = "running";
+  } else if (!s.problem.empty()) {
+    s.state = "unreadable";
+  } else if (trainer_state.empty()) {
+    s.state = "pending";
+  } else if (trainer_state == "finished") {
+    s.state = s.step >= configured_total_steps ? "done" : "partial";
+  } else if (trainer_state == "running") {
+    s.state = "stopped";  // no process holds the lock: it was killed
+  } else {
+    s.state = trainer_state;  // interrupted, failed
+  }
+  return s;
+}
+
+void write_meta(const std::string& run_dir, const MetaFile& m) {
+  std::ostringstream s;
+  s << "# what the run's networks are (caerl train writes it when the run starts or resumes)\n"
+    << "params_paper_rule: " << m.params_paper_rule << "\nparams_total: " << m.params_total << "\n";
+  write_file_atomically(run_dir + "/meta.yaml", s.str());
+}
+
+bool read_meta(const std::string& run_dir, MetaFile& m) {
+  const std::string path = run_dir + "/meta.yaml";
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return false;
+  std::istringstream in(read_file(path, "meta file", 1 << 16));
+  std::string line;
+  bool rule = false, total = false;
+  for (int lineno = 1; std::getline(in, line); ++lineno) {
+    const std::string l = trim(line);
+    if (l.empty() || l[0] == '#') continue;
+    const auto colon = l.find(':');
+    const std::string key = trim(l.substr(0, colon)),
+                      value = colon == std::string::npos ? "" : trim(l.substr(colon + 1));
+    const bool digits =
+        !value.empty() && value.size() < 19 && value.find_first_not_of("0123456789") == std::string::npos;
+    CAERL_CHECK(colon != std::string::npos && (key == "params_paper_rule" || key == "params_total") && digits, path,
+                ":", lineno, ": expected 'params_paper_rule: N' or 'params_total: N', got '", printable(l, 80), "'");
+    const std::int64_t v = std::stoll(value);
+    (key == "params_total" ? total : rule) = true;
+    (key == "params_total" ? m.params_total : m.params_paper_rule) = v;
+  }
+  CAERL_CHECK(rule && total, path, ": expected both params_paper_rule and params_total");
+  return true;
 }
 
 void write_timing(const std::string& run_dir, const TimingFile& t) {

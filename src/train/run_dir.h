@@ -50,6 +50,38 @@ struct StatusFile {
 };
 void write_status(const std::string& run_dir, const StatusFile& s);
 
+// where one run stands, from <run>/status.yaml (written by the trainer) and its lock
+struct RunStatus {
+  // pending (nothing yet), running (a process holds the run's lock), done (finished at the
+  // configured steps), interrupted (stopped with a checkpoint), failed (the trainer reported an
+  // error), stopped (status says running but no process holds the lock: killed), partial
+  // (finished at fewer steps than now configured: resumes), unreadable (status.yaml holds a value
+  // the trainer never writes: `problem` says where)
+  std::string state = "pending";
+  std::int64_t step = 0;
+  std::int64_t total_steps = 0;
+  double steps_per_s = 0.0;
+  double last_eval_return = 0.0;
+  std::int64_t last_eval_step = -1;  // -1: no evaluation yet
+  std::string problem;               // "RUN/status.yaml:LINE: key: expected ..., got '...'" when unreadable
+  // the trainer wrote "finished" (done or partial)
+  bool finished() const { return state == "done" || state == "partial"; }
+};
+// lock_is_ours: the caller holds the run directory's lock (train::RunDirLock), so the lock says
+// nothing of another process
+RunStatus read_status(const std::string& run_dir, std::int64_t configured_total_steps, bool lock_is_ours = false);
+
+// meta.yaml: what the run's networks are, written when a run starts or resumes, so that readers
+// (the report's cost table) need not build them: the parameter counts of algos::ParamCount
+struct MetaFile {
+  std::int64_t params_paper_rule = 0;  // actor + one critic (+ their encoders): the paper's Table 3 rule
+  std::int64_t params_total = 0;       // actor + both critics (targets not counted)
+};
+void write_meta(const std::string& run_dir, const MetaFile& m);
+// false when run_dir has no meta.yaml (runs written before it existed); throws on a malformed one,
+// naming the file and line
+bool read_meta(const std::string& run_dir, MetaFile& m);
+
 // timing.yaml: the wall-clock breakdown of one training session (written atomically)
 struct TimingFile {
   std::int64_t steps = 0;

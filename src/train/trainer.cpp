@@ -127,8 +127,9 @@ class Run {
     metrics_ = std::make_unique<CsvFile>(dir_ + "/metrics.csv", kMetricsHeader, resuming, metrics_off);
     episodes_ = std::make_unique<CsvFile>(dir_ + "/episodes.csv", kEpisodesHeader, resuming, episodes_off);
     write_file_atomically(dir_ + "/config.yaml", config::to_yaml(cfg_, true));
-
     const auto p = algo_->params();
+    write_meta(dir_, {p.paper_rule, p.total});
+
     log_->info(
         "run {}: {} on {} (obs '{}', {} -> {} dims), seed {}, {} steps, history N = {}, "
         "{} parameters (actor + twin critic)",

@@ -411,3 +411,21 @@ TEST_CASE("report: steps/s pools the runs' sessions (steps over seconds) and sho
   CHECK_THAT(read_file(o.out_dir + "/results.md"), Catch::Contains("| 91.7 (50.0–100.0) | 3.03 | 2.78 |"));
   CHECK_THAT(read_file(o.out_dir + "/cost.csv"), Catch::Contains(",91.667,50.000,100.000,3.03,2.78,,\n"));
 }
+
+TEST_CASE("report: the cost table takes parameter counts from meta.yaml, and builds networks without one",
+          "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  const std::string with = make_run(root, "with_meta", good_rows());
+  make_run(root, "without_meta", good_rows(), "finished", 300, 0, {"algo.name=fw_td3"});
+  std::ofstream(with + "/meta.yaml") << "# test\nparams_paper_rule: 123\nparams_total: 456\n";
+  report::write_report(options_for(dir, root));
+  const std::string cost = read_file(dir.path() + "/report/cost.csv");
+  CHECK(cost.find("Pendulum-v1,position,td3,123,456,") != std::string::npos);
+  // fw_td3 has no meta.yaml: its counts come from its networks (nonzero, not the td3 file's)
+  const auto at = cost.find("Pendulum-v1,position,fw_td3,");
+  REQUIRE(at != std::string::npos);
+  const std::string row = cost.substr(at, cost.find('\n', at) - at);
+  CHECK(row.find(",0,0,") == std::string::npos);
+  CHECK(row.find(",123,456,") == std::string::npos);
+}

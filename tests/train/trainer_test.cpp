@@ -304,3 +304,24 @@ TEST_CASE("a run that can never be scored or trained says so in its log", "[unit
   train::train(fine, quiet("test_runs/not_degenerate"));
   CHECK_THAT(slurp("test_runs/not_degenerate/log.txt"), !Catch::Contains("warning:"));
 }
+
+TEST_CASE("a run writes meta.yaml with its networks' parameter counts; a malformed one is named", "[unit][train]") {
+  const auto cfg = toy_config("ToyBandit-v0", 300);
+  train::train(cfg, quiet("test_runs/metarun"));
+  train::MetaFile m;
+  REQUIRE(train::read_meta("test_runs/metarun", m));
+  const auto expect = [&] {
+    auto env = train::make_agent_env(cfg, 0);
+    return algos::make_algorithm(cfg, {env->obs_dim(), env->act_dim()})->params();
+  }();
+  CHECK(m.params_paper_rule == expect.paper_rule);
+  CHECK(m.params_total == expect.total);
+  CHECK(m.params_total > 0);
+  train::MetaFile none;
+  CHECK_FALSE(train::read_meta("test_runs/nonexistent", none));
+  std::ofstream("test_runs/metarun/meta.yaml") << "params_paper_rule: 12\nparams_total: many\n";
+  CHECK_THROWS_WITH(train::read_meta("test_runs/metarun", none),
+                    Catch::Contains("test_runs/metarun/meta.yaml:2: expected 'params_paper_rule: N'"));
+  std::ofstream("test_runs/metarun/meta.yaml") << "params_total: 7\n";
+  CHECK_THROWS_WITH(train::read_meta("test_runs/metarun", none), Catch::Contains("expected both"));
+}
