@@ -1,6 +1,6 @@
 state: running
-step: 44000
+step: 654000
 total_steps: 1000000
-steps_per_s: 224.247
-last_eval_return: 211.179
-last_eval_step: 40000
+steps_per_s: 89.4354
+last_eval_return: 3544.47
+last_eval_step: 650000

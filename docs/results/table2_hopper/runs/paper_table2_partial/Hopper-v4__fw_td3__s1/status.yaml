@@ -1,6 +1,6 @@
 state: running
-step: 38000
+step: 648000
 total_steps: 1000000
-steps_per_s: 258.974
-last_eval_return: 76.3359
-last_eval_step: 35000
+steps_per_s: 101.172
+last_eval_return: 645.335
+last_eval_step: 645000
