@@ -73,11 +73,11 @@ class Algorithm {
   // advance their acting state as if they had acted; the default does nothing
   virtual void observe(const ActInput& /*in*/, const float* /*action_taken*/, ActContext /*ctx*/ = ActContext::kTrain) {
   }
-  virtual UpdateStats update(const buffer::Batch& batch) = 0;
-  // > 0: the algorithm trains on subsequences of this length (update_sequences) instead of
-  // windows (update)
+  // one update on a batch of the kind sequence_length() asks for (an algorithm given the other
+  // kind throws, naming what it trains on)
+  virtual UpdateStats update(const buffer::TrainingBatch& batch) = 0;
+  // > 0: the algorithm trains on subsequences of this length instead of windows of history() + 1
   virtual int sequence_length() const { return 0; }
-  virtual UpdateStats update_sequences(const buffer::SequenceBatch& batch);
   virtual std::int64_t updates() const = 0;
   // networks, targets, optimiser states, RNG state, counters
   virtual void save(std::ostream& os) const = 0;

@@ -48,10 +48,6 @@ std::vector<std::string> registered_algorithms() {
   return ids;
 }
 
-UpdateStats Algorithm::update_sequences(const buffer::SequenceBatch& /*batch*/) {
-  throw Error(name() + ": trains on windows, not subsequences");
-}
-
 void Algorithm::record_attention(std::vector<float>* /*sink*/) {
   std::vector<std::string> with;
   for (const auto& id : algo_ids()) {

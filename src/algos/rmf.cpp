@@ -1,6 +1,6 @@
 // rmf: the recurrent model-free TD3 of Ni, Eysenbach, Salakhutdinov 2022 (pomdp-baselines,
 // "separate" actor and critic RNNs; ../shared/reference/BASELINES.md section 3,
-// docs/algorithms/rmf.md), trained on subsequences (Algorithm::update_sequences).
+// docs/algorithms/rmf.md), trained on subsequences (Algorithm::sequence_length()).
 //
 // The update is the TD3 update of algos/td3_core.cpp applied at every position k of a sampled
 // subsequence, with the history summarised by the RNN hidden state h_k instead of a window.
@@ -103,11 +103,9 @@ class RmfAgent final : public Algorithm {
     actor_->advance(obs, prev_act, prev_reward, state(ctx));
   }
 
-  UpdateStats update(const buffer::Batch& /*batch*/) override {
-    throw Error("rmf trains on subsequences (update_sequences with algo.rmf.seq_len steps), not on windows");
-  }
-
-  UpdateStats update_sequences(const buffer::SequenceBatch& b) override {
+  UpdateStats update(const buffer::TrainingBatch& batch) override {
+    CAERL_CHECK(batch.sequences != nullptr, "rmf trains on subsequences (of algo.rmf.seq_len steps), not on windows");
+    const buffer::SequenceBatch& b = *batch.sequences;
     const std::int64_t B = b.batch, L = b.length, D = b.obs_dim, A = b.act_dim;
     CAERL_CHECK(D == spec_.obs_dim && A == spec_.act_dim && L > 0 && B > 0,
                 "rmf: sequence batch shape does not match the algorithm (obs ", D, ", act ", A, ")");

@@ -208,7 +208,9 @@ class Td3Agent final : public Algorithm {
     enc->record_attention(sink != nullptr ? &attention_weights_ : nullptr);
   }
 
-  UpdateStats update(const buffer::Batch& b) override {
+  UpdateStats update(const buffer::TrainingBatch& batch) override {
+    CAERL_CHECK(batch.windows != nullptr, name_, ": trains on windows, not subsequences");
+    const buffer::Batch& b = *batch.windows;
     const std::int64_t B = b.batch, W = b.window, D = b.obs_dim, A = b.act_dim;
     CAERL_CHECK(W == history_ + 1 && D == spec_.obs_dim && A == spec_.act_dim, name_,
                 ": batch shape does not match the algorithm (window ", W, ", obs ", D, ", act ", A, ")");
@@ -299,13 +301,7 @@ class Td3Agent final : public Algorithm {
         // actor loss, eq. (4): the past actions stay, the current one comes from the policy
         const auto past = act.slice(1, 0, W - 1);
         const auto act_pi = actor_->policy_window(obs, past, mask, torch::Tensor());  // [B, W, A]
-        torch::Tensor q;
-        if (o_.actor_loss_min_q) {
-          const auto [p1, p2] = critic_->forward(obs, act_pi, mask);
-          q = at::min(p1, p2);
-        } else {
-          q = critic_->q1(obs, act_pi, mask);
-        }
+        const torch::Tensor q = critic_->q1(obs, act_pi, mask);
         actor_loss = -q.mean();
         actor_opt_->zero_grad();
         // gradients for the actor's parameters only: the critic's would be discarded (its next

@@ -30,7 +30,7 @@ struct Td3Options {
   double policy_noise = 0.2;  // target smoothing noise std (actions in [-1, 1])
   double noise_clip = 0.5;
   int policy_delay = 2;                       // critic updates per actor + target update
-  bool actor_loss_min_q = false;              // RMF: -min(Q1, Q2) instead of -Q1
+  bool actor_loss_min_q = false;              // RMF only (its own update): -min(Q1, Q2) instead of -Q1
   int critic_threads = 1;                     // 2: Q1 and Q2 (forward and backward) on two threads
   double policy_pre_activation_weight = 0.0;  // nets::ActorBase::set_pre_activation_weight
 };

@@ -400,17 +400,11 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
   r.obs_dim = env.obs_dim();
   r.act_dim = env.act_dim();
   r.history = N;
-  buffer::Batch batch;
-  buffer::SequenceBatch seq;
+  buffer::TrainingSamples samples;
+  buffer::TrainingBatch batch = samples.windows;  // set by each sample()
   const int L = algo->sequence_length();
-  auto sample = [&] {
-    if (L > 0) {
-      buf.sample_sequences(r.batch, L, rng, seq);
-    } else {
-      buf.sample(r.batch, N, mode, rng, batch);
-    }
-  };
-  auto update = [&] { return L > 0 ? algo->update_sequences(seq) : algo->update(batch); };
+  auto sample = [&] { batch = buf.sample_training(r.batch, N, L, mode, rng, samples); };
+  auto update = [&] { return algo->update(batch); };
   // warm-up; its last updates (a whole number of policy-delay cycles, so that actor updates
   // are in proportion) run under the matrix-product counter
   const int delay = static_cast<int>(std::max<std::int64_t>(1, cfg.algo.policy_delay));

@@ -56,4 +56,19 @@ struct SequenceBatch {
   std::vector<float> mask;         // [B, L]  1 for real steps, 0 past the episode's end
 };
 
+// what one update trains on: windows (every algorithm but the recurrent ones) or subsequences
+// (algos::Algorithm::sequence_length() > 0); a view, made implicitly from either batch
+struct TrainingBatch {
+  const Batch* windows = nullptr;
+  const SequenceBatch* sequences = nullptr;
+  TrainingBatch(const Batch& b) : windows(&b) {}            // NOLINT(google-explicit-constructor)
+  TrainingBatch(const SequenceBatch& s) : sequences(&s) {}  // NOLINT(google-explicit-constructor)
+};
+
+// the storage an update's batch is sampled into (ReplayBuffer::sample_training), reused step to step
+struct TrainingSamples {
+  Batch windows;
+  SequenceBatch sequences;
+};
+
 }  // namespace caerl::buffer

@@ -152,6 +152,16 @@ void ReplayBuffer::sample(int batch, int history, EpisodeStart mode, Rng& rng, B
   }
 }
 
+TrainingBatch ReplayBuffer::sample_training(int batch, int history, int sequence_length, EpisodeStart mode, Rng& rng,
+                                            TrainingSamples& out) const {
+  if (sequence_length > 0) {
+    sample_sequences(batch, sequence_length, rng, out.sequences);
+    return out.sequences;
+  }
+  sample(batch, history, mode, rng, out.windows);
+  return out.windows;
+}
+
 void ReplayBuffer::sample_sequences(int batch, int length, Rng& rng, SequenceBatch& out) const {
   CAERL_CHECK(batch > 0 && length > 0, "replay buffer: bad sequence request");
   const std::int64_t lo = oldest();

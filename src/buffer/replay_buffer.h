@@ -55,6 +55,10 @@ class ReplayBuffer {
   // finished yet. Each subsequence's first step gets a zero previous action and reward, as its
   // hidden state starts at zero.
   void sample_sequences(int batch, int length, Rng& rng, SequenceBatch& out) const;
+  // what an algorithm trains on: subsequences of `sequence_length` steps when it is > 0
+  // (sample_sequences), else windows of history + 1 steps (sample), into `out`; the view of it
+  TrainingBatch sample_training(int batch, int history, int sequence_length, EpisodeStart mode, Rng& rng,
+                                TrainingSamples& out) const;
 
   std::int64_t head() const { return head_; }
 

@@ -306,15 +306,11 @@ class Run {
   void update() {
     auto t0 = Clock::now();
     const int B = static_cast<int>(cfg_.train.batch_size);
-    const int L = algo_->sequence_length();
-    if (L > 0) {
-      buffer_->sample_sequences(B, L, sample_rng_, seq_batch_);
-    } else {
-      buffer_->sample(B, N_, mode_, sample_rng_, batch_);
-    }
+    const buffer::TrainingBatch batch =
+        buffer_->sample_training(B, N_, algo_->sequence_length(), mode_, sample_rng_, samples_);
     time_sample_ += since(t0);
     t0 = Clock::now();
-    const algos::UpdateStats s = L > 0 ? algo_->update_sequences(seq_batch_) : algo_->update(batch_);
+    const algos::UpdateStats s = algo_->update(batch);
     time_update_ += since(t0);
     if (!std::isfinite(s.critic_loss) || (s.actor_updated && !std::isfinite(s.actor_loss))) {
       const std::string path = dir_ + "/checkpoints/failed_step_" + std::to_string(t_) + ".ckpt";
@@ -486,8 +482,7 @@ class Run {
   std::unique_ptr<algos::Algorithm> algo_;
   std::unique_ptr<buffer::ReplayBuffer> buffer_;
   std::unique_ptr<buffer::HistoryWindow> hist_;
-  buffer::Batch batch_;
-  buffer::SequenceBatch seq_batch_;
+  buffer::TrainingSamples samples_;
   std::vector<float> action_, obs_f_, prev_action_;
   float prev_reward_ = 0.0f;
   int N_ = 0;

@@ -78,7 +78,7 @@ algos::UpdateStats update_once(algos::Algorithm& agent, const config::RunConfig&
   if (agent.sequence_length() > 0) {
     buffer::SequenceBatch b;
     buf.sample_sequences(batch, agent.sequence_length(), rng, b);
-    return agent.update_sequences(b);
+    return agent.update(b);
   }
   buffer::Batch b;
   buf.sample(batch, agent.history(), buffer::parse_episode_start(cfg.buffer.episode_start), rng, b);
@@ -177,7 +177,7 @@ TEST_CASE("an update on a non-finite loss takes no optimiser step", "[unit][algo
       buffer::SequenceBatch batch;
       buf.sample_sequences(8, a->sequence_length(), rng, batch);
       std::fill(batch.reward.begin(), batch.reward.end(), nan);
-      s = a->update_sequences(batch);
+      s = a->update(batch);
     } else {
       buffer::Batch batch;
       buf.sample(8, a->history(), buffer::parse_episode_start(cfg.buffer.episode_start), rng, batch);

@@ -397,8 +397,8 @@ TEST_CASE("rmf: masked positions do not contribute to the losses", "[unit][algos
     const auto batch = make_batch(4, 6, 5, 3, {6, 3, 1, 5}, 21);
     const auto scrambled = scramble_masked(batch, 22);
     for (int i = 0; i < 3; ++i) {
-      const auto sa = a->update_sequences(batch);
-      const auto sb = b->update_sequences(scrambled);
+      const auto sa = a->update(batch);
+      const auto sb = b->update(scrambled);
       CHECK(std::isfinite(sa.critic_loss));
       CHECK(sa.critic_loss == sb.critic_loss);
       CHECK(sa.actor_loss == sb.actor_loss);
@@ -426,7 +426,7 @@ TEST_CASE("rmf: the update's losses and target steps equal TD3's, computed posit
     auto critic0 = net_of<nets::RmfCritic>(*agent, "critic", o);
     auto actor_t0 = net_of<nets::RmfActor>(*agent, "actor_target", o);
     auto critic_t0 = net_of<nets::RmfCritic>(*agent, "critic_target", o);
-    const auto s = agent->update_sequences(batch);
+    const auto s = agent->update(batch);
     REQUIRE(s.actor_updated);
     auto actor1 = net_of<nets::RmfActor>(*agent, "actor", o);
     auto critic1 = net_of<nets::RmfCritic>(*agent, "critic", o);
@@ -496,7 +496,7 @@ TEST_CASE("rmf: save/load restores everything, including mid-episode hidden stat
   for (const std::string rnn : {"gru", "lstm"}) {
     const auto batch = make_batch(4, 6, 5, 3, {6, 6, 4, 2}, 31);
     auto a = algos::make_algorithm(rmf_config(rnn, 3), {5, 3});
-    for (int i = 0; i < 3; ++i) a->update_sequences(batch);
+    for (int i = 0; i < 3; ++i) a->update(batch);
     std::vector<float> o(5, 0.25f), prev(3, 0.1f), x(3), y(3);
     const float mask = 1.0f;
     // mid-episode in both contexts
@@ -518,8 +518,8 @@ TEST_CASE("rmf: save/load restores everything, including mid-episode hidden stat
       CHECK(x == y);
     }
     for (int i = 0; i < 3; ++i) {
-      const auto sa = a->update_sequences(batch);
-      const auto sb = b->update_sequences(batch);
+      const auto sa = a->update(batch);
+      const auto sb = b->update(batch);
       CHECK(sa.critic_loss == sb.critic_loss);
       CHECK(sa.actor_loss == sb.actor_loss);
     }
