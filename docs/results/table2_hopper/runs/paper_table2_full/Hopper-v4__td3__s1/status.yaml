@@ -1,6 +1,6 @@
 state: running
-step: 654000
+step: 994000
 total_steps: 1000000
-steps_per_s: 89.4354
-last_eval_return: 3544.47
-last_eval_step: 650000
+steps_per_s: 108.314
+last_eval_return: 3597.44
+last_eval_step: 990000

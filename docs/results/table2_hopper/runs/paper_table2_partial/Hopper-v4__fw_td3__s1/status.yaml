@@ -1,6 +1,6 @@
 state: running
-step: 648000
+step: 987000
 total_steps: 1000000
-steps_per_s: 101.172
-last_eval_return: 645.335
-last_eval_step: 645000
+steps_per_s: 91.6137
+last_eval_return: 624.488
+last_eval_step: 985000
