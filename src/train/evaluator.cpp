@@ -104,7 +104,7 @@ std::string checkpoint_difference(const Checkpoint& c, const config::RunConfig& 
   const auto it = c.sections.find("config");
   if (it != c.sections.end()) {
     try {
-      // a checkpoint hashed when more settings counted (before session 9 train.checkpoint_every
+      // a checkpoint hashed when more settings counted (in older builds train.checkpoint_every
       // and train.log_every did) fits a config that differs from its own only in those
       return config::first_difference(config::parse_saved_run_config_string(it->second, "<checkpoint>"), cfg,
                                       "checkpoint", "now");

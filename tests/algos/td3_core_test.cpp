@@ -435,7 +435,7 @@ class WiderActor : public nets::ActorBase {
 };
 }  // namespace
 
-TEST_CASE("a checkpoint without an algorithm id (before session 11) loads where its shapes fit", "[unit][algos][td3]") {
+TEST_CASE("a checkpoint without an algorithm id (from older builds) loads where its shapes fit", "[unit][algos][td3]") {
   algos::Td3Options o;
   const auto agent = [&](const std::string& name, bool wider) {
     algos::ActorFactory actor = [] { return std::make_shared<LinearActor>(); };
