@@ -1,6 +1,6 @@
-state: running
-step: 987000
+state: finished
+step: 1000000
 total_steps: 1000000
-steps_per_s: 91.6137
-last_eval_return: 624.488
-last_eval_step: 985000
+steps_per_s: 87.6048
+last_eval_return: 593.053
+last_eval_step: 1000000
