@@ -1,6 +1,6 @@
 state: running
-step: 33000
+step: 25000
 total_steps: 1000000
-steps_per_s: 21.4867
-last_eval_return: 93.9607
-last_eval_step: 30000
+steps_per_s: 0
+last_eval_return: 14.58
+last_eval_step: 25000
