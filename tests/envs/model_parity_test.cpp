@@ -1,8 +1,10 @@
 // Our MJCF models against Gymnasium's reference copies (../shared/reference, when present):
-// the compiled models agree, and 1000-step rollouts agree to 1e-9. Without the reference
+// the compiled models agree (dynamics and what rendering reads), and 1000-step rollouts agree
+// to 1e-9. Without the reference
 // directory the test reports that it skipped (ctest: "Skipped").
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <string>
 
@@ -88,6 +90,42 @@ void compare_models(const mjModel* ours, const mjModel* ref) {
   CHECK(same_ints(ours->actuator_ctrllimited, ref->actuator_ctrllimited, ours->nu));
 }
 
+// what rendering reads (Gymnasium's rgb_array look): materials, textures, the light, the track
+// camera, the <visual> settings and every geom's colour
+void compare_visuals(const mjModel* ours, const mjModel* ref) {
+  REQUIRE(ours->ngeom == ref->ngeom);
+  REQUIRE(ours->nmat == ref->nmat);
+  REQUIRE(ours->ntex == ref->ntex);
+  REQUIRE(ours->ntexdata == ref->ntexdata);
+  REQUIRE(ours->nlight == ref->nlight);
+  REQUIRE(ours->ncam == ref->ncam);
+  const auto same_floats = [](const float* a, const float* b, long n) { return same_ints(a, b, n); };
+  CHECK(same_floats(ours->geom_rgba, ref->geom_rgba, 4 * ours->ngeom));
+  CHECK(same_ints(ours->geom_matid, ref->geom_matid, ours->ngeom));
+  CHECK(same_floats(ours->mat_rgba, ref->mat_rgba, 4 * ours->nmat));
+  CHECK(same_floats(ours->mat_reflectance, ref->mat_reflectance, ours->nmat));
+  CHECK(same_floats(ours->mat_specular, ref->mat_specular, ours->nmat));
+  CHECK(same_floats(ours->mat_shininess, ref->mat_shininess, ours->nmat));
+  CHECK(same_floats(ours->mat_texrepeat, ref->mat_texrepeat, 2 * ours->nmat));
+  CHECK(same_ints(ours->mat_texid, ref->mat_texid, ours->nmat));
+  CHECK(same_ints(ours->tex_type, ref->tex_type, ours->ntex));
+  CHECK(same_ints(ours->tex_width, ref->tex_width, ours->ntex));
+  CHECK(same_ints(ours->tex_height, ref->tex_height, ours->ntex));
+  CHECK(same_ints(ours->tex_rgb, ref->tex_rgb, ours->ntexdata));
+  CHECK(max_diff(ours->light_pos, ref->light_pos, 3 * ours->nlight) == 0.0);
+  CHECK(max_diff(ours->light_dir, ref->light_dir, 3 * ours->nlight) == 0.0);
+  CHECK(same_floats(ours->light_diffuse, ref->light_diffuse, 3 * ours->nlight));
+  CHECK(same_floats(ours->light_specular, ref->light_specular, 3 * ours->nlight));
+  CHECK(same_floats(ours->light_cutoff, ref->light_cutoff, ours->nlight));
+  CHECK(same_ints(ours->light_directional, ref->light_directional, ours->nlight));
+  CHECK(max_diff(ours->cam_pos, ref->cam_pos, 3 * ours->ncam) == 0.0);
+  CHECK(max_diff(ours->cam_quat, ref->cam_quat, 4 * ours->ncam) == 0.0);
+  CHECK(same_ints(ours->cam_mode, ref->cam_mode, ours->ncam));
+  CHECK(same_ints(ours->cam_bodyid, ref->cam_bodyid, ours->ncam));
+  CHECK(std::memcmp(&ours->vis, &ref->vis, sizeof(mjVisual)) == 0);
+  CHECK(ours->stat.extent == ref->stat.extent);
+}
+
 // 1000 steps of the ENV_SPEC action sequence from qpos0, resetting (noise-free) at episode ends
 testing::Rollout long_rollout(envs::Env& env) {
   env.set_reset_noise(false);
@@ -124,6 +162,7 @@ TEST_CASE("our MJCF models match Gymnasium's reference models", "[parity][envs]"
       auto ours = envs::load_model(envs::find_asset(envs::env_spec(c.id).asset));
       auto theirs = envs::load_model(ref_path);
       compare_models(ours.get(), theirs.get());
+      compare_visuals(ours.get(), theirs.get());
 
       auto env_ours = envs::make_env(c.id);
       auto env_ref = envs::make_env_from_model(c.id, ref_path);

@@ -10,8 +10,9 @@
   Physical parameters are taken from Gymnasium's model, MIT License,
     Copyright (c) 2016 OpenAI
     Copyright (c) 2022 Farama Foundation
-  This file was written anew for caerl. Visual-only elements (textures,
-  materials, skybox, light, tracking camera) were dropped.
+  This file was written anew for caerl. The visual-only elements (textures,
+  materials, skybox, light, tracking camera) are Gymnasium's, so that renders
+  look the same; they do not change the dynamics.
 
   Notes:
   - The feet have different friction on purpose (right 0.9, left 1.9), as in
@@ -28,6 +29,18 @@
   <compiler angle="degree" inertiafromgeom="true"/>
   <option timestep="0.002" integrator="RK4"/>
 
+  <!-- visual only: what Gymnasium renders (rgb_array) -->
+  <asset>
+    <texture type="skybox" builtin="gradient" rgb1="0.4 0.5 0.6" rgb2="0 0 0" width="100" height="100"/>
+    <texture name="texgeom" type="cube" builtin="flat" mark="cross" width="127" height="1278"
+             rgb1="0.8 0.6 0.4" rgb2="0.8 0.6 0.4" markrgb="1 1 1" random="0.01"/>
+    <texture name="texplane" type="2d" builtin="checker" rgb1="0 0 0" rgb2="0.8 0.8 0.8"
+             width="100" height="100"/>
+    <material name="MatPlane" texture="texplane" texrepeat="60 60" reflectance="0.5" shininess="1"
+              specular="1"/>
+    <material name="geom" texture="texgeom" texuniform="true"/>
+  </asset>
+
   <default>
     <joint limited="true" armature="0.01" damping="0.1"/>
     <geom contype="1" conaffinity="0" condim="3" density="1000"
@@ -35,11 +48,14 @@
   </default>
 
   <worldbody>
-    <geom name="floor" type="plane" pos="0 0 0" size="40 40 40"
+    <light directional="true" cutoff="100" exponent="1" diffuse="1 1 1" specular="0.1 0.1 0.1"
+           pos="0 0 1.3" dir="0 0 -1.3"/>
+    <geom name="floor" type="plane" material="MatPlane" pos="0 0 0" size="40 40 40"
           contype="1" conaffinity="1" condim="3" friction="0.7 0.1 0.1"
           rgba="0.8 0.9 0.8 1"/>
 
     <body name="torso" pos="0 0 1.25">
+      <camera name="track" mode="trackcom" pos="0 -3 -0.25" xyaxes="1 0 0 0 0 1"/>
       <joint name="rootx" type="slide" pos="0 0 -1.25" axis="1 0 0"
              limited="false" armature="0" damping="0" stiffness="0"/>
       <joint name="rootz" type="slide" pos="0 0 -1.25" axis="0 0 1" ref="1.25"
