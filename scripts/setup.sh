@@ -15,6 +15,7 @@ packages=(
   python3-torch python3-numpy python3-matplotlib  # Python reference benchmarks and plots (/usr/bin/python3)
   time procps             # the tests: /usr/bin/time (memory bounds), pgrep (orphaned runs)
   clang-format git        # the tests: the layout check (scripts/check/format.sh) over the tracked files
+  libosmesa6 ffmpeg       # videos: Mesa's software OpenGL (offscreen, no display or GPU) and the H.264 encoder
 )
 
 missing=()

@@ -16,6 +16,9 @@ add_library(caerl_core STATIC
   envs/agent_env.cpp
   envs/assets.cpp
   envs/registry.cpp
+  render/renderer.cpp
+  render/video_writer.cpp
+  render/env_video.cpp
   algos/ids.cpp
   config/checks.cpp
   config/schema.cpp
@@ -76,12 +79,12 @@ target_link_options(caerl_gemm_interpose INTERFACE "LINKER:--export-dynamic-symb
 # the benchmarks (`caerl bench`): a library of their own on top of the core, linked by the
 # subcommands and the tests
 add_library(caerl_bench STATIC bench/env_bench.cpp bench/update_bench.cpp bench/buffer_bench.cpp
-  bench/module_bench.cpp)
+  bench/module_bench.cpp bench/render_bench.cpp)
 target_link_libraries(caerl_bench PUBLIC caerl_core PRIVATE mujoco::mujoco caerl_warnings caerl_sanitizers)
 
 # the subcommands (cli/*.cpp but main), compiled once: linked by `caerl` and by the tests that
 # check the real option wiring
-add_library(caerl_cli STATIC cli/rollout.cpp cli/bench.cpp cli/train_cmd.cpp cli/params_cmd.cpp
+add_library(caerl_cli STATIC cli/video_options.cpp cli/rollout.cpp cli/bench.cpp cli/train_cmd.cpp cli/params_cmd.cpp
   cli/config_cmd.cpp cli/sweep_cmd.cpp cli/report_cmd.cpp)
 target_link_libraries(caerl_cli PUBLIC caerl_core caerl_bench CLI11::CLI11 PRIVATE caerl_warnings caerl_sanitizers)
 target_compile_definitions(caerl_cli PRIVATE CAERL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -37,6 +37,7 @@ add_executable(caerl_tests
   report/report_test.cpp
   cli/option_checks_test.cpp
   cli/params_cmd_test.cpp
+  render/renderer_test.cpp
 )
 target_link_libraries(caerl_tests PRIVATE caerl_test_main caerl_gemm_interpose caerl_cli caerl_bench caerl_core mujoco::mujoco Catch2::Catch2
   caerl_warnings)
@@ -77,6 +78,12 @@ set_tests_properties(hostile_input PROPERTIES LABELS "smoke;behaviour" TIMEOUT 6
 add_test(NAME plot_curves
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/plot_curves_test.py)
 set_tests_properties(plot_curves PROPERTIES LABELS "unit;report" SKIP_RETURN_CODE 77)
+
+# videos through the real binary: frame counts (ffprobe), bad input, Ctrl-C while encoding, no ffmpeg
+add_test(NAME video_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/render/video_cli_test.sh $<TARGET_FILE:caerl>
+          ${CMAKE_CURRENT_BINARY_DIR}/video_cli)
+set_tests_properties(video_cli PROPERTIES LABELS "smoke;render" TIMEOUT 600)
 
 # kill -9 mid-run, resume, compare with an uninterrupted run
 add_test(NAME resume_after_kill

@@ -17,6 +17,7 @@
 #include "bench/buffer_bench.h"
 #include "bench/env_bench.h"
 #include "bench/module_bench.h"
+#include "bench/render_bench.h"
 #include "bench/update_bench.h"
 #include "cli/commands.h"
 #include "cli/option_checks.h"
@@ -248,6 +249,33 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
   }
 }
 
+struct RenderBenchArgs {
+  std::vector<std::string> env_ids;
+  long frames = 300;
+  std::vector<int> samples;
+  std::string size;
+  std::uint64_t seed = 0;
+};
+
+void run_render_bench(const RenderBenchArgs& a) {
+  const std::vector<std::string> ids = a.env_ids.empty() ? envs::env_ids() : a.env_ids;
+  const std::vector<int> samples = a.samples.empty() ? std::vector<int>{-1, 0} : a.samples;
+  int w = 0, h = 0;
+  if (!a.size.empty()) std::sscanf(a.size.c_str(), "%dx%d", &w, &h);
+  std::printf("offscreen rendering (OSMesa, software), %ld frames of random-action steps per side, one process\n",
+              a.frames);
+  std::printf("%-20s %9s %7s %14s %22s  %s\n", "env", "size", "samples", "render fps", "render + encode fps", "camera");
+  for (const auto& id : ids) {
+    for (int s : samples) {
+      const auto r = bench::bench_render(id, a.frames, s, w, h, a.seed);
+      const std::string size = std::to_string(r.width) + "x" + std::to_string(r.height);
+      std::printf("%-20s %9s %7d %14.1f %22.1f  %s\n", r.id.c_str(), size.c_str(), r.samples, r.render_fps, r.video_fps,
+                  r.camera.c_str());
+      std::fflush(stdout);
+    }
+  }
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
@@ -261,6 +289,27 @@ void add_bench_command(CLI::App& app) {
   env->add_option("--rounds", a->rounds, "Timed rounds per side")->capture_default_str()->check(positive_integer());
   env->add_option("--seed", a->seed, "Seed of the random actions")->capture_default_str()->check(seed_integer());
   env->callback([a] { run_env_bench(*a); });
+
+  auto ra = std::make_shared<RenderBenchArgs>();
+  auto* ren =
+      bench->add_subcommand("render", "Offscreen frames/s of each env, rendering alone and with H.264 encoding");
+  ren->add_option("--env", ra->env_ids, "Environment ids (default: all)")->check(one_of(envs::env_ids()));
+  ren->add_option("--frames", ra->frames, "Frames per side")->capture_default_str()->check(positive_integer());
+  ren->add_option("--samples", ra->samples,
+                  "Anti-aliasing samples to measure, one row each (default: the model's, 4, and 0)")
+      ->check(CLI::Range(0, 16));
+  ren->add_option("--size", ra->size, "Frame size WxH (default: the env's, 480x480)")
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string {
+            int w = 0, h = 0;
+            char end = 0;
+            return std::sscanf(s.c_str(), "%dx%d%c", &w, &h, &end) == 2 && w >= 1 && h >= 1 && w <= 4096 && h <= 4096
+                       ? ""
+                       : "expected WxH, each side 1..4096";
+          },
+          "WxH"));
+  ren->add_option("--seed", ra->seed, "Seed of the random actions")->capture_default_str()->check(seed_integer());
+  ren->callback([ra] { run_render_bench(*ra); });
 
   auto steps = std::make_shared<std::int64_t>(1'000'000);
   auto dims = std::make_shared<std::vector<int>>(std::vector<int>{27, 8});

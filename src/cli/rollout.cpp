@@ -12,6 +12,7 @@
 
 #include "cli/commands.h"
 #include "cli/option_checks.h"
+#include "cli/video_options.h"
 #include "core/error.h"
 #include "core/read_file.h"
 #include "core/rng.h"
@@ -92,9 +93,21 @@ struct RolloutArgs {
   int episodes = 0;
   std::string out;
   std::string assets;
+  VideoArgs video;
 };
 
+// the caption of a rollout frame: two columns, labels and values
+void rollout_caption(const RolloutArgs& a, long t, double ret, std::string& labels, std::string& values) {
+  char r[32];
+  std::snprintf(r, sizeof r, "%.1f", ret);
+  labels = "env\npolicy\nseed\nstep\nreturn";
+  values = a.env_id + "\n" + (a.actions_file.empty() ? a.policy : "actions file") + "\n" + std::to_string(a.seed) +
+           "\n" + std::to_string(t) + "\n" + r;
+}
+
 void run_rollout(const RolloutArgs& a) {
+  std::unique_ptr<VideoSession> video;
+  if (!a.video.path.empty()) video = std::make_unique<VideoSession>(a.video);
   envs::EnvOptions opts;
   opts.asset_dir = a.assets;
   auto env = envs::make_env(a.env_id, opts);
@@ -116,16 +129,26 @@ void run_rollout(const RolloutArgs& a) {
   std::error_code same_ec;
   CAERL_CHECK(a.actions_file.empty() || !std::filesystem::equivalent(a.actions_file, a.out, same_ec), a.out,
               ": is the --actions file; give --out another file");
-  std::FILE* out = std::fopen(a.out.c_str(), "w");
+  // --out may be left out when --video is given: the steps then go nowhere
+  std::FILE* out = std::fopen(a.out.empty() ? "/dev/null" : a.out.c_str(), "w");
   CAERL_CHECK(out, a.out, ": cannot open for writing");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> guard(out, std::fclose);
   std::fprintf(out, "t,reward,terminated,truncated");
   for (int i = 0; i < agent.obs_dim(); ++i) std::fprintf(out, ",obs_%d", i);
   std::fprintf(out, "\n");
+  std::string labels, values;
+  double ret = 0.0;
+  long episode_t = 0;
+  const auto record = [&] {
+    if (!video) return;
+    rollout_caption(a, episode_t, ret, labels, values);
+    video->frame(agent.env(), labels, values);
+  };
 
   Rng policy_rng(derive_seed(a.seed, "policy"));
   std::vector<double> action(static_cast<std::size_t>(na), 0.0);
   agent.reset();
+  record();
   int ended = 0;
   for (long t = 0; t < steps; ++t) {
     if (!file_actions.empty()) {
@@ -134,6 +157,9 @@ void run_rollout(const RolloutArgs& a) {
       for (double& v : action) v = policy_rng.uniform(-1.0, 1.0);
     }
     const envs::StepResult r = agent.step(action);
+    ret += r.reward;
+    ++episode_t;
+    record();
     std::fprintf(out, "%ld,%.17g,%d,%d", t, r.reward, r.terminated ? 1 : 0, r.truncated ? 1 : 0);
     for (double v : agent.observation()) std::fprintf(out, ",%.17g", v);
     std::fprintf(out, "\n");
@@ -141,9 +167,13 @@ void run_rollout(const RolloutArgs& a) {
       ++ended;
       if (ended >= std::max(1, a.episodes)) break;
       agent.reset();
+      ret = 0.0;
+      episode_t = 0;
+      record();
     }
   }
   CAERL_CHECK(std::ferror(out) == 0, a.out, ": write failed");
+  if (video) video->finish();
 }
 
 }  // namespace
@@ -176,11 +206,15 @@ void add_rollout_command(CLI::App& app) {
                   "Keep stepping across episode ends until this many episodes ended (default: stop at the first)")
       ->check(positive_integer());
   cmd->add_option("--assets", a->assets, "Directory of the MJCF assets (default: $CAERL_ASSETS or built-in)");
-  cmd->add_option("--out", a->out, "Output CSV file")->required()->check(non_empty_path());
-  cmd->callback([a, act, pol] {
+  auto* out = cmd->add_option("--out", a->out, "Output CSV file (optional with --video)")->check(non_empty_path());
+  add_video_options(cmd, a->video,
+                    "Render the rollout into this MP4 (H.264): one frame per reset and step, at the env's "
+                    "real-time rate");
+  cmd->callback([a, act, pol, out] {
     if (act->count() == 0 && pol->count() == 0) {
       throw CLI::RequiredError("rollout: one of --actions FILE or --policy random|zero");
     }
+    if (out->count() == 0 && a->video.path.empty()) throw CLI::RequiredError("rollout: --out FILE.csv or --video");
     run_rollout(*a);
   });
 }

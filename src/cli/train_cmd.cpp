@@ -14,6 +14,7 @@
 #include "algos/torch_runtime.h"
 #include "cli/commands.h"
 #include "cli/option_checks.h"
+#include "cli/video_options.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
 #include "core/gemm.h"
@@ -141,6 +142,7 @@ struct EvalArgs {
   std::string trajectory;
   std::string attention;  // --attention FILE.png
   std::string python = "/usr/bin/python3";
+  VideoArgs video;  // --video FILE.mp4 and its options
 };
 
 std::string script_path(const std::string& name) {
@@ -229,15 +231,39 @@ void write_attention(const EvalArgs& a) {
   std::printf("wrote %s\n", a.attention.c_str());
 }
 
+// the caption of an evaluation frame: two columns, labels and values
+void eval_caption(const train::EvalStep& s, std::string& labels, std::string& values) {
+  char ret[32];
+  std::snprintf(ret, sizeof ret, "%.1f", s.episode_return);
+  labels = "env\nalgorithm\nseed\ncheckpoint\nepisode\nstep\nreturn";
+  values = s.env->env().id() + "\n" + s.algo + "\n" + std::to_string(s.seed) + "\n" +
+           std::to_string(s.checkpoint_step) + "\n" + std::to_string(s.episode + 1) + "\n" + std::to_string(s.t) +
+           "\n" + ret;
+}
+
 void run_eval(const EvalArgs& a) {
+  std::unique_ptr<VideoSession> video;
+  if (!a.video.path.empty()) video = std::make_unique<VideoSession>(a.video);  // before any thread starts
   algos::set_torch_threads(1);
   if (!a.attention.empty()) {
     write_attention(a);
     return;
   }
-  const auto e = train::evaluate_run(a.run_dir, a.episodes, a.checkpoint, a.trajectory);
+  train::EvalObserver observer;
+  std::string labels, values;
+  if (video) {
+    observer = [&](const train::EvalStep& s) {
+      eval_caption(s, labels, values);
+      video->frame(s.env->env(), labels, values);
+    };
+  }
+  // a video shows one episode unless --episodes says more
+  const int episodes = video && a.episodes == 0 ? 1 : a.episodes;
+  const auto e = train::evaluate_run(a.run_dir, episodes, a.checkpoint, a.trajectory, nullptr, observer);
   std::printf("checkpoint step %lld: return %.2f +- %.2f over %d episodes (mean length %.1f)\n",
               static_cast<long long>(e.checkpoint_step), e.return_mean, e.return_std, e.episodes, e.length_mean);
+  std::fflush(stdout);
+  if (video) video->finish();
 }
 
 }  // namespace
@@ -261,7 +287,8 @@ void add_train_commands(CLI::App& app) {
   auto e = std::make_shared<EvalArgs>();
   auto* ev = app.add_subcommand("eval", "Evaluate the policy of a run's checkpoint (deterministic)");
   ev->add_option("run_dir", e->run_dir, "Run directory")->required();
-  ev->add_option("--episodes", e->episodes, "Episodes (default: the run's eval.episodes)")->check(positive_integer());
+  ev->add_option("--episodes", e->episodes, "Episodes (default: the run's eval.episodes; with --video, 1)")
+      ->check(positive_integer());
   ev->add_option("--checkpoint", e->checkpoint, "Checkpoint file (default: checkpoints/latest.ckpt)")
       ->check(non_empty_path());
   ev->add_option("--trajectory", e->trajectory,
@@ -275,6 +302,10 @@ void add_train_commands(CLI::App& app) {
       ->excludes("--trajectory")
       ->excludes("--episodes");
   ev->add_option("--python", e->python, "Python with matplotlib, for --attention")->capture_default_str();
+  add_video_options(ev, e->video,
+                    "Render the evaluation episodes into this MP4 (H.264): one frame per reset and step, at the "
+                    "env's real-time rate; one episode unless --episodes says more");
+  ev->get_option("--video")->excludes("--attention");
   ev->callback([e] { run_eval(*e); });
 }
 

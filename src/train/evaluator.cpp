@@ -34,7 +34,7 @@ std::unique_ptr<envs::AgentEnv> make_agent_env(const config::RunConfig& cfg, std
 }
 
 EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episodes, std::uint64_t seed,
-                          buffer::EpisodeStart mode, std::FILE* trajectory) {
+                          buffer::EpisodeStart mode, std::FILE* trajectory, const EvalObserver& observer) {
   const int N = algo.history();
   const auto ctx = algos::ActContext::kEval;
   env.seed(derive_seed(seed, "eval"));
@@ -55,6 +55,10 @@ EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episo
     float prev_reward = 0.0f;
     double ret = 0.0;
     int len = 0;
+    EvalStep step;
+    step.env = &env;
+    step.episode = k;
+    if (observer) observer(step);
     for (;;) {
       const algos::ActInput in{hist.obs(), hist.past_act(), hist.mask(), prev.data(), prev_reward};
       if (mode == buffer::EpisodeStart::kRandomPrefix && len < N) {
@@ -81,6 +85,11 @@ EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episo
       prev_reward = static_cast<float>(r.reward);
       ret += r.reward;
       ++len;
+      if (observer) {
+        step.t = len;
+        step.episode_return = ret;
+        observer(step);
+      }
       if (r.terminated || r.truncated) break;
     }
     returns.push_back(ret);
@@ -116,7 +125,7 @@ std::string checkpoint_difference(const Checkpoint& c, const config::RunConfig& 
 }
 
 EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::string& checkpoint,
-                        const std::string& trajectory, AttentionRecord* attention) {
+                        const std::string& trajectory, AttentionRecord* attention, const EvalObserver& observer) {
   const std::string cfg_path = run_config_path(run_dir);
   const config::RunConfig cfg = config::load_saved_run_config(cfg_path, {});
   const std::string ckpt_path = checkpoint.empty() ? latest_checkpoint_path(run_dir) : checkpoint;
@@ -153,9 +162,19 @@ EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::str
     traj.reset(std::fopen(trajectory.c_str(), "w"));
     CAERL_CHECK(traj != nullptr, trajectory, ": cannot write the trajectory file (", std::strerror(errno), ")");
   }
+  EvalObserver with_run;
+  if (observer) {
+    with_run = [&](const EvalStep& s) {
+      EvalStep full = s;
+      full.algo = cfg.algo.name;
+      full.seed = static_cast<std::int64_t>(cfg.seed);
+      full.checkpoint_step = c.step;
+      observer(full);
+    };
+  }
   EvalResult e = run_evaluation(*algo, *env, episodes > 0 ? episodes : static_cast<int>(cfg.eval.episodes),
                                 static_cast<std::uint64_t>(cfg.seed),
-                                buffer::parse_episode_start(cfg.buffer.episode_start), traj.get());
+                                buffer::parse_episode_start(cfg.buffer.episode_start), traj.get(), with_run);
   if (traj != nullptr) {
     const bool failed = std::ferror(traj.get()) != 0;
     CAERL_CHECK(std::fclose(traj.release()) == 0 && !failed, trajectory, ": write failed (disk full?)");

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,12 +29,28 @@ struct EvalResult {
 // the env an agent of `cfg` acts in (observation model applied), seeded
 std::unique_ptr<envs::AgentEnv> make_agent_env(const config::RunConfig& cfg, std::uint64_t seed);
 
+// what an observer of the evaluation episodes sees: once after each reset (t = 0) and after
+// every step (t = the steps taken, episode_return = the return so far)
+struct EvalStep {
+  const envs::AgentEnv* env = nullptr;
+  int episode = 0;
+  int t = 0;
+  double episode_return = 0.0;
+  // filled by evaluate_run: the run's algorithm and seed, the checkpoint's step
+  std::string algo;
+  std::int64_t seed = 0;
+  std::int64_t checkpoint_step = 0;
+};
+using EvalObserver = std::function<void(const EvalStep&)>;
+
 // deterministic evaluation; the env is re-seeded each time, so every evaluation of a run starts
 // from the same initial states (as in the reference TD3's eval_policy)
 // trajectory (optional): one CSV row per step, episode,t,obs_*,action_*,reward (the observation
 // the action was taken on, the reward it earned)
+// observer (optional): called at every reset and step (EvalStep); what it throws ends the evaluation
 EvalResult run_evaluation(algos::Algorithm& algo, envs::AgentEnv& env, int episodes, std::uint64_t seed,
-                          buffer::EpisodeStart mode, std::FILE* trajectory = nullptr);
+                          buffer::EpisodeStart mode, std::FILE* trajectory = nullptr,
+                          const EvalObserver& observer = nullptr);
 
 // what differs between the config a checkpoint was written with and `cfg` in a setting
 // config_hash counts: "" when nothing does, else the first difference, or the two hashes when the
@@ -50,7 +67,9 @@ struct AttentionRecord {
   std::vector<float> weights;  // per step, [L, L]
   std::string algo;
 };
+// observer (optional): sees every reset and step of the episodes (run_evaluation)
 EvalResult evaluate_run(const std::string& run_dir, int episodes, const std::string& checkpoint,
-                        const std::string& trajectory = "", AttentionRecord* attention = nullptr);
+                        const std::string& trajectory = "", AttentionRecord* attention = nullptr,
+                        const EvalObserver& observer = nullptr);
 
 }  // namespace caerl::train
