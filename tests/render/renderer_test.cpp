@@ -139,7 +139,8 @@ TEST_CASE("renderer: Hopper's frames show it, repeat for a state and follow it w
 }
 
 TEST_CASE("renderer: every env renders, Pendulum-v1 from its visual model posed by theta", "[unit][render]") {
-  for (const auto& id : envs::env_ids()) {
+  // the shipped envs (other tests register toy envs, which have nothing to draw)
+  for (const char* id : {"Hopper-v4", "Walker2d-v4", "Ant-v4", "InvertedPendulum-v4", "Pendulum-v1"}) {
     DYNAMIC_SECTION(id) {
       auto env = envs::make_env(id);
       env->reset();
@@ -155,7 +156,7 @@ TEST_CASE("renderer: every env renders, Pendulum-v1 from its visual model posed 
       CHECK(a.size() == 160u * 120u * 3u);
       CHECK(pixel_variance(a) > 20.0);
       auto state = env->state();
-      state[id == "Pendulum-v1" ? 0 : 1] += 0.5;  // theta; a MuJoCo env's second coordinate
+      state[std::string(id) == "Pendulum-v1" ? 0 : 1] += 0.5;  // theta; a MuJoCo env's second coordinate
       env->reset_to_state(state);
       CHECK(r.render(scene.pose(*env)) != a);
     }
