@@ -10,6 +10,7 @@
 #include <fnmatch.h>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -89,7 +90,11 @@ bool overlaps(const std::string& a, const std::string& b) {
 // (or the key is env.id / algo.name). Elsewhere (--set train.critic_threads=1 over a bundle that
 // also picks the algorithm) it only changes how the runs are resourced; a clash that makes two
 // runs equal is caught after the expansion either way.
-void check_axis_keys(const std::vector<Axis>& axes, const std::vector<std::string>& sets, Diagnostics& d) {
+// returns the --set that overrides an axis, if one does (the runs it makes alike are reported
+// after it)
+std::optional<config::Source> check_axis_keys(const std::vector<Axis>& axes, const std::vector<std::string>& sets,
+                                              Diagnostics& d) {
+  std::optional<config::Source> overriding;
   std::vector<std::string> set_keys;  // "" for a --set without '=' (the reader reports it)
   for (const auto& set : sets) {
     set_keys.push_back(config::detail::set_key(set));
@@ -121,6 +126,7 @@ void check_axis_keys(const std::vector<Axis>& axes, const std::vector<std::strin
         }
         for (std::size_t i = 0; i < sets.size(); ++i) {
           if (named && !set_keys[i].empty() && overlaps(set_keys[i], as.key)) {
+            if (!overriding) overriding = config::Source{"--set " + sets[i]};
             d.add(config::Source{"--set " + sets[i]}, set_keys[i],
                   "overrides the axis '" + axes[a].name +
                       "' in every run (its run names would carry values "
@@ -130,6 +136,7 @@ void check_axis_keys(const std::vector<Axis>& axes, const std::vector<std::strin
       }
     }
   }
+  return overriding;
 }
 
 void parse_seeds(const Tree& t, Diagnostics& d, std::vector<std::int64_t>& seeds) {
@@ -312,7 +319,7 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
             "unknown key '" + e.key + "'; " + did_you_mean(e.key, {"seeds", "axes", "slurm"}));
     }
   }
-  check_axis_keys(axes, options.sets, d);
+  const std::optional<config::Source> overriding = check_axis_keys(axes, options.sets, d);
   if (!have_seeds) d.add(section.where, "sweep.seeds", "missing: list the seeds, e.g. seeds: [0, 1, 2]");
   if (!(options.budget > 0.0) || !std::isfinite(options.budget)) {
     d.add(config::Source{"--budget"}, "", "expected a factor > 0, got " + std::to_string(options.budget));
@@ -339,6 +346,7 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
   std::vector<std::size_t> index(axes.size(), 0);
   std::map<std::string, std::string> names;     // name -> its assignments, for duplicate reports
   std::map<std::string, std::string> resolved;  // resolved config -> the run it is, to catch twins
+  std::vector<std::string> twins;               // "'A' and 'B'" for each run that repeats another
   for (bool done = false; !done;) {
     for (std::int64_t seed : seeds) {
       Tree t = root;
@@ -387,10 +395,7 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
         continue;
       }
       if (auto [it, fresh] = resolved.emplace(config::to_yaml(c, false), run.name); !fresh) {
-        d.add(section.where, "sweep.axes",
-              "the runs '" + it->second + "' and '" + run.name +
-                  "' resolve to the same config (one value written two ways, e.g. 0.01 and 0.010, or a "
-                  "bundle setting what another leaves at that value): the same run twice");
+        twins.push_back("'" + it->second + "' and '" + run.name + "'");
         continue;
       }
       if (sweep.experiment.empty()) sweep.experiment = c.experiment;
@@ -405,6 +410,16 @@ Sweep load_sweep(const std::string& path, const ExpandOptions& options) {
       }
       index[a] = 0;
     }
+  }
+  // one line for all runs that repeat another (a --set over an axis makes every value of the
+  // axis alike: its one error, not a line per run, is what the user needs to read)
+  if (!twins.empty()) {
+    // after the --set that made them alike, when one did: the cause is read first
+    d.add(overriding ? *overriding : section.where, "sweep.axes",
+          "the runs " + twins.front() +
+              " resolve to the same config (one value written two ways, e.g. 0.01 and 0.010, or a "
+              "bundle setting what another leaves at that value): the same run twice" +
+              (twins.size() > 1 ? "; so do " + std::to_string(twins.size() - 1) + " more pairs of runs" : ""));
   }
   d.throw_if_any();
   if (!options.only.empty()) {

@@ -2,6 +2,7 @@
 // report's scoring.
 #include "sweep/sweep.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -225,6 +226,24 @@ sweep:
   o.sets = {"algo.history=5"};
   CHECK_THROWS_WITH(sweep::load_sweep(axis, o),
                     Catch::Contains("--set algo.history=5: algo.history: overrides the axis 'algo.history'"));
+  // over an axis of many values and seeds: the cause first, then one line for all the runs it
+  // made alike (not a line per run)
+  const auto wide = dir.write("wide.yaml", R"(env: {id: Pendulum-v1}
+algo: {name: cae_td3}
+sweep:
+  seeds: [0, 1, 2]
+  axes:
+    algo.history: [1, 3, 5, 7]
+)");
+  std::string w;
+  try {
+    sweep::load_sweep(wide, o);
+  } catch (const std::exception& ex) {
+    w = ex.what();
+  }
+  CHECK_THAT(w, Catch::StartsWith("--set algo.history=5: algo.history: overrides the axis 'algo.history'"));
+  CHECK_THAT(w, Catch::Contains("resolve to the same config (") && Catch::Contains("; so do 8 more pairs of runs"));
+  CHECK(std::count(w.begin(), w.end(), '\n') == 1);  // two lines
   o.sets = {"seed=1"};
   CHECK_THROWS_WITH(sweep::load_sweep(axis, o), Catch::Contains("--set seed=1: seed: a sweep's seeds are sweep.seeds"));
   o.sets = {"algo.tau=0.01"};
