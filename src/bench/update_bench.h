@@ -76,9 +76,9 @@ OpBreakdown time_top_level_ops(const std::function<void()>& fn, int updates);
 struct UpdateBenchOptions {
   std::string algo = "td3";
   std::string env = "Hopper-v4";
-  std::string obs = "full";
-  int batch = 0;      // 0: the algorithm's default
-  int updates = 200;  // per round
+  std::string obs = "position";  // the setting of the paper's Table 3, as `caerl params`
+  int batch = 0;                 // 0: the algorithm's default
+  int updates = 200;             // per round
   int rounds = 5;
   std::string python;             // interpreter for the reference ("" = skip)
   std::string script_dir;         // scripts/bench

@@ -315,9 +315,9 @@ void add_bench_command(CLI::App& app) {
   auto dims = std::make_shared<std::vector<int>>(std::vector<int>{27, 8});
   auto* buf = bench->add_subcommand("buffer", "Resident memory of a full replay buffer and window sampling cost");
   buf->add_option("--steps", *steps, "Steps stored")->capture_default_str()->check(positive_integer());
-  buf->add_option("--dims", *dims, "obs_dim act_dim (default: Ant-v4 full observation)")
+  buf->add_option("--dims", *dims, "OBS_DIM ACT_DIM: the float32 sizes of a step (default: 27 8, Ant-v4 full)")
       ->expected(2)
-      ->capture_default_str();
+      ->type_name("OBS_DIM ACT_DIM");
   buf->callback([steps, dims] {
     const auto r = bench::bench_buffer(*steps, (*dims)[0], (*dims)[1], {0, 3, 5, 64}, 256);
     std::printf("replay buffer: %lld steps of obs %d + act %d float32\n", static_cast<long long>(r.steps), r.obs_dim,
@@ -367,7 +367,9 @@ void add_bench_command(CLI::App& app) {
   upd->add_option("--env", u->env, "Environment id (sets the observation and action sizes)")
       ->capture_default_str()
       ->check(one_of(envs::env_ids()));
-  upd->add_option("--obs", u->obs, "Observation model")->capture_default_str()->check(observation_model());
+  upd->add_option("--obs", u->obs, "Observation model (the default: Table 3's setting, as `caerl params`)")
+      ->capture_default_str()
+      ->check(observation_model());
   upd->add_option("--batch", u->batch, "Batch size (default: the algorithm's)")->check(positive_integer());
   upd->add_option("--set", u->sets,
                   "Config override for the algorithm, e.g. --set algo.cae.channels=16 (the Python reference "

@@ -47,7 +47,8 @@ void add_report_command(CLI::App& app) {
                 "Exit with status 1 when a run cannot be read (the report of the readable runs is still written; "
                 "default: such runs are listed, on stderr and in results.md, and the exit status is 0)");
   cmd->add_option("--python", o->python, "Python with matplotlib")->capture_default_str();
-  cmd->add_option("--plot-script", o->plot_script, "The plotter")->capture_default_str();
+  cmd->add_option("--plot-script", o->plot_script,
+                  "The plotter (default: scripts/report/plot_curves.py of the source tree, or the installed copy)");
   cmd->callback([o] {
     algos::set_torch_threads(1);
     const auto files = report::write_report(*o);

@@ -176,6 +176,7 @@ void add_sweep_commands(CLI::App& app) {
   cmd->add_option("--refresh", a->refresh,
                   "Seconds between status tables when output is not a "
                   "terminal (state changes are always printed)")
+      ->capture_default_str()
       ->check(positive_number());
   add_common(cmd, *a);
 
