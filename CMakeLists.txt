@@ -23,7 +23,7 @@ if(CAERL_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# cross-check tools, built on request only (docs/learning.md):
+# cross-check tools, built on request only (docs/results/learning/README.md):
 #   cmake --build --preset release --target env_pipe
 add_executable(env_pipe EXCLUDE_FROM_ALL scripts/crosscheck/env_pipe.cpp)
 target_link_libraries(env_pipe PRIVATE caerl_core caerl_warnings)

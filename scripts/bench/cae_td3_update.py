@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Reference CAE-TD3 update in Python (Debian python3-torch), for `caerl bench update`.
 
-The CAE-TD3 update (../shared/paper/cae-td3.tex, Sec. III.B and IV.A-C, eqs. (1)-(4)) with
+The CAE-TD3 update (the CAE-TD3 paper, Sec. III.B and IV.A-C, eqs. (1)-(4)) with
 caerl's architecture, sizes and update (src/nets/cae.{h,cpp}, src/algos/td3_core.cpp, the
 cae_td3 defaults of src/config/schema.h and presets.cpp; docs/algorithms/cae_td3.md), written
 with stock PyTorch modules the way a Python researcher would write it. Written for this

@@ -16,6 +16,7 @@ if [[ -n ${PAUSE_PIDS:-} ]]; then
   trap 'kill -CONT $PAUSE_PIDS' EXIT
 fi
 out=$(mktemp)
+outputs=$(mktemp -d)  # each algorithm's full output, kept for reading
 printf "%-11s %14s %14s %8s %16s %14s %12s   %s\n" algorithm "updates/s" "python" ratio "GFLOP (% peak)" "h per 1M" "paper (V100)" \
   "| OpenBLAS variables unset: updates/s, python, ratio, h per 1M"
 for algo in td3 fw_td3 cae_td3 cae_td3_fo lstm_td3 rmf; do
@@ -33,7 +34,7 @@ for algo in td3 fw_td3 cae_td3 cae_td3_fo lstm_td3 rmf; do
     if (uu > 0) unset = sprintf("%.1f, %s, %s, %.2f", uu, (pu > 0) ? sprintf("%.1f", pu) : "-",
                                 (pu > 0) ? sprintf("%.2fx", uu / pu) : "-", 1e6 / uu / 3600 * 1.03);
     printf "%-11s %14.1f %14s %8s %16s %14.2f %12s   | %s\n", a, u, pys, r, g, 1e6 / u / 3600 * 1.03, pp, unset }'
-  cp "$out" "/tmp/caerl_family_$algo.txt"
+  cp "$out" "$outputs/$algo.txt"
 done
 rm -f "$out"
-echo "(full outputs: /tmp/caerl_family_<algo>.txt; unset-OpenBLAS-variables figures are in them)"
+echo "(full outputs: $outputs/<algo>.txt; unset-OpenBLAS-variables figures are in them)"

@@ -1,8 +1,8 @@
 // Raw single-thread rates of oneDNN's dnnl_sgemm and the BLAS's cblas_sgemm on the same buffers
 // (docs/performance.md, "GEMM: oneDNN under LibTorch"), two passes each, and their largest
 // difference. Standalone (no caerl code); build and run:
-//   g++ -O2 scripts/bench/gemm_rates.cpp -o /tmp/gemm_rates /usr/lib/x86_64-linux-gnu/libdnnl.so.2 -lblas -lgomp
-//   /tmp/gemm_rates M N K REPS      # e.g. 256 256 256 2000; 5120 96 32 200; 1024 1024 1024 20
+//   g++ -O2 scripts/bench/gemm_rates.cpp -o build/gemm_rates -l:libdnnl.so.2 -lblas -lgomp
+//   build/gemm_rates M N K REPS      # e.g. 256 256 256 2000; 5120 96 32 200; 1024 1024 1024 20
 // Row-major C[M x N] = A[M x K] B[K x N]. OPENBLAS_CORETYPE and friends apply to the BLAS side only.
 #include <algorithm>
 #include <chrono>

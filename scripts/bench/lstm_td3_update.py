@@ -2,7 +2,7 @@
 """Reference LSTM-TD3 update in Python (Debian python3-torch), for `caerl bench update`.
 
 The update of the reference implementation (LinghengMeng/LSTM-TD3 at 7741762, lstm_td3_main.py,
-as described in ../shared/reference/BASELINES.md section 2), written for this benchmark; no code
+as docs/algorithms/lstm_td3.md describes it), written for this benchmark; no code
 copied:
 - networks: each of pi, Q1, Q2 has its own memory branch (Linear+ReLU 128 -> nn.LSTM 128 ->
   the output at index len-1 picked with a gather, a zero length read as length 1), a current

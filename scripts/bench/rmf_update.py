@@ -4,7 +4,7 @@
 A re-implementation, written for this benchmark, of the update of pomdp-baselines' "separate"
 recurrent TD3 (twni2016/pomdp-baselines at 28cb5dd: policies/models/policy_rnn.py,
 recurrent_actor.py, recurrent_critic.py, torchkit/networks.py; as described in
-../shared/reference/BASELINES.md section 3). No code is copied; the computation is the same:
+docs/algorithms/rmf.md). No code is copied; the computation is the same:
 
 - actor and critic each own embedders (Linear + ReLU: action 16, reward 16, observation 32), a
   one-layer nn.GRU (hidden 128, orthogonal weights, zero biases) and a current-input shortcut;

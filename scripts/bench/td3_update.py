@@ -2,7 +2,7 @@
 """Reference TD3 update in Python (Debian python3-torch), for `caerl bench update`.
 
 The update is the one of the reference implementation (sfujim/TD3, TD3.py at HEAD, as described in
-../shared/reference/BASELINES.md section 1): 256-256 ReLU MLPs, Adam 3e-4, twin critics, clipped
+docs/algorithms/td3.md): 256-256 ReLU MLPs, Adam 3e-4, twin critics, clipped
 target noise 0.2/0.5, policy delay 2, Polyak 0.005 through a Python loop over parameters, uniform
 sampling from a numpy replay buffer of float32 arrays. Written for this benchmark; no code copied.
 Prints one line: `python td3: <updates/s> updates/s (median of R rounds of K updates)`.

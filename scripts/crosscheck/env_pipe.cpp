@@ -1,5 +1,5 @@
 // One caerl environment behind a binary pipe, so that a Python program can drive it (the
-// cross-check of docs/learning.md: the reference Python TD3 trained on caerl's own Hopper-v4).
+// cross-check of docs/results/learning/README.md: the reference Python TD3 trained on caerl's own Hopper-v4).
 // Built on request: `cmake --build --preset release --target env_pipe` (build/release/env_pipe).
 // Protocol (native-endian): on start it writes int32 obs_dim, int32 act_dim, int32 max_steps.
 // Then per request: 'r' uint64 seed -> obs_dim float64 (reset); 's' act_dim float64 -> obs_dim

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The reference TD3 (sfujim/TD3: TD3.py and main.py, as ../shared/reference/BASELINES.md section 1
+"""The reference TD3 (sfujim/TD3: TD3.py and main.py, as docs/algorithms/td3.md
 describes them) in Python, trained on caerl's own C++ environment through scripts/crosscheck/env_pipe.
 
 It separates the two halves of a learning result: if this program learns where `caerl train` does
@@ -7,7 +7,7 @@ not, the C++ agent or trainer is at fault; if it does not either, the environmen
 Written for caerl; no code copied. Prints one line per evaluation and writes a CSV.
 
   /usr/bin/python3 scripts/crosscheck/td3_on_caerl_env.py --pipe build/release/env_pipe --env Hopper-v4 \
-      --seed 0 --steps 200000 --out /tmp/py_td3_hopper_s0.csv
+      --seed 0 --steps 200000 --out py_td3_hopper_s0.csv
 """
 import argparse
 import os

@@ -1,6 +1,5 @@
 // rmf: the recurrent model-free TD3 of Ni, Eysenbach, Salakhutdinov 2022 (pomdp-baselines,
-// "separate" actor and critic RNNs; ../shared/reference/BASELINES.md section 3,
-// docs/algorithms/rmf.md), trained on subsequences (Algorithm::sequence_length()).
+// "separate" actor and critic RNNs; docs/algorithms/rmf.md), trained on subsequences (Algorithm::sequence_length()).
 //
 // The update is the TD3 update of algos/td3_core.cpp applied at every position k of a sampled
 // subsequence, with the history summarised by the RNN hidden state h_k instead of a window.

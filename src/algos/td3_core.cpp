@@ -1,4 +1,4 @@
-// The TD3 update. Equation numbers refer to the CAE-TD3 paper (../shared/paper/cae-td3.tex):
+// The TD3 update. Equation numbers refer to the CAE-TD3 paper (Sec. IV, eqs. (3) and (4)):
 // (3) the critic target y = r + gamma * min_i Q'_i(s̄_{t+1}, [a_{t-N+1..t}, pi'(s̄_{t+1}) + eps]),
 // (4) the actor loss -Q1(s̄_t, [a_{t-N..t-1}, pi(s̄_t)]). With N = 0 this is plain TD3.
 #include "algos/td3_core.h"

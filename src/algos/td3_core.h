@@ -60,8 +60,8 @@ struct Td3State {
   std::int64_t* updates;
 };
 void save_td3_state(torch::serialize::OutputArchive& ar, const Td3State& s);
-// throws caerl::Error when the archive is another algorithm's (its "algo"; checkpoints before
-// session 11 have none) or does not fit these networks: a missing tensor, or one whose shape
+// throws caerl::Error when the archive is another algorithm's (its "algo"; checkpoints of older
+// formats have none and are not checked for it) or does not fit these networks: a missing tensor, or one whose shape
 // differs (LibTorch's Module::load would silently take the checkpoint's shape). Tensors the
 // checkpoint has and the networks do not are not looked at.
 void load_td3_state(torch::serialize::InputArchive& ar, const Td3State& s);

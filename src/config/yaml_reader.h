@@ -52,8 +52,8 @@ RunConfig parse_run_config_string(const std::string& yaml_text, const std::strin
 
 // a config a run wrote (its config.yaml, a checkpoint's copy): fully resolved, so no algorithm
 // preset is laid under it; a key added to the schema after the run was written takes the schema
-// default, which is the behaviour every earlier run had (not the preset's newer value: cae_td3's
-// algo.policy_pre_activation_weight, 0.001 since session 8, is 0 in a run that predates it)
+// default, which is the behaviour every earlier run had (not the preset's value: cae_td3's
+// algo.policy_pre_activation_weight, 0.001 in its preset, is 0 in a run written before the key existed)
 RunConfig load_saved_run_config(const std::string& path, const std::vector<std::string>& sets = {});
 RunConfig parse_saved_run_config_string(const std::string& yaml_text, const std::string& name_for_errors);
 

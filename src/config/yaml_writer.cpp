@@ -137,7 +137,7 @@ class Writer {
 // settings that do not change a run's results, so a checkpoint resumes under any value of them:
 // the budget (a run may be extended), whether the twin critics run on one thread or two (the
 // same arithmetic either way), and how often the run checkpoints and prints its progress.
-// Checkpoints hashed under another rule (before session 9 the intervals counted) or before a
+// Checkpoints hashed under an older rule (one under which the intervals counted) or before a
 // field existed carry their config, which the trainer compares with first_difference instead
 // (train/trainer.cpp)
 const std::vector<std::string> kNotHashed = {"train.total_steps", "train.critic_threads", "train.checkpoint_every",

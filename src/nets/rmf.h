@@ -1,5 +1,5 @@
 // RMF networks (Ni, Eysenbach, Salakhutdinov 2022, pomdp-baselines "separate" recurrent TD3;
-// ../shared/reference/BASELINES.md section 3.1, docs/algorithms/rmf.md): a recurrent actor and a
+// docs/algorithms/rmf.md): a recurrent actor and a
 // recurrent critic, each with its own embedders and RNN; the critic's one RNN feeds both Q heads.
 //
 // Sequences are batch-first at the module boundary and start from a zero hidden state:

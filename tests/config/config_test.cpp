@@ -628,8 +628,8 @@ TEST_CASE("algo.policy_pre_activation_weight is hashed and named like any other 
 
 TEST_CASE("a run's saved config reads back without the preset: keys added later take their legacy value",
           "[unit][config]") {
-  // a cae_td3 config.yaml written before algo.policy_pre_activation_weight existed (session 7:
-  // actor lr 1e-4, no such line), while cae_td3's preset now sets the key to 0.001
+  // a cae_td3 config.yaml written before algo.policy_pre_activation_weight existed (an older
+  // format: actor lr 1e-4, no such line), while cae_td3's preset now sets the key to 0.001
   RunConfig old = parse_run_config_string(
       "", "t", {"algo.name=cae_td3", "algo.actor_lr=0.0001", "algo.policy_pre_activation_weight=0"});
   std::string text = to_yaml(old, true);

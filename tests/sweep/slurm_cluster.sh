@@ -46,11 +46,14 @@ cmd_install() {
   export DEBIAN_FRONTEND=noninteractive
   local apt=(apt-get -qq -y -o Dpkg::Use-Pty=0 install --no-install-recommends slurm-wlm munge)
   # a fresh machine may have no (or stale) package lists: update once and retry
-  if ! "${apt[@]}" >/tmp/slurm_cluster_apt.log 2>&1; then
-    apt-get -qq update >>/tmp/slurm_cluster_apt.log 2>&1 || true
-    "${apt[@]}" >>/tmp/slurm_cluster_apt.log 2>&1 ||
-      { tail -n 30 /tmp/slurm_cluster_apt.log >&2; die "apt-get install slurm-wlm munge failed"; }
+  local apt_log
+  apt_log=$(mktemp)
+  if ! "${apt[@]}" >"$apt_log" 2>&1; then
+    apt-get -qq update >>"$apt_log" 2>&1 || true
+    "${apt[@]}" >>"$apt_log" 2>&1 ||
+      { tail -n 30 "$apt_log" >&2; die "apt-get install slurm-wlm munge failed"; }
   fi
+  rm -f "$apt_log"
   have_slurm || die "slurm-wlm/munge installed but slurmctld/slurmd/sbatch/munged not found"
   log "installed $(dpkg-query -W -f '${Package} ${Version}' slurm-wlm)"
 }

@@ -182,7 +182,7 @@ TEST_CASE("checkpoints from another config or truncated files are refused", "[un
   CHECK(train::train(longer, o).steps == 600);
   train::write_checkpoint(ckpt, rehashed);
   CHECK_THROWS_WITH(train::train(other, o), Catch::Contains("different config (algo.tau: checkpoint 0.005, now 0.01)"));
-  // ... and without its config (before session 5), by the hash alone
+  // ... and without its config (the oldest checkpoint format), by the hash alone
   rehashed.sections.erase("config");
   train::write_checkpoint(ckpt, rehashed);
   CHECK_THROWS_WITH(train::train(longer, o), Catch::Contains("different config (hash "));
