@@ -62,6 +62,11 @@ caerl_catch_test(algos_smoke "[smoke]" "smoke")
 add_test(NAME format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check/format.sh)
 set_tests_properties(format PROPERTIES LABELS "format;unit")
 
+# the repository's text: every relative link of README.md and docs/ resolves, no machine paths,
+# no development history (scripts/check/docs.py)
+add_test(NAME docs COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check/docs.py)
+set_tests_properties(docs PROPERTIES LABELS "docs;unit")
+
 # CLI smoke tests: the real binary, real files
 add_test(NAME cli_smoke
   COMMAND ${CMAKE_COMMAND} -DCAERL=$<TARGET_FILE:caerl> -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_smoke
