@@ -1,4 +1,4 @@
-# Issue 3 learning benchmark: TD3 on Hopper-v4, full observation, 200,000 steps.
+# Learning benchmark: TD3 on Hopper-v4, full observation, 200,000 steps.
 # Target: learns to hop (evaluation return > 1,000) within 200,000 steps.
 #   caerl train experiments/benchmarks/td3_hopper_full.yaml --set seed=S
 experiment: bench_td3_hopper

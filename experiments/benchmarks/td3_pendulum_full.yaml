@@ -1,4 +1,4 @@
-# Issue 3 learning benchmark: TD3 on Pendulum-v1, full observation, 20,000 steps.
+# Learning benchmark: TD3 on Pendulum-v1, full observation, 20,000 steps.
 # Target: mean evaluation return above -250 by 20,000 steps on most seeds.
 #   caerl train experiments/benchmarks/td3_pendulum_full.yaml --set seed=S
 experiment: bench_td3_pendulum

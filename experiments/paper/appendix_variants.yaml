@@ -3,7 +3,8 @@
 #   variant 1: one shared encoder over the concatenated observation-action history
 #   variant 2: the actor emits N+1 actions; the critic sees actor-generated history actions
 #   variant 3: variant 2 with the actor emitting a_t only
-# (docs/algorithms/cae_td3.md). Runs are named <env>__cae_td3__variant-K__s<seed>.
+# (docs/algorithms/cae_td3.md). The paper shows variants 1 and 3 on Pendulum only and variant 2 on
+# both envs; running every variant on both is ours. Runs are named <env>__cae_td3__variant-K__s<seed>.
 #   caerl sweep experiments/paper/appendix_variants.yaml [--backend slurm]     # 40 runs
 #   caerl report runs/paper_appendix_variants
 experiment: paper_appendix_variants

@@ -1,6 +1,7 @@
 # CAE-TD3 paper, Table 2 (bottom) and Fig. 4: full observability.
 # cae_td3_fo, td3, lstm_td3 x Ant-v4, Pendulum-v1, Hopper-v4, Walker2d-v4 (+ InvertedPendulum-v4,
-# an extra column) x 5 seeds; 1,000,000 steps, 100,000 for the pendulums.
+# an extra column) x 5 seeds; 1,000,000 steps, 100,000 for the pendulums. cae_td3_fo runs its
+# preset N = 3 on every env (the paper does not give Table 2's N; see table2_partial.yaml).
 #   caerl sweep experiments/paper/table2_full.yaml [--backend slurm]       # 75 runs
 #   caerl report runs/paper_table2_full
 experiment: paper_table2_full
