@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -38,6 +39,12 @@ void add_report_command(CLI::App& app) {
   cmd->add_option("--final-fraction", o->final_fraction, "Share of the training steps at the end that scores a run")
       ->check(number_in(0.01, 1.0))
       ->capture_default_str();
+  cmd->add_option("--score", o->score,
+                  "What scores a run over the final window: eval (its deterministic evaluation returns) or train "
+                  "(its training episodes' returns, episodes.csv)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, report::Score>{{"eval", report::Score::kEval}, {"train", report::Score::kTrain}}))
+      ->default_str("eval");
   cmd->add_option("--smooth", o->smooth, "Moving average over this many evaluations in the plots")
       ->check(positive_integer())
       ->capture_default_str();

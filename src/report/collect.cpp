@@ -33,6 +33,63 @@ std::vector<std::string> split_csv(const std::string& line) { return split(line,
 // number in each eval/* column. The first few bad rows go to `problems` as "FILE:LINE: ...";
 // returns how many there are. `writing`: the trainer may still be appending, so a last line
 // without its newline is a row being written and is skipped.
+// scores a finished run by the training episodes that ended at a step >= from (episodes.csv:
+// step,episode,return,...); without the file, or without an episode in the window, the run is
+// "unscored", saying why
+void score_training_episodes(const std::string& dir, double from, RunRecord& r) {
+  const std::string path = dir + "/episodes.csv";
+  r.final_evals = 0;
+  r.final_score = 0.0;
+  r.constant_final = false;
+  if (!fs::exists(path)) {
+    r.state = "unscored";
+    r.problem = "no episodes.csv, which --score train reads";
+    return;
+  }
+  std::istringstream f(read_file(path, "", 1ull << 30));
+  std::string line;
+  std::getline(f, line);
+  const auto header = split_csv(trim(line));
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t cs = col("step"), cr = col("return");
+  if (cs >= header.size() || cr >= header.size()) {
+    r.state = "unreadable";
+    r.problem = path + ":1: expected the columns step and return in the header";
+    return;
+  }
+  double sum = 0.0;
+  int lineno = 1;
+  while (std::getline(f, line)) {
+    ++lineno;
+    const std::string row = trim(line);
+    if (row.empty()) continue;
+    const auto cells = split_csv(row);
+    std::int64_t step = 0;
+    double ret = 0.0;
+    if (cells.size() != header.size() || !parse_int(trim(cells[cs]), step) || !parse_double(trim(cells[cr]), ret) ||
+        !std::isfinite(ret)) {
+      r.state = "unreadable";
+      r.problem = path + ":" + std::to_string(lineno) + ": expected " + std::to_string(header.size()) +
+                  " cells with an integer step and a finite return: " + printable(row);
+      r.final_evals = 0;
+      r.final_score = 0.0;
+      return;
+    }
+    if (static_cast<double>(step) >= from) {
+      sum += ret;
+      ++r.final_evals;
+    }
+  }
+  if (r.final_evals == 0) {
+    r.state = "unscored";
+    r.problem = "no training episode ended at step >= " + num(from, 0);
+    return;
+  }
+  r.final_score = sum / r.final_evals;
+}
+
 int read_metrics(const std::string& path, bool writing, RunRecord& r, std::vector<std::string>& problems) {
   std::istringstream f(read_file(path, "", 1ull << 30));
   std::string line;
@@ -191,8 +248,10 @@ RunRecord from_config(const std::string& dir, const std::string& config_path) {
 
 }  // namespace
 
-std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction,
-                                    std::vector<std::string>* lost) {
+const char* score_name(Score s) { return s == Score::kTrain ? "train" : "eval"; }
+
+std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction, std::vector<std::string>* lost,
+                                    Score score) {
   CAERL_CHECK(std::isfinite(final_fraction) && final_fraction > 0.0 && final_fraction <= 1.0,
               "final fraction: expected a number in (0, 1], got ", final_fraction);
   CAERL_CHECK(fs::exists(runs_dir), runs_dir, ": does not exist");
@@ -271,6 +330,7 @@ std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fr
       r.problem = "no evaluation at step >= " + num(from, 0) + ", the final " + num(100.0 * final_fraction, 0) + "%";
     }
     // a metrics.csv that cannot be read: the run is shown, not scored, with the first bad row
+    if (score == Score::kTrain && r.complete() && bad_rows.empty()) score_training_episodes(d, from, r);
     if (!bad_rows.empty()) {
       r.state = "unreadable";
       r.problem = bad_rows.front() + (bad > 1 ? " (and " + std::to_string(bad - 1) + " more bad rows)" : "");

@@ -57,12 +57,13 @@ const Cell* Model::cell(const std::string& obs, const std::string& env, const st
   return it == cells.end() ? nullptr : &it->second;
 }
 
-Model build_model(const std::string& runs_dir, double final_fraction) {
+Model build_model(const std::string& runs_dir, double final_fraction, Score score) {
   Model m;
   m.runs_dir = runs_dir;
   m.final_fraction = final_fraction;
+  m.score = score;
   std::vector<std::string> lost;  // run directories whose config.yaml cannot be read
-  m.runs = collect_runs(runs_dir, final_fraction, &lost);
+  m.runs = collect_runs(runs_dir, final_fraction, &lost, score);
   const auto& runs = m.runs;
   for (const auto& l : lost)
     std::fprintf(stderr, "caerl report: %s: left out of the report\n", printable(l, 400).c_str());

@@ -30,6 +30,7 @@ struct ObsTable {
 struct Model {
   std::string runs_dir;
   double final_fraction = 0.2;
+  Score score = Score::kEval;
   std::vector<RunRecord> runs;
   std::vector<std::string> unreadable;  // "DIR: cause" of every run that could not be read
   std::size_t not_started = 0;
@@ -41,7 +42,7 @@ struct Model {
 
 // collects and scores the runs below runs_dir (collect_runs), saying on stderr which could not be
 // read or scored; an error when none can be read
-Model build_model(const std::string& runs_dir, double final_fraction);
+Model build_model(const std::string& runs_dir, double final_fraction, Score score = Score::kEval);
 
 // "20k, 100k" when the cell's runs have different budgets ("" when they agree)
 std::string budget_note(const Cell& c);

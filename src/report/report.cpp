@@ -80,7 +80,7 @@ void write_text(const fs::path& p, const std::string& text) { std::ofstream(p) <
 }  // namespace
 
 std::vector<std::string> write_report(const ReportOptions& o) {
-  const Model m = build_model(o.runs_dir, o.final_fraction);
+  const Model m = build_model(o.runs_dir, o.final_fraction, o.score);
   const fs::path out = o.out_dir.empty() ? fs::path(o.runs_dir) / "report" : fs::path(o.out_dir);
   std::error_code ec;
   fs::create_directories(out, ec);

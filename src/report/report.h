@@ -19,11 +19,19 @@
 
 namespace caerl::report {
 
+// what scores a run over the final window: its deterministic evaluation returns (metrics.csv,
+// the default), or the returns of its training episodes that ended there (episodes.csv). The
+// paper's "calculated over the final 200,000 training steps" may mean either.
+enum class Score { kEval, kTrain };
+// "eval" / "train"
+const char* score_name(Score s);
+
 struct ReportOptions {
   std::string runs_dir;
   std::string out_dir;          // "" = <runs_dir>/report
   double final_fraction = 0.2;  // the final share of training steps that scores a run
-  int smooth = 1;               // moving average (evaluations) in the plots
+  Score score = Score::kEval;
+  int smooth = 1;  // moving average (evaluations) in the plots
   bool plots = true;
   std::string python = "/usr/bin/python3";
   std::string plot_script;  // scripts/report/plot_curves.py
@@ -50,8 +58,8 @@ struct RunRecord {
   std::string problem;  // why a finished run cannot be scored ("" otherwise)
   std::vector<std::int64_t> eval_steps;
   std::vector<double> eval_returns;
-  double final_score = 0.0;     // mean eval return over the final window (done runs)
-  int final_evals = 0;          // evaluations in that window
+  double final_score = 0.0;     // mean eval return (or training-episode return) over the final window
+  int final_evals = 0;          // evaluations (or training episodes) in that window
   bool constant_final = false;  // >= 3 of them, all exactly equal: the policy did not change
   // timing.yaml of the last training session (0: unknown)
   double steps_per_s = 0.0;
@@ -72,8 +80,10 @@ struct RunRecord {
 // finished run, binary bytes) is kept with state "unreadable" and the cause in `problem` (it is
 // not scored; its cell marks it as not finished). A run directory whose config.yaml cannot be
 // read cannot be placed in a table: it goes to `lost` as "DIR: cause" (when given).
+// score kTrain: each finished run is scored by its training episodes that ended in the window
+// (episodes.csv: step,episode,return,...; a run without one is "unscored", saying so)
 std::vector<RunRecord> collect_runs(const std::string& runs_dir, double final_fraction,
-                                    std::vector<std::string>* lost = nullptr);
+                                    std::vector<std::string>* lost = nullptr, Score score = Score::kEval);
 
 // writes everything; returns the list of files written
 std::vector<std::string> write_report(const ReportOptions& o);

@@ -169,6 +169,41 @@ TEST_CASE("report: a run with bad rows is unreadable (its first bad row and a co
         d + "/metrics.csv:2: column eval/return_mean: 'bad' is not a number (and 7 more bad rows)");
 }
 
+TEST_CASE("report --score train: the training episodes that ended in the final window score a run", "[unit][report]") {
+  TempDir dir("report_test");
+  const std::string root = dir.path() + "/runs";
+  // total_steps 300, final 20%: the window starts at step 240
+  const std::string a = make_run(root, "Pendulum-v1__td3__s0", good_rows());
+  std::ofstream(a + "/episodes.csv") << "step,episode,return,length,terminated\n"
+                                     << "100,1,-1500,100,0\n200,2,-1300,100,0\n250,3,-800,50,1\n300,4,-700,50,0\n";
+  const std::string b = make_run(root, "Pendulum-v1__td3__s1", good_rows(), "finished", 300, 1);
+  auto eval = report::collect_runs(root, 0.2);
+  REQUIRE(eval.size() == 2);
+  CHECK(eval[0].final_score == Approx(-900.0));  // the evaluation at step 300
+  auto train = report::collect_runs(root, 0.2, nullptr, report::Score::kTrain);
+  REQUIRE(train.size() == 2);
+  CHECK(train[0].final_score == Approx(-750.0));  // episodes ending at 250 and 300
+  CHECK(train[0].final_evals == 2);
+  CHECK(train[0].complete());
+  // a run that kept no episodes.csv cannot be scored so, and says why
+  CHECK(train[1].state == "unscored");
+  CHECK_THAT(train[1].problem, Catch::Contains("no episodes.csv"));
+  // a bad row names its file and line
+  std::ofstream(a + "/episodes.csv") << "step,episode,return,length,terminated\n250,3,nan,50,1\n";
+  train = report::collect_runs(root, 0.2, nullptr, report::Score::kTrain);
+  CHECK(train[0].state == "unreadable");
+  CHECK_THAT(train[0].problem, Catch::Contains(a + "/episodes.csv:2: expected 5 cells"));
+  // the files say which score they hold
+  std::filesystem::remove_all(b);
+  std::ofstream(a + "/episodes.csv") << "step,episode,return,length,terminated\n300,4,-700,50,0\n";
+  auto o = options_for(dir, root);
+  o.score = report::Score::kTrain;
+  report::write_report(o);
+  CHECK_THAT(read_file(dir.path() + "/report/results.md"), Catch::Contains("the returns of its training episodes"));
+  CHECK_THAT(read_file(dir.path() + "/report/results.tex"),
+             Catch::Contains("training-episode return over the final 20%"));
+}
+
 TEST_CASE("report: the generated files name the runs' folder relative to where the report ran", "[unit][report]") {
   TempDir dir("report_test");
   const std::string root = dir.path() + "/runs";
