@@ -1,6 +1,6 @@
 state: running
-step: 111000
+step: 123000
 total_steps: 1000000
-steps_per_s: 15.8602
-last_eval_return: 429.283
-last_eval_step: 110000
+steps_per_s: 13.9171
+last_eval_return: 285.739
+last_eval_step: 120000

@@ -1,6 +1,6 @@
 state: running
-step: 112000
+step: 124000
 total_steps: 1000000
-steps_per_s: 15.9373
-last_eval_return: 145.995
-last_eval_step: 110000
+steps_per_s: 14.1071
+last_eval_return: 1103.55
+last_eval_step: 120000
