@@ -1,6 +1,6 @@
 state: running
-step: 123000
+step: 173000
 total_steps: 1000000
-steps_per_s: 13.9171
-last_eval_return: 285.739
-last_eval_step: 120000
+steps_per_s: 15.2335
+last_eval_return: 502.347
+last_eval_step: 170000

@@ -1,6 +1,6 @@
 state: running
-step: 124000
+step: 175000
 total_steps: 1000000
-steps_per_s: 14.1071
-last_eval_return: 1103.55
-last_eval_step: 120000
+steps_per_s: 15.8322
+last_eval_return: 485.622
+last_eval_step: 175000
