@@ -1,6 +1,6 @@
 state: running
-step: 173000
+step: 200000
 total_steps: 1000000
-steps_per_s: 15.2335
-last_eval_return: 502.347
-last_eval_step: 170000
+steps_per_s: 34.2076
+last_eval_return: 794.243
+last_eval_step: 200000
