@@ -21,6 +21,7 @@
 #include "bench/update_bench.h"
 #include "cli/commands.h"
 #include "cli/option_checks.h"
+#include "cli/video_options.h"
 #include "core/error.h"
 #include "core/gemm.h"
 #include "core/strings.h"
@@ -261,7 +262,7 @@ void run_render_bench(const RenderBenchArgs& a) {
   const std::vector<std::string> ids = a.env_ids.empty() ? envs::env_ids() : a.env_ids;
   const std::vector<int> samples = a.samples.empty() ? std::vector<int>{-1, 0} : a.samples;
   int w = 0, h = 0;
-  if (!a.size.empty()) std::sscanf(a.size.c_str(), "%dx%d", &w, &h);
+  if (!a.size.empty()) parse_size(a.size, w, h);
   std::printf("offscreen rendering (OSMesa, software), %ld frames of random-action steps per side, one process\n",
               a.frames);
   std::printf("%-20s %9s %7s %14s %22s  %s\n", "env", "size", "samples", "render fps", "render + encode fps", "camera");
@@ -298,16 +299,7 @@ void add_bench_command(CLI::App& app) {
   ren->add_option("--samples", ra->samples,
                   "Anti-aliasing samples to measure, one row each (default: the model's, 4, and 0)")
       ->check(CLI::Range(0, 16));
-  ren->add_option("--size", ra->size, "Frame size WxH (default: the env's, 480x480)")
-      ->check(CLI::Validator(
-          [](std::string& s) -> std::string {
-            int w = 0, h = 0;
-            char end = 0;
-            return std::sscanf(s.c_str(), "%dx%d%c", &w, &h, &end) == 2 && w >= 1 && h >= 1 && w <= 4096 && h <= 4096
-                       ? ""
-                       : "expected WxH, each side 1..4096";
-          },
-          "WxH"));
+  ren->add_option("--size", ra->size, "Frame size WxH (default: the env's, 480x480)")->check(frame_size());
   ren->add_option("--seed", ra->seed, "Seed of the random actions")->capture_default_str()->check(seed_integer());
   ren->callback([ra] { run_render_bench(*ra); });
 

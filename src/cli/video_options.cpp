@@ -10,8 +10,6 @@
 
 namespace caerl::cli {
 
-namespace {
-
 // "WxH" with both sides 1..kMaxFrameSide
 bool parse_size(const std::string& s, int& w, int& h) {
   const auto x = s.find('x');
@@ -24,7 +22,15 @@ bool parse_size(const std::string& s, int& w, int& h) {
   return true;
 }
 
-}  // namespace
+CLI::Validator frame_size() {
+  const std::string max = std::to_string(render::kMaxFrameSide);
+  return CLI::Validator(
+      [max](std::string& s) -> std::string {
+        int w = 0, h = 0;
+        return parse_size(s, w, h) ? "" : "'" + printable(s) + "': expected WxH, each side 1.." + max + " pixels";
+      },
+      "WxH");
+}
 
 void add_video_options(CLI::App* cmd, VideoArgs& a, const std::string& what) {
   auto* video = cmd->add_option("--video", a.path, what)->check(non_empty_path());
@@ -32,12 +38,7 @@ void add_video_options(CLI::App* cmd, VideoArgs& a, const std::string& what) {
   cmd->add_option(
          "--size", a.size,
          "With --video: frame size WxH, each side 1.." + max + " (default: Gymnasium's, 480x480; Pendulum-v1 500x500)")
-      ->check(CLI::Validator(
-          [max](std::string& s) -> std::string {
-            int w = 0, h = 0;
-            return parse_size(s, w, h) ? "" : "'" + printable(s) + "': expected WxH, each side 1.." + max + " pixels";
-          },
-          "WxH"))
+      ->check(frame_size())
       ->needs(video);
   cmd->add_option("--fps", a.fps, "With --video: frames per second (default: Gymnasium's render_fps, 1/dt)")
       ->check(CLI::Range(1, 1000))

@@ -17,7 +17,8 @@
 
 namespace CLI {
 class App;
-}
+class Validator;
+}  // namespace CLI
 
 namespace caerl::cli {
 
@@ -28,6 +29,11 @@ struct VideoArgs {
   std::string camera;
   int samples = -1;
 };
+
+// "WxH" with both sides 1..render::kMaxFrameSide (false otherwise, w and h untouched)
+bool parse_size(const std::string& s, int& w, int& h);
+// the --size check of every command that takes one
+CLI::Validator frame_size();
 
 // adds --video (described as `what`) and the options that shape it
 void add_video_options(CLI::App* cmd, VideoArgs& args, const std::string& what);
