@@ -1,6 +1,6 @@
 state: running
-step: 200000
+step: 208000
 total_steps: 1000000
-steps_per_s: 34.2076
-last_eval_return: 794.243
-last_eval_step: 200000
+steps_per_s: 27.8849
+last_eval_return: 726.92
+last_eval_step: 205000

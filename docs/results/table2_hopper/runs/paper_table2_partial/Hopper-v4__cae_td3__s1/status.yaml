@@ -1,6 +1,6 @@
 state: running
-step: 201000
+step: 209000
 total_steps: 1000000
-steps_per_s: 35.9817
-last_eval_return: 345.312
-last_eval_step: 200000
+steps_per_s: 37.4715
+last_eval_return: 321.909
+last_eval_step: 205000
