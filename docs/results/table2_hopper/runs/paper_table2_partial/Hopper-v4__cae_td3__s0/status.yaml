@@ -1,6 +1,6 @@
 state: running
-step: 208000
+step: 201000
 total_steps: 1000000
-steps_per_s: 27.8849
-last_eval_return: 726.92
-last_eval_step: 205000
+steps_per_s: 37.0005
+last_eval_return: 794.243
+last_eval_step: 200000

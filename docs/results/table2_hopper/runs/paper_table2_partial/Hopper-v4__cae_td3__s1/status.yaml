@@ -1,6 +1,6 @@
 state: running
-step: 209000
+step: 201000
 total_steps: 1000000
-steps_per_s: 37.4715
-last_eval_return: 321.909
-last_eval_step: 205000
+steps_per_s: 39.825
+last_eval_return: 345.312
+last_eval_step: 200000
