@@ -1,3 +1,9 @@
+# The paper's reference values (report/paper_reference.yaml), compiled into the core library as a
+# string; editing the YAML re-runs this step.
+file(READ report/paper_reference.yaml CAERL_PAPER_REFERENCE_YAML)
+configure_file(report/paper_reference.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/paper_reference.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS report/paper_reference.yaml)
+
 # caerl_core: everything but the CLI, compiled once, linked by `caerl` and the tests.
 add_library(caerl_core STATIC
   core/strings.cpp
@@ -19,10 +25,9 @@ add_library(caerl_core STATIC
   render/renderer.cpp
   render/video_writer.cpp
   render/env_video.cpp
-  algos/ids.cpp
   config/checks.cpp
   config/schema.cpp
-  config/presets.cpp
+  config/algo_traits.cpp
   config/compose.cpp
   config/yaml_reader.cpp
   config/yaml_writer.cpp
@@ -37,6 +42,7 @@ add_library(caerl_core STATIC
   sweep/local.cpp
   sweep/slurm.cpp
   report/paper.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/paper_reference.cpp
   report/collect.cpp
   report/model.cpp
   report/render.cpp
@@ -51,10 +57,12 @@ add_library(caerl_core STATIC
   algos/param_block.cpp
   algos/td3_core.cpp
   algos/td3.cpp
+  algos/fw_td3.cpp
   nets/lstm_td3.cpp
   algos/lstm_td3.cpp
   nets/cae.cpp
   algos/cae_td3.cpp
+  algos/cae_td3_fo.cpp
   nets/rmf.cpp
   algos/rmf.cpp
   algos/registry.cpp

@@ -3,7 +3,7 @@
 
 The CAE-TD3 update (the CAE-TD3 paper, Sec. III.B and IV.A-C, eqs. (1)-(4)) with
 caerl's architecture, sizes and update (src/nets/cae.{h,cpp}, src/algos/td3_core.cpp, the
-cae_td3 defaults of src/config/schema.h and presets.cpp; docs/algorithms/cae_td3.md), written
+cae_td3 defaults of src/config/schema.h and its preset in src/algos/cae_td3.cpp; docs/algorithms/cae_td3.md), written
 with stock PyTorch modules the way a Python researcher would write it. Written for this
 benchmark; no code copied (the paper has no reference code).
 - encoder CAE(X), X [B, T = N + 1, D]: the T x D grid as a 1-channel image; nn.Conv2d 1 -> C,

@@ -90,10 +90,8 @@ class Algorithm {
   virtual void record_attention(std::vector<float>* /*sink*/);
 };
 
-// the registry (algos/registry.cpp): an unknown name lists the known ones
+// the registry (algos/registry.cpp, algos/descriptor.h): an unknown name lists the known ones
 std::unique_ptr<Algorithm> make_algorithm(const config::RunConfig& cfg, const AlgoSpec& spec);
-// the ids the registry has a factory for, in its order (tests check they are algos::algo_ids())
-std::vector<std::string> registered_algorithms();
 // the history length an algorithm uses under this config (without building it)
 int history_length(const config::RunConfig& cfg);
 

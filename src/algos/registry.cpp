@@ -1,76 +1,74 @@
-// The one table of algorithms: {id, default history, factory}. algos/ids.cpp lists the same ids
-// for the torch-free config layer; tests/algos/registry_test.cpp checks that the two agree.
+// The registry: the list of algorithm descriptors, one row each (each defined in its own
+// algos/<id>.cpp). It also hands the config layer its view of the list (config::algorithm_list).
 #include <functional>
 
-#include "algos/algorithm.h"
-#include "algos/ids.h"
+#include "algos/descriptor.h"
 #include "config/schema.h"
 #include "core/error.h"
 #include "core/strings.h"
 
 namespace caerl::algos {
 
-std::unique_ptr<Algorithm> make_flat_td3(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
-std::unique_ptr<Algorithm> make_cae_td3(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
-std::unique_ptr<Algorithm> make_lstm_td3(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
-std::unique_ptr<Algorithm> make_rmf(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
+Descriptor td3_descriptor();         // algos/td3.cpp
+Descriptor fw_td3_descriptor();      // algos/fw_td3.cpp
+Descriptor cae_td3_descriptor();     // algos/cae_td3.cpp
+Descriptor cae_td3_fo_descriptor();  // algos/cae_td3_fo.cpp
+Descriptor lstm_td3_descriptor();    // algos/lstm_td3.cpp
+Descriptor rmf_descriptor();         // algos/rmf.cpp
 
-namespace {
-
-struct Entry {
-  const char* id;
-  int default_history;
-  std::function<std::unique_ptr<Algorithm>(const config::RunConfig&, const AlgoSpec&, int)> make;
-};
-
-const std::vector<Entry>& table() {
-  static const std::vector<Entry> entries = {
-      {"td3", 0, make_flat_td3},      {"fw_td3", 2, make_flat_td3},  // a window of 3 observations
-      {"cae_td3", 3, make_cae_td3},   {"cae_td3_fo", 3, make_cae_td3},
-      {"lstm_td3", 5, make_lstm_td3},  // memory length 5 (the reference command line)
-      {"rmf", 0, make_rmf},            // the RNN state holds the past; acting sees o_t only
+const std::vector<Descriptor>& descriptors() {
+  static const std::vector<Descriptor> list = {
+      td3_descriptor(),        fw_td3_descriptor(),   cae_td3_descriptor(),
+      cae_td3_fo_descriptor(), lstm_td3_descriptor(), rmf_descriptor(),
   };
-  return entries;
+  return list;
 }
 
-const Entry& lookup(const std::string& name) {
-  for (const auto& e : table()) {
-    if (name == e.id) return e;
+const Descriptor& descriptor(const std::string& id) {
+  for (const auto& d : descriptors()) {
+    if (d.traits.id == id) return d;
   }
-  throw Error("unknown algorithm '" + name + "'; " + did_you_mean(name, algo_ids()));
-}
-
-}  // namespace
-
-std::vector<std::string> registered_algorithms() {
-  std::vector<std::string> ids;
-  for (const auto& e : table()) ids.emplace_back(e.id);
-  return ids;
+  throw Error("unknown algorithm '" + id + "'; " + did_you_mean(id, config::algo_ids()));
 }
 
 void Algorithm::record_attention(std::vector<float>* /*sink*/) {
-  std::vector<std::string> with;
-  for (const auto& id : algo_ids()) {
-    if (uses_cae_encoder(id)) with.push_back(id);
-  }
   throw Error(name() +
               ": its actor has no attention to show; the algorithms whose actor encodes the history with "
               "attention: " +
-              join(with) + " (and cae_td3's appendix variants)");
+              config::algo_ids_with(&config::AlgoTraits::cae_encoder) + " (and cae_td3's appendix variants)");
 }
 
 int history_length(const config::RunConfig& cfg) {
-  const Entry& e = lookup(cfg.algo.name);
-  if (cfg.algo.history >= 0) {
-    const std::string why = history_problem(cfg.algo.name, cfg.algo.history);
+  const config::AlgoTraits& a = descriptor(cfg.algo.name).traits;
+  if (cfg.algo.history < 0) return a.default_history;
+  if (a.history_problem) {
+    const std::string why = a.history_problem(cfg.algo.history);
     CAERL_CHECK(why.empty(), "algo.history: ", why, ", got ", cfg.algo.history);
-    return static_cast<int>(cfg.algo.history);
   }
-  return e.default_history;
+  return static_cast<int>(cfg.algo.history);
 }
 
 std::unique_ptr<Algorithm> make_algorithm(const config::RunConfig& cfg, const AlgoSpec& spec) {
-  return lookup(cfg.algo.name).make(cfg, spec, history_length(cfg));
+  const Descriptor& d = descriptor(cfg.algo.name);
+  const int history = history_length(cfg);
+  // the config layer reports these at the files' lines; a config built in code is checked here
+  const auto problems = config::algorithm_problems(cfg);
+  CAERL_CHECK(problems.empty(), problems.empty() ? "" : problems.front().key + ": " + problems.front().message);
+  return d.make(cfg, spec, history);
 }
 
 }  // namespace caerl::algos
+
+namespace caerl::config {
+
+// the config layer's view of the registry (declared in config/algo_traits.h)
+const std::vector<AlgoTraits>& algorithm_list() {
+  static const std::vector<AlgoTraits> list = [] {
+    std::vector<AlgoTraits> traits;
+    for (const auto& d : algos::descriptors()) traits.push_back(d.traits);
+    return traits;
+  }();
+  return list;
+}
+
+}  // namespace caerl::config

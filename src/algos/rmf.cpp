@@ -30,6 +30,7 @@
 #include <torch/serialize/output-archive.h>
 #include <torch/utils.h>
 
+#include "algos/descriptor.h"
 #include "algos/td3_core.h"
 #include "config/schema.h"
 #include "core/error.h"
@@ -243,12 +244,48 @@ class RmfAgent final : public Algorithm {
 
 }  // namespace
 
-// the history is 0, checked by history_length() (algos::history_problem)
+// the history is 0 (its descriptor's rule, checked by the registry)
 std::unique_ptr<Algorithm> make_rmf(const config::RunConfig& cfg, const AlgoSpec& spec, int /*history*/) {
   Td3Options o = td3_options(cfg);
   o.actor_loss_min_q = cfg.algo.rmf.actor_loss_min_q;
   return std::make_unique<RmfAgent>(rmf_options(cfg, spec), o, static_cast<int>(cfg.algo.rmf.seq_len),
                                     static_cast<std::uint64_t>(cfg.seed));
+}
+
+Descriptor rmf_descriptor() {
+  Descriptor d;
+  d.traits.id = "rmf";
+  d.traits.summary = "recurrent model-free TD3: RNN actor and critics on subsequences (Ni et al. 2022)";
+  d.traits.default_history = 0;  // the RNN state holds the past; acting sees o_t only
+  // pomdp-baselines' recurrent TD3: no delayed policy update, batch of 64 subsequences of 64 steps
+  d.traits.preset = "algo: {policy_delay: 1}\ntrain: {batch_size: 64}\n";
+  d.traits.independent_critics = false;  // the two critics share their RNN
+  d.traits.td3_core = false;             // its own sequence update (below)
+  d.traits.sequences = true;
+  d.traits.history_problem = [](long long h) {
+    return h > 0 ? "rmf summarises the past in its RNN state (history 0; its training subsequences are "
+                   "algo.rmf.seq_len steps)"
+                 : "";
+  };
+  // pomdp-baselines: 10 random-action rollouts' worth of steps at the time limit before the
+  // first update (num_init_rollouts_pool 10: 10 x 1000 on its MuJoCo tasks; Pendulum-v1's
+  // episodes are 200 steps)
+  d.traits.start_steps = [](const std::string& env) -> long long { return env == "Pendulum-v1" ? 2'000 : 10'000; };
+  // a subsequence must fit in the buffer, or sampling fails at the first update
+  d.traits.cross_checks = [](const config::RunConfig& c, std::vector<config::ConfigProblem>& out) {
+    if (c.algo.rmf.seq_len > c.buffer.capacity) {
+      out.push_back({"algo.rmf.seq_len", "buffer.capacity",
+                     "longer than buffer.capacity (" + std::to_string(c.buffer.capacity) + "), got " +
+                         std::to_string(c.algo.rmf.seq_len)});
+    }
+  };
+  d.make = make_rmf;
+  // pomdp-baselines' recurrent TD3 (scripts/bench/rmf_update.py) on subsequences of L steps
+  d.python = {"rmf_update.py", "rmf", [](const PythonReferenceInput& in, std::string*) {
+                return "--obs-dim " + std::to_string(in.obs_dim) + " --act-dim " + std::to_string(in.act_dim) +
+                       " --batch " + std::to_string(in.batch) + " --seq-len " + std::to_string(in.sequence_length);
+              }};
+  return d;
 }
 
 }  // namespace caerl::algos

@@ -22,7 +22,7 @@
 #include <ATen/record_function.h>
 
 #include "algos/algorithm.h"
-#include "algos/ids.h"
+#include "algos/descriptor.h"
 #include "bench/median.h"
 #include "buffer/replay_buffer.h"
 #include "config/schema.h"
@@ -472,20 +472,10 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
     r.mm_top_gflops = measure_matmul_gflops(r.count.top_m, r.count.top_k, r.count.top_n, r.count.top_batch);
   }
 
-  const bool lstm = o.algo == "lstm_td3";  // its own script: histories of N steps, reference sizes
-  const bool rmf = o.algo == "rmf";        // pomdp-baselines' recurrent TD3 on subsequences of L steps
-  // CAE-TD3 (and -FO: no action encoder): windows of N + 1 steps of obs_dim, the main design
-  const bool cae = algos::uses_cae_encoder(o.algo);
-  bool run_python = !o.python.empty() && (o.algo == "td3" || o.algo == "fw_td3" || lstm || rmf || cae);
-  const std::string script = (std::filesystem::path(o.script_dir) / (lstm  ? "lstm_td3_update.py"
-                                                                     : rmf ? "rmf_update.py"
-                                                                     : cae ? "cae_td3_update.py"
-                                                                           : "td3_update.py"))
-                                 .string();
-  if (run_python && cae && !std::filesystem::exists(script)) {
-    r.python_note = "python: no reference for " + o.algo + " yet (" + script + " not found): skipped";
-    run_python = false;
-  }
+  // the algorithm's Python reference (its descriptor): sizes from the command line below only
+  const algos::PythonReference& ref = algos::descriptor(o.algo).python;
+  bool run_python = !o.python.empty() && !ref.script.empty();
+  const std::string script = (std::filesystem::path(o.script_dir) / ref.script).string();
   // the references take their sizes from the command line below, nothing else: an override of
   // anything else (a layer size, train.critic_threads) would be compared with the default
   for (const auto& set : o.sets) {
@@ -498,24 +488,23 @@ UpdateBenchResult bench_update(const UpdateBenchOptions& o) {
       run_python = false;
     }
   }
-  if (run_python && cae && cfg.algo.cae.variant != 0) {
-    r.python_note = "python: the reference is the main design (variant 0), not algo.cae.variant " +
-                    std::to_string(cfg.algo.cae.variant) + ": skipped";
-    run_python = false;
+  std::string args;
+  if (run_python) {
+    algos::PythonReferenceInput in;
+    in.cfg = &cfg;
+    in.obs_dim = r.obs_dim;
+    in.act_dim = r.act_dim;
+    in.history = N;
+    in.sequence_length = L;
+    in.batch = r.batch;
+    args = ref.args(in, &r.python_note);
+    run_python = !args.empty();
   }
   if (run_python) {
     CAERL_CHECK(std::filesystem::exists(script), "bench: Python reference not found at ", script);
-    // FW-TD3 is TD3 on the concatenated window: the same update with (N + 1) * obs_dim inputs
-    const std::string cmd =
-        shell_quote(o.python) + " " + shell_quote(script) + " --obs-dim " +
-        std::to_string((lstm || cae ? 1 : N + 1) * r.obs_dim) + " --act-dim " + std::to_string(r.act_dim) +
-        " --batch " + std::to_string(r.batch) + (lstm || cae ? " --history " + std::to_string(N) : std::string()) +
-        (cae && !(cfg.algo.cae.action_history && o.algo != "cae_td3_fo") ? " --no-action-history" : "") +
-        (rmf ? " --seq-len " + std::to_string(L) : std::string()) + " --updates " + std::to_string(o.updates) +
-        " --rounds " + std::to_string(o.rounds) + " 2>&1";
-    // each script names its own update in its rate line (td3_update.py serves td3 and fw_td3)
-    const std::string name = lstm ? "lstm_td3" : rmf ? "rmf" : cae ? "cae_td3" : "td3";
-    r.python_updates_per_s = run_python_reference(cmd, name, r.python_line);
+    const std::string cmd = shell_quote(o.python) + " " + shell_quote(script) + " " + args + " --updates " +
+                            std::to_string(o.updates) + " --rounds " + std::to_string(o.rounds) + " 2>&1";
+    r.python_updates_per_s = run_python_reference(cmd, ref.name, r.python_line);
   }
   return r;
 }

@@ -12,7 +12,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include "algos/ids.h"
 #include "algos/torch_runtime.h"
 #include "bench/buffer_bench.h"
 #include "bench/env_bench.h"
@@ -22,6 +21,7 @@
 #include "cli/commands.h"
 #include "cli/option_checks.h"
 #include "cli/video_options.h"
+#include "config/algo_traits.h"
 #include "core/error.h"
 #include "core/gemm.h"
 #include "core/strings.h"
@@ -355,7 +355,7 @@ void add_bench_command(CLI::App& app) {
   u->python = "/usr/bin/python3";
   u->script_dir = CAERL_SOURCE_DIR "/scripts/bench";
   auto* upd = bench->add_subcommand("update", "Updates/s of an algorithm next to its Python reference");
-  upd->add_option("--algo", u->algo, "Algorithm id")->capture_default_str()->check(one_of(algos::algo_ids()));
+  upd->add_option("--algo", u->algo, "Algorithm id")->capture_default_str()->check(one_of(config::algo_ids()));
   upd->add_option("--env", u->env, "Environment id (sets the observation and action sizes)")
       ->capture_default_str()
       ->check(one_of(envs::env_ids()));

@@ -7,14 +7,15 @@
 #include <CLI/CLI.hpp>
 
 #include "algos/algorithm.h"
-#include "algos/ids.h"
 #include "cli/commands.h"
 #include "cli/option_checks.h"
+#include "config/algo_traits.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
 #include "core/strings.h"
 #include "envs/observation.h"
 #include "envs/registry.h"
+#include "report/paper.h"
 
 namespace caerl::cli {
 
@@ -28,12 +29,11 @@ struct ParamsArgs {
   bool env_given = false, obs_given = false;  // on the command line, not the defaults
 };
 
-// the paper's Table 3 (Hopper-v4 position-only); 0 where it gives none
+// the paper's Table 3 parameter count (Hopper-v4 position-only); 0 where it gives none
 long paper_count(const std::string& algo) {
-  if (algo == "cae_td3") return 200231;
-  if (algo == "rmf") return 199104;
-  if (algo == "lstm_td3") return 150658;
-  return 0;
+  long params = 0;
+  double hours = 0.0;
+  return report::paper_table3(algo, params, hours) ? params : 0;
 }
 
 // the user's --set arguments that write `key` ("algo.name"), itself or through its section
@@ -78,7 +78,7 @@ void run_params(const ParamsArgs& a) {
   const auto model = envs::ObsModel::parse(a.obs, spec);
   // every row is built before anything is printed: an error comes alone
   std::vector<std::string> rows;
-  const std::vector<std::string> ids = a.algo.empty() ? algos::algo_ids() : std::vector{a.algo};
+  const std::vector<std::string> ids = a.algo.empty() ? config::algo_ids() : std::vector{a.algo};
   for (const auto& id : ids) {
     const auto cfg = row_config(a, id);
     const auto algo = algos::make_algorithm(cfg, {model.dim(), spec.act_dim});
@@ -111,7 +111,7 @@ void add_params_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("params", "Parameter counts per algorithm (CAE-TD3 paper Table 3 rule and total)");
   auto* env = cmd->add_option("--env", a->env, "Environment id")->capture_default_str()->check(one_of(envs::env_ids()));
   auto* obs = cmd->add_option("--obs", a->obs, "Observation model")->capture_default_str()->check(observation_model());
-  cmd->add_option("--algo", a->algo, "One algorithm (default: all)")->check(one_of(algos::algo_ids()));
+  cmd->add_option("--algo", a->algo, "One algorithm (default: all)")->check(one_of(config::algo_ids()));
   cmd->add_option("--set", a->sets,
                   "Config override, e.g. --set algo.cae.channels=16 (the algorithm, env and observation: "
                   "--algo, --env, --obs)")
@@ -123,8 +123,20 @@ void add_params_command(CLI::App& app) {
   });
 
   auto* list = app.add_subcommand("algos", "List the algorithm ids");
-  list->callback([] {
-    for (const auto& id : algos::algo_ids()) std::printf("%s\n", id.c_str());
+  auto traits = std::make_shared<bool>(false);
+  list->add_flag("--traits", *traits, "One line per algorithm: default history, what it trains on, its critics");
+  list->callback([traits] {
+    if (!*traits) {
+      for (const auto& id : config::algo_ids()) std::printf("%s\n", id.c_str());
+      return;
+    }
+    std::printf("%-12s %7s %-12s %-11s %-7s %s\n", "algorithm", "history", "trains on", "critics", "update",
+                "what it is");
+    for (const auto& t : config::algorithm_list()) {
+      std::printf("%-12s %7d %-12s %-11s %-7s %s\n", t.id.c_str(), t.default_history,
+                  t.sequences ? "subsequences" : "windows", t.independent_critics ? "independent" : "shared",
+                  t.td3_core ? "td3" : "own", t.summary.c_str());
+    }
   });
 }
 

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "algos/ids.h"
+#include "config/algo_traits.h"
 #include "core/error.h"
 #include "core/strings.h"
 #include "envs/env.h"
@@ -121,7 +121,7 @@ NumberCheck in_range(double lo, double hi, Bounds bounds) {
 
 ChoiceCheck one_of(std::vector<std::string> choices) { return ChoiceCheck(std::move(choices)); }
 ChoiceCheck one_of_env_ids() { return ChoiceCheck(envs::env_ids()); }
-ChoiceCheck one_of_algo_ids() { return ChoiceCheck(algos::algo_ids()); }
+ChoiceCheck one_of_algo_ids() { return ChoiceCheck(algo_ids()); }
 EachPositiveCheck each_positive() { return {}; }
 std::string SbatchCheck::describe() const {
   switch (kind_) {

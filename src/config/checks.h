@@ -111,7 +111,7 @@ NumberCheck in_range(double lo, double hi, Bounds bounds = Bounds::kClosed);
 ChoiceCheck one_of(std::vector<std::string> choices);
 // caerl::envs::env_ids()
 ChoiceCheck one_of_env_ids();
-// caerl::algos::algo_ids()
+// config::algo_ids() (the registered algorithms)
 ChoiceCheck one_of_algo_ids();
 EachPositiveCheck each_positive();
 IdentifierCheck identifier();

@@ -1,16 +1,14 @@
 #include "config/schema.h"
 
+#include "config/algo_traits.h"
 #include "config/yaml_reader.h"
 
 namespace caerl::config {
 
 void resolve(RunConfig& c) {
   if (!c.train.start_steps) {
-    if (c.algo.name == "rmf") {
-      // pomdp-baselines: 10 random-action rollouts' worth of steps at the time limit before the
-      // first update (num_init_rollouts_pool 10: 10 x 1000 on its MuJoCo tasks; Pendulum-v1's
-      // episodes are 200 steps)
-      c.train.start_steps = c.env.id == "Pendulum-v1" ? 2'000 : 10'000;
+    if (const AlgoTraits* a = find_algorithm(c.algo.name); a && a->start_steps) {
+      c.train.start_steps = a->start_steps(c.env.id);
     } else {
       // reference TD3 warm-up: 25,000 uniform-random steps, 1,000 on the short pendulum tasks
       const bool pendulum = c.env.id == "Pendulum-v1" || c.env.id == "InvertedPendulum-v4";

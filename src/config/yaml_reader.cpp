@@ -11,8 +11,7 @@
 #include <optional>
 #include <utility>
 
-#include "algos/ids.h"
-#include "config/presets.h"
+#include "config/algo_traits.h"
 #include "config/yaml_tree.h"
 #include "core/strings.h"
 
@@ -159,9 +158,9 @@ RunConfig read_run_config(const Tree& root, Diagnostics& d) {
 
 namespace {
 // the source of the value at a key path, or null when the tree does not set it (a default)
-const Source* value_source(const detail::Tree& t, std::initializer_list<const char*> path) {
+const Source* value_source(const detail::Tree& t, const std::vector<std::string>& path) {
   const detail::Tree* cur = &t;
-  for (const char* k : path) {
+  for (const std::string& k : path) {
     if (cur->kind != detail::Tree::Kind::kMap) return nullptr;
     const detail::Tree::Entry* e = cur->find(k);
     if (e == nullptr) return nullptr;
@@ -170,19 +169,10 @@ const Source* value_source(const detail::Tree& t, std::initializer_list<const ch
   return &cur->where;
 }
 
-// the algorithm ids for which `pred` holds, for messages: "td3, fw_td3, ..."
-std::string algos_where(bool (*pred)(const std::string&)) {
-  std::vector<std::string> ids;
-  for (const auto& id : algos::algo_ids()) {
-    if (pred(id)) ids.push_back(id);
-  }
-  return join(ids);
-}
-
 // checks that involve several fields (each field's own range is checked as it is read), at the
 // first of the fields the files or --set gave
 void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics& d) {
-  using Path = std::initializer_list<const char*>;
+  using Path = std::vector<std::string>;
   // a value the algorithm's preset set is not where the user can fix it: the other field is
   const auto from_preset = [](const Source* s) { return s != nullptr && s->file.rfind("<preset of ", 0) == 0; };
   auto at = [&](Path a, Path b) {
@@ -197,32 +187,18 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
   auto preset_note = [&](Path a) {
     return from_preset(value_source(t, a)) ? " (the " + c.algo.name + " preset's value)" : std::string();
   };
-  const auto& cae = c.algo.cae;
-  if (algos::uses_cae_encoder(c.algo.name) && cae.heads > 0 && cae.channels % cae.heads != 0) {
-    d.add(at({"algo", "cae", "heads"}, {"algo", "cae", "channels"}), "algo.cae.heads",
-          "must divide algo.cae.channels (" + std::to_string(cae.channels) + "), got " + std::to_string(cae.heads));
-  }
-  if (algos::uses_cae_encoder(c.algo.name) && cae.variant != 0 && c.algo.name != "cae_td3") {
-    d.add(at({"algo", "cae", "variant"}, {"algo", "name"}), "algo.cae.variant",
-          "the appendix variants are cae_td3's; " + c.algo.name + " has variant 0, got " + std::to_string(cae.variant));
-  } else if (c.algo.name == "cae_td3" && (cae.variant == 1 || cae.variant == 2) && !cae.action_history) {
-    d.add(at({"algo", "cae", "action_history"}, {"algo", "cae", "variant"}), "algo.cae.action_history",
-          "false applies to variant 0 (variant " + std::to_string(cae.variant) +
-              " fixes the critic's action inputs itself), got false");
-  }
-  // what each algorithm's history can be (-1: its default); the agent checks it again when built
-  if (const std::string why = c.algo.history >= 0 ? algos::history_problem(c.algo.name, c.algo.history) : "";
-      !why.empty()) {
-    d.add(at({"algo", "history"}, {"algo", "name"}), "algo.history", why + ", got " + std::to_string(c.algo.history));
-  }
-  if (c.train.critic_threads > 1 && !algos::has_independent_critics(c.algo.name)) {
+  // the algorithm's own rules (algo_traits.h): its history and the fields that depend on each other
+  for (const ConfigProblem& p : algorithm_problems(c))
+    d.add(at(split(p.key, '.'), split(p.other, '.')), p.key, p.message);
+  const AlgoTraits* algo = find_algorithm(c.algo.name);
+  if (c.train.critic_threads > 1 && algo && !algo->independent_critics) {
     d.add(at({"train", "critic_threads"}, {"algo", "name"}), "train.critic_threads",
-          "2 needs two critics that share nothing (" + algos_where(algos::has_independent_critics) + "); " +
+          "2 needs two critics that share nothing (" + algo_ids_with(&AlgoTraits::independent_critics) + "); " +
               c.algo.name + "'s do not, got " + std::to_string(c.train.critic_threads));
   }
-  if (c.algo.policy_pre_activation_weight > 0.0 && !algos::uses_td3_core(c.algo.name)) {
+  if (c.algo.policy_pre_activation_weight > 0.0 && algo && !algo->td3_core) {
     d.add(at({"algo", "policy_pre_activation_weight"}, {"algo", "name"}), "algo.policy_pre_activation_weight",
-          "applies to the TD3-core actors (" + algos_where(algos::uses_td3_core) + "), not to " + c.algo.name +
+          "applies to the TD3-core actors (" + algo_ids_with(&AlgoTraits::td3_core) + "), not to " + c.algo.name +
               ", got " + format_double(c.algo.policy_pre_activation_weight));
   }
   // a window of N + 1 steps (a subsequence of seq_len) must fit in the buffer, or sampling fails
@@ -232,11 +208,6 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
           "a window of history + 1 steps does not fit in buffer.capacity (" + std::to_string(c.buffer.capacity) +
               "), got " + std::to_string(c.algo.history) + preset_note({"algo", "history"}));
   }
-  if (c.algo.name == "rmf" && c.algo.rmf.seq_len > c.buffer.capacity) {
-    d.add(at({"algo", "rmf", "seq_len"}, {"buffer", "capacity"}), "algo.rmf.seq_len",
-          "longer than buffer.capacity (" + std::to_string(c.buffer.capacity) + "), got " +
-              std::to_string(c.algo.rmf.seq_len));
-  }
   if (c.train.batch_size > c.buffer.capacity) {
     d.add(at({"train", "batch_size"}, {"buffer", "capacity"}), "train.batch_size",
           "larger than buffer.capacity (" + std::to_string(c.buffer.capacity) + "), got " +
@@ -244,14 +215,15 @@ void cross_checks(const detail::Tree& t, const RunConfig& c, detail::Diagnostics
   }
 }
 
-// lays the preset of the algorithm the tree names under the tree (see config/presets.h)
+// lays the preset of the algorithm the tree names under the tree (its descriptor's preset, config/algo_traits.h)
 void apply_preset(detail::Tree& t, detail::Diagnostics& d) {
   const detail::Tree::Entry* algo = t.find("algo");
   if (!algo || algo->value.kind != detail::Tree::Kind::kMap) return;
   const detail::Tree::Entry* name = algo->value.find("name");
   if (!name || name->value.kind != detail::Tree::Kind::kScalar) return;
-  const std::string preset = algo_preset(name->value.text);
-  if (preset.empty()) return;
+  const AlgoTraits* traits = find_algorithm(name->value.text);
+  if (traits == nullptr || traits->preset.empty()) return;
+  const std::string& preset = traits->preset;
   detail::Tree base = detail::compose_string(preset, "<preset of " + name->value.text + ">", d);
   detail::merge(base, std::move(t));
   t = std::move(base);

@@ -1,6 +1,6 @@
 // The CAE-TD3 paper's reference values the report prints beside its own: Table 2 (average return)
 // and Table 3 (Hopper-v4 position-only parameters and V100 hours), and the paper's column and row
-// orders. Torch-free.
+// orders, read from the one data file src/report/paper_reference.yaml (compiled in). Torch-free.
 #pragma once
 
 #include <string>

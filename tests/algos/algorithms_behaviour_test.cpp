@@ -6,7 +6,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "algos/ids.h"
+#include "config/algo_traits.h"
 #include "config/yaml_reader.h"
 #include "support/toy_envs.h"
 #include "train/trainer.h"
@@ -56,7 +56,7 @@ TEST_CASE("on a memory POMDP td3 stays near chance while cae_td3, lstm_td3 and r
 
 TEST_CASE("500-step training smoke run of every algorithm (and cae_td3 variant) on Hopper-v4 position-only",
           "[smoke][algos]") {
-  std::vector<std::string> algos_and_variants = algos::algo_ids();  // and "cae_td3_v<K>", variant K
+  std::vector<std::string> algos_and_variants = config::algo_ids();  // and "cae_td3_v<K>", variant K
   for (const char* k : {"1", "2", "3"}) algos_and_variants.push_back(std::string("cae_td3_v") + k);
   for (const auto& algo : algos_and_variants) {
     const std::string prefix = "cae_td3_v";

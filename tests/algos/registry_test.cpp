@@ -1,4 +1,4 @@
-// The algorithm registry, for every id it lists (so an algorithm added to algos/ids.cpp and
+// The algorithm registry, for every descriptor it lists (so an algorithm added to
 // algos/registry.cpp is covered without touching this file; docs/extending.md): it builds, it
 // trains on what the buffer samples for it, and its checkpoint restores it exactly.
 #include <algorithm>
@@ -11,8 +11,9 @@
 #include <catch2/catch.hpp>
 
 #include "algos/algorithm.h"
-#include "algos/ids.h"
+#include "algos/descriptor.h"
 #include "buffer/replay_buffer.h"
+#include "config/algo_traits.h"
 #include "config/yaml_reader.h"
 #include "core/rng.h"
 
@@ -46,7 +47,7 @@ config::RunConfig small_config(const std::string& algo) {
 
 // every registered id and cae_td3's appendix variants 1-3
 std::vector<std::string> every_algorithm() {
-  std::vector<std::string> v = algos::algo_ids();
+  std::vector<std::string> v = config::algo_ids();
   for (const char* k : {"1", "2", "3"}) v.push_back(std::string("cae_td3/") + k);
   return v;
 }
@@ -104,8 +105,49 @@ std::vector<float> act_steps(algos::Algorithm& agent, algos::ActContext ctx, flo
 
 }  // namespace
 
-TEST_CASE("the registry has a factory for exactly the ids the config layer accepts", "[unit][algos][registry]") {
-  CHECK(algos::registered_algorithms() == algos::algo_ids());
+TEST_CASE("each descriptor's traits are what its built agent does", "[unit][algos][registry]") {
+  // the config layer's list is the registry's, in its order
+  REQUIRE(config::algorithm_list().size() == algos::descriptors().size());
+  for (std::size_t i = 0; i < algos::descriptors().size(); ++i) {
+    const auto& d = algos::descriptors()[i];
+    const config::AlgoTraits& t = d.traits;
+    CAPTURE(t.id);
+    CHECK(config::algorithm_list()[i].id == t.id);
+    CHECK(&config::algorithm(t.id) == &config::algorithm_list()[i]);
+    CHECK_FALSE(t.summary.empty());
+    // the default history, through the preset where it sets one
+    const auto cfg = config::parse_run_config_string("", "t", {"algo.name=" + t.id});
+    auto agent = algos::make_algorithm(cfg, {kObs, kAct});
+    CHECK(agent->name() == t.id);
+    CHECK(agent->history() == t.default_history);
+    CHECK((agent->sequence_length() > 0) == t.sequences);
+    CHECK((agent->attention_layout().tokens > 0) == t.cae_encoder);
+    // a preset is YAML of the config's own keys, with valid values
+    if (!t.preset.empty())
+      CHECK_NOTHROW(config::parse_run_config_string(t.preset, "preset of " + t.id, {"algo.name=" + t.id}));
+    CHECK(d.make != nullptr);
+    CHECK_FALSE(d.python.script.empty());
+  }
+  CHECK_THROWS_WITH(algos::descriptor("td4"), Catch::Contains("unknown algorithm 'td4'; did you mean 'td3'?"));
+  CHECK(config::algo_ids_with(&config::AlgoTraits::cae_encoder) == "cae_td3, cae_td3_fo");
+  CHECK(config::algo_ids_with(&config::AlgoTraits::sequences) == "rmf");
+}
+
+TEST_CASE("a config built in code is checked by the registry as the config layer checks files",
+          "[unit][algos][registry]") {
+  auto cfg = config::parse_run_config_string("", "t", {"algo.name=cae_td3_fo"});
+  cfg.algo.cae.action_history = true;  // past the reader, as code can
+  CHECK_THROWS_WITH(algos::make_algorithm(cfg, {kObs, kAct}),
+                    "algo.cae.action_history: cae_td3_fo encodes the observations only (cae_td3 is the same with the "
+                    "action history), got true");
+  cfg = config::parse_run_config_string("", "t", {"algo.name=cae_td3"});
+  cfg.algo.cae.heads = 5;
+  CHECK_THROWS_WITH(algos::make_algorithm(cfg, {kObs, kAct}),
+                    Catch::Contains("algo.cae.heads: must divide algo.cae.channels"));
+  cfg = config::parse_run_config_string("", "t", {"algo.name=td3"});
+  cfg.algo.history = 2;
+  CHECK_THROWS_WITH(algos::make_algorithm(cfg, {kObs, kAct}),
+                    "algo.history: td3 sees the current observation only (history 0); use fw_td3 for a window, got 2");
 }
 
 TEST_CASE("every registered algorithm (and cae_td3 variant) builds, updates, and restores from its checkpoint exactly",
@@ -211,7 +253,7 @@ TEST_CASE("an algorithm refuses another algorithm's checkpoint, or one of other 
     auto b = algos::make_algorithm(to, {kObs, kAct});
     CHECK_THROWS_WITH(b->load(ckpt), Catch::Contains(what));
   };
-  const auto& ids = algos::algo_ids();
+  const auto& ids = config::algo_ids();
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const auto& from = ids[i];
     const auto& to = ids[(i + 1) % ids.size()];
@@ -249,7 +291,7 @@ TEST_CASE(
     std::vector<float> obs(static_cast<std::size_t>(W * kObs), 0.3f),
         past(static_cast<std::size_t>((W - 1) * kAct), 0.1f), mask(static_cast<std::size_t>(W), 1.0f), prev(kAct, 0.1f),
         action(kAct);
-    if (!algos::uses_cae_encoder(cfg.algo.name)) {
+    if (!config::algorithm(cfg.algo.name).cae_encoder) {
       CHECK(agent->attention_layout().tokens == 0);
       std::vector<float> sink;
       CHECK_THROWS_WITH(agent->record_attention(&sink),

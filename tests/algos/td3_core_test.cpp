@@ -25,7 +25,7 @@
 #include <torch/nn/modules/linear.h>
 #include <torch/serialize/input-archive.h>
 
-#include "algos/ids.h"
+#include "config/algo_traits.h"
 #include "config/yaml_reader.h"
 #include "core/error.h"
 #include "nets/mlp.h"
@@ -613,16 +613,16 @@ TEST_CASE("critic_threads 2 is refused for critics that share parts", "[unit][al
           msg, Catch::Matchers::Contains("t.yaml:2:19: train.critic_threads: 2 needs two critics that share nothing"));
     }
   }
-  // the config layer's list (algos::has_independent_critics, by name) against the networks'
+  // the descriptors' trait (config::AlgoTraits::independent_critics) against the networks'
   // own answer (TwinCriticBase::independent(), checked by the TD3 core when it is built): past
   // the config check, a TD3-core agent with critics that share parts refuses two threads
-  CHECK_FALSE(algos::uses_td3_core("rmf"));
-  for (const auto& algo : algos::algo_ids()) {
-    if (!algos::uses_td3_core(algo)) continue;  // its own update (rmf); refused by the config layer (above)
+  CHECK_FALSE(config::algorithm("rmf").td3_core);
+  for (const auto& algo : config::algo_ids()) {
+    if (!config::algorithm(algo).td3_core) continue;  // its own update (rmf); refused by the config layer (above)
     INFO(algo);
     auto cfg = config::parse_run_config_string("", "t", {"algo.name=" + algo, "env.id=Hopper-v4", "env.obs=position"});
     cfg.train.critic_threads = 2;
-    if (algos::has_independent_critics(algo)) {
+    if (config::algorithm(algo).independent_critics) {
       CHECK_NOTHROW(algos::make_algorithm(cfg, {5, 3}));
     } else {
       CHECK_THROWS_WITH(algos::make_algorithm(cfg, {5, 3}), Catch::Matchers::Contains("share parts"));

@@ -9,7 +9,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "algos/ids.h"
+#include "config/algo_traits.h"
 #include "config/checks.h"
 #include "config/schema.h"
 #include "config/yaml_reader.h"
@@ -384,7 +384,7 @@ TEST_CASE("unknown env ids and algorithm names suggest the nearest", "[unit][con
   CHECK(errors_of_text("env:\n  id: Hoper-v4\n") ==
         "t.yaml:2:7: env.id: unknown value 'Hoper-v4'; did you mean 'Hopper-v4'? known: " + join(envs::env_ids()));
   CHECK(errors_of_text("algo:\n  name: td4\n") ==
-        "t.yaml:2:9: algo.name: unknown value 'td4'; did you mean 'td3'? known: " + join(algos::algo_ids()));
+        "t.yaml:2:9: algo.name: unknown value 'td4'; did you mean 'td3'? known: " + join(config::algo_ids()));
 }
 
 TEST_CASE("malformed YAML reports the line", "[unit][config]") {

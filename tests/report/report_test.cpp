@@ -15,6 +15,7 @@
 
 #include "config/yaml_reader.h"
 #include "core/error.h"
+#include "report/paper.h"
 #include "support/temp_dir.h"
 
 using namespace caerl;
@@ -478,4 +479,30 @@ TEST_CASE("report: the cost table takes parameter counts from meta.yaml, and bui
   const std::string row = cost.substr(at, cost.find('\n', at) - at);
   CHECK(row.find(",0,0,") == std::string::npos);
   CHECK(row.find(",123,456,") == std::string::npos);
+}
+
+TEST_CASE("report: the paper's reference values come from the compiled-in data file", "[unit][report]") {
+  double mean = 0.0, std = 0.0;
+  REQUIRE(report::paper_table2("cae_td3", "Hopper-v4", "position", mean, std));
+  CHECK(mean == 981.17);
+  CHECK(std == 66.70);
+  REQUIRE(report::paper_table2("rmf", "Pendulum-v1", "position", mean, std));
+  CHECK(mean == -178.69);
+  CHECK(std == 22.1);
+  REQUIRE(report::paper_table2("lstm_td3", "Walker2d-v4", "full", mean, std));
+  CHECK(mean == 3383.26);
+  CHECK_FALSE(report::paper_table2("td3", "Hopper-v4", "position", mean, std));  // the paper's td3 is fully observed
+  CHECK_FALSE(report::paper_table2("cae_td3", "InvertedPendulum-v4", "position", mean, std));
+  long params = -1;
+  double hours = 0.0;
+  REQUIRE(report::paper_table3("cae_td3", params, hours));
+  CHECK(params == 200231);
+  CHECK(hours == 6.48);
+  REQUIRE(report::paper_table3("fw_td3", params, hours));
+  CHECK(params == 0);  // "NA"
+  CHECK(hours == 1.83);
+  CHECK_FALSE(report::paper_table3("td3", params, hours));
+  CHECK(report::paper_algo_order() ==
+        std::vector<std::string>{"cae_td3", "cae_td3_fo", "rmf", "fw_td3", "td3", "lstm_td3"});
+  CHECK(report::paper_env_order().front() == "Ant-v4");
 }
