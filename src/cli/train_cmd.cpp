@@ -42,13 +42,6 @@ void check_blas() {
   }
 }
 
-// true when the CSV file at `path` holds a line after its header (a row of results)
-bool holds_rows(const std::string& path) {
-  std::ifstream f(path);
-  std::string line;
-  return std::getline(f, line) && std::getline(f, line);
-}
-
 struct TrainArgs {
   std::string config;
   std::vector<std::string> sets;
@@ -85,45 +78,10 @@ void run_train(const TrainArgs& a) {
                 "not started: the invocation that rewrote it runs it (or re-run the sweep command whose "
                 "settings you want)");
     opts.run_dir = a.out.empty() ? train::default_run_dir(cfg) : a.out;
-    namespace fs = std::filesystem;
-    CAERL_CHECK(!fs::exists(opts.run_dir) || fs::is_directory(opts.run_dir), opts.run_dir,
-                ": exists and is not a directory; --out names the run directory");
-    // the run directory's lock first, then the look at what it holds: another process (a second
-    // sweep, a duplicate Slurm task) could otherwise finish or start this run in between, and
-    // this one would start over on the results it just wrote
-    std::error_code ec;
-    fs::create_directories(opts.run_dir, ec);
-    CAERL_CHECK(!ec, opts.run_dir, ": cannot create the run directory (", ec.message(), ")");
-    run_lock = train::RunDirLock(opts.run_dir);
+    train::OpenedRunDir opened = train::open_run_dir(opts.run_dir, cfg);
+    run_lock = std::move(opened.lock);
     opts.lock_held = true;
-    // re-running into an existing run directory continues it (sweeps rely on this)
-    opts.resume = fs::exists(train::latest_checkpoint_path(opts.run_dir));
-    if (!opts.resume) {
-      // a run directory without a checkpoint (stopped before its first one) starts over, but only
-      // for the same run: never over the results of another config (an unreadable config.yaml
-      // counts as another) ...
-      const std::string conflict = sweep::config_conflict(opts.run_dir, cfg, "command");
-      CAERL_CHECK(conflict.empty(), opts.run_dir,
-                  ": holds a run of a different config and no checkpoint; "
-                  "refusing to overwrite it: choose another --out (",
-                  conflict, ")");
-      // ... nor over results whose config.yaml is gone ...
-      // (a start that failed before its first step, e.g. on a full disk, left at most the
-      // header lines: no results, and the same command starts it again)
-      const fs::path metrics = fs::path(opts.run_dir) / "metrics.csv";
-      CAERL_CHECK(fs::exists(fs::path(opts.run_dir) / "config.yaml") || !holds_rows(metrics.string()), metrics.string(),
-                  ": results without a config.yaml beside them; refusing to overwrite "
-                  "them: choose another --out");
-      // ... and never over a finished run whose checkpoints were removed, or one whose
-      // status.yaml cannot be read
-      const train::RunStatus st = train::read_status(opts.run_dir, cfg.train.total_steps, true);
-      CAERL_CHECK(st.problem.empty(), st.problem,
-                  "; refusing to train over this run directory: "
-                  "fix or remove status.yaml, or choose another --out");
-      CAERL_CHECK(!st.finished(), opts.run_dir,
-                  ": holds a finished run (status.yaml) without checkpoints; refusing to train it "
-                  "again over its results: choose another --out");
-    }
+    opts.resume = opened.resume;
   }
   opts.quiet = a.quiet;
   opts.stop = &g_stop;

@@ -53,7 +53,7 @@ void score_training_episodes(const std::string& dir, double from, RunRecord& r) 
   const auto col = [&](const std::string& name) {
     return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
-  const std::size_t cs = col("step"), cr = col("return");
+  const std::size_t cs = col(train::episodes_column::kStep), cr = col(train::episodes_column::kReturn);
   if (cs >= header.size() || cr >= header.size()) {
     r.state = "unreadable";
     r.problem = path + ":1: expected the columns step and return in the header";
@@ -101,7 +101,7 @@ int read_metrics(const std::string& path, bool writing, RunRecord& r, std::vecto
   const auto col = [&](const std::string& name) {
     return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
-  const std::size_t cs = col("step"), cr = col("eval/return_mean");
+  const std::size_t cs = col(train::metrics_column::kStep), cr = col(train::metrics_column::kEvalReturnMean);
   if (cs >= header.size() || cr >= header.size()) {
     problems.push_back(path + ":1: expected the columns step and eval/return_mean in the header");
     return 1;
@@ -132,7 +132,7 @@ int read_metrics(const std::string& path, bool writing, RunRecord& r, std::vecto
     // every evaluation column (eval/return_mean, eval/return_std, ...) holds a finite number
     std::string eval_problem;
     for (std::size_t i = 0; i < header.size() && eval_problem.empty(); ++i) {
-      if (header[i].rfind("eval/", 0) != 0) continue;
+      if (header[i].rfind(train::metrics_column::kEvalPrefix, 0) != 0) continue;
       const std::string text = trim(cells[i]);
       double v = 0.0;
       if (text.empty()) {

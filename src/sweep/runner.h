@@ -14,12 +14,9 @@
 namespace caerl::sweep {
 
 // where one run stands: train/run_dir.h, which owns the files (re-exported for the sweep's code)
+using train::config_conflict;
 using train::read_status;
 using train::RunStatus;
-// "" when run_dir holds no run yet or a run of cfg (train.total_steps aside); else why not,
-// naming run_dir/config.yaml and the first differing setting; `who` names where cfg comes from
-// ("sweep": "... than the sweep's (run: 'tau: 0.005', sweep: 'tau: 0.01')")
-std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg, const std::string& who = "sweep");
 // throws one caerl::Error listing every run directory of the sweep that holds another config;
 // run_local and run_slurm expect their caller (caerl sweep) to have called it
 void check_no_conflicts(const Sweep& s, const std::string& root);

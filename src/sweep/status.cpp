@@ -39,23 +39,6 @@ std::string self_executable() {
   return p.string();
 }
 
-std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg, const std::string& who) {
-  const std::string path = run_dir + "/config.yaml";
-  if (!fs::exists(path)) return "";
-  config::RunConfig old;
-  try {
-    old = config::load_saved_run_config(path, {});
-  } catch (const Error& e) {
-    return path + ": cannot be read as a run config (" + std::string(e.what()) + ")";
-  }
-  if (config::config_hash(old) == config::config_hash(cfg)) return "";
-  // the first differing setting (the keys config_hash leaves out may differ: a sweep with a larger
-  // budget extends its runs)
-  const std::string diff = config::first_difference(old, cfg, "run", who);
-  if (!diff.empty()) return path + ": trained with a different config than the " + who + "'s (" + diff + ")";
-  return path + ": trained with a different config than the " + who + "'s";
-}
-
 void check_no_conflicts(const Sweep& s, const std::string& root) {
   std::string all;
   int n = 0;

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <unistd.h>
 
+#include "config/yaml_reader.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/read_file.h"
@@ -14,12 +16,105 @@
 
 namespace caerl::train {
 
+std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg, const std::string& who) {
+  const std::string path = run_dir + "/config.yaml";
+  if (!std::filesystem::exists(path)) return "";
+  config::RunConfig old;
+  try {
+    old = config::load_saved_run_config(path, {});
+  } catch (const Error& e) {
+    return path + ": cannot be read as a run config (" + std::string(e.what()) + ")";
+  }
+  if (config::config_hash(old) == config::config_hash(cfg)) return "";
+  // the first differing setting (the keys config_hash leaves out may differ: a sweep with a larger
+  // budget extends its runs)
+  const std::string diff = config::first_difference(old, cfg, "run", who);
+  if (!diff.empty()) return path + ": trained with a different config than the " + who + "'s (" + diff + ")";
+  return path + ": trained with a different config than the " + who + "'s";
+}
+
+namespace {
+// true when the CSV file at `path` holds a line after its header (a row of results)
+bool holds_rows(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  return std::getline(f, line) && std::getline(f, line);
+}
+}  // namespace
+
+OpenedRunDir open_run_dir(const std::string& run_dir, const config::RunConfig& cfg) {
+  namespace fs = std::filesystem;
+  CAERL_CHECK(!fs::exists(run_dir) || fs::is_directory(run_dir), run_dir,
+              ": exists and is not a directory; --out names the run directory");
+  // the run directory's lock first, then the look at what it holds: another process (a second
+  // sweep, a duplicate Slurm task) could otherwise finish or start this run in between, and
+  // this one would start over on the results it just wrote
+  std::error_code ec;
+  fs::create_directories(run_dir, ec);
+  CAERL_CHECK(!ec, run_dir, ": cannot create the run directory (", ec.message(), ")");
+  OpenedRunDir o;
+  o.lock = RunDirLock(run_dir);
+  // re-running into an existing run directory continues it (sweeps rely on this)
+  o.resume = fs::exists(latest_checkpoint_path(run_dir));
+  if (o.resume) return o;
+  // a run directory without a checkpoint (stopped before its first one) starts over, but only
+  // for the same run: never over the results of another config (an unreadable config.yaml
+  // counts as another) ...
+  const std::string conflict = config_conflict(run_dir, cfg, "command");
+  CAERL_CHECK(conflict.empty(), run_dir,
+              ": holds a run of a different config and no checkpoint; "
+              "refusing to overwrite it: choose another --out (",
+              conflict, ")");
+  // ... nor over results whose config.yaml is gone ...
+  // (a start that failed before its first step, e.g. on a full disk, left at most the
+  // header lines: no results, and the same command starts it again)
+  const fs::path metrics = fs::path(run_dir) / "metrics.csv";
+  CAERL_CHECK(fs::exists(fs::path(run_dir) / "config.yaml") || !holds_rows(metrics.string()), metrics.string(),
+              ": results without a config.yaml beside them; refusing to overwrite "
+              "them: choose another --out");
+  // ... and never over a finished run whose checkpoints were removed, or one whose
+  // status.yaml cannot be read
+  const RunStatus st = read_status(run_dir, cfg.train.total_steps, true);
+  CAERL_CHECK(st.problem.empty(), st.problem,
+              "; refusing to train over this run directory: "
+              "fix or remove status.yaml, or choose another --out");
+  CAERL_CHECK(!st.finished(), run_dir,
+              ": holds a finished run (status.yaml) without checkpoints; refusing to train it "
+              "again over its results: choose another --out");
+  return o;
+}
+
 namespace fs = std::filesystem;
 
-const char* const kMetricsHeader =
-    "step,eval/return_mean,eval/return_std,eval/length_mean,train/episodes,"
-    "train/episode_return_mean,train/critic_loss,train/actor_loss,train/q_mean,train/updates";
-const char* const kEpisodesHeader = "step,episode,return,length,terminated";
+std::string metrics_header() {
+  using namespace metrics_column;
+  return join({kStep, kEvalReturnMean, kEvalReturnStd, kEvalLengthMean, kEpisodes, kEpisodeReturnMean, kCriticLoss,
+               kActorLoss, kQMean, kUpdates},
+              ",");
+}
+
+void write_metrics_row(std::FILE* f, const MetricsRow& r) {
+  std::fprintf(f, "%lld", static_cast<long long>(r.step));
+  write_double(f, r.eval_return_mean);
+  write_double(f, r.eval_return_std);
+  write_double(f, r.eval_length_mean);
+  std::fprintf(f, ",%lld", static_cast<long long>(r.episodes));
+  write_double(f, r.episode_return_mean);
+  write_double(f, r.critic_loss);
+  write_double(f, r.actor_loss);
+  write_double(f, r.q_mean);
+  std::fprintf(f, ",%lld\n", static_cast<long long>(r.updates));
+}
+
+std::string episodes_header() {
+  using namespace episodes_column;
+  return join({kStep, kEpisode, kReturn, kLength, kTerminated}, ",");
+}
+
+void write_episode_row(std::FILE* f, const EpisodeRow& r) {
+  std::fprintf(f, "%lld,%lld,%.10g,%d,%d\n", static_cast<long long>(r.step), static_cast<long long>(r.episode), r.ret,
+               r.length, r.terminated ? 1 : 0);
+}
 
 std::string default_run_dir(const config::RunConfig& cfg, const std::string& root) {
   return (fs::path(root) / cfg.experiment / (cfg.env.id + "__" + cfg.algo.name + "__s" + std::to_string(cfg.seed)))

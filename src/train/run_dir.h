@@ -7,6 +7,7 @@
 #include <string>
 
 #include "config/schema.h"
+#include "train/run_lock.h"
 
 namespace caerl::train {
 
@@ -17,9 +18,65 @@ std::string run_config_path(const std::string& run_dir);
 // the checkpoint of a run directory that `--resume` continues from
 std::string latest_checkpoint_path(const std::string& run_dir);
 
-// the columns of metrics.csv (one row per evaluation) and episodes.csv (one per training episode)
-extern const char* const kMetricsHeader;
-extern const char* const kEpisodesHeader;
+// "" when run_dir holds no run yet or a run of cfg (train.total_steps aside); else why not,
+// naming run_dir/config.yaml and the first differing setting; `who` names where cfg comes from
+// ("sweep": "... than the sweep's (run: 'tau: 0.005', sweep: 'tau: 0.01')")
+std::string config_conflict(const std::string& run_dir, const config::RunConfig& cfg, const std::string& who = "sweep");
+
+// The rule for training cfg into run_dir (`caerl train CONFIG --out DIR`, and so every sweep
+// run): the directory is created and locked (held until the returned lock goes), then a
+// directory with a checkpoint resumes, and one without starts over only if it holds nothing that
+// would be lost: no run of another config (an unreadable config.yaml counts as another), no
+// results without a config.yaml, no finished run, no unreadable status.yaml. Anything else
+// throws caerl::Error naming the directory and what to do.
+struct OpenedRunDir {
+  RunDirLock lock;
+  bool resume = false;
+};
+OpenedRunDir open_run_dir(const std::string& run_dir, const config::RunConfig& cfg);
+
+// metrics.csv: one row per evaluation. Its columns, in order (the header line joins them with
+// commas); readers find a column by these names
+namespace metrics_column {
+inline constexpr const char* kStep = "step";
+inline constexpr const char* kEvalReturnMean = "eval/return_mean";
+inline constexpr const char* kEvalReturnStd = "eval/return_std";
+inline constexpr const char* kEvalLengthMean = "eval/length_mean";
+inline constexpr const char* kEpisodes = "train/episodes";
+inline constexpr const char* kEpisodeReturnMean = "train/episode_return_mean";
+inline constexpr const char* kCriticLoss = "train/critic_loss";
+inline constexpr const char* kActorLoss = "train/actor_loss";
+inline constexpr const char* kQMean = "train/q_mean";
+inline constexpr const char* kUpdates = "train/updates";
+inline constexpr const char* kEvalPrefix = "eval/";  // every eval/* cell is a finite number
+}  // namespace metrics_column
+struct MetricsRow {
+  std::int64_t step = 0;
+  double eval_return_mean = 0.0, eval_return_std = 0.0, eval_length_mean = 0.0;
+  std::int64_t episodes = 0;  // training episodes finished so far
+  // means since the previous row (NaN, written as an empty cell: none in that span)
+  double episode_return_mean = 0.0, critic_loss = 0.0, actor_loss = 0.0, q_mean = 0.0;
+  std::int64_t updates = 0;  // the algorithm's updates so far
+};
+std::string metrics_header();
+void write_metrics_row(std::FILE* f, const MetricsRow& r);
+
+// episodes.csv: one row per training episode
+namespace episodes_column {
+inline constexpr const char* kStep = "step";  // the step the episode ended at
+inline constexpr const char* kEpisode = "episode";
+inline constexpr const char* kReturn = "return";
+inline constexpr const char* kLength = "length";
+inline constexpr const char* kTerminated = "terminated";  // 1: a terminal state, 0: the time limit
+}  // namespace episodes_column
+struct EpisodeRow {
+  std::int64_t step = 0, episode = 0;
+  double ret = 0.0;
+  int length = 0;
+  bool terminated = false;
+};
+std::string episodes_header();
+void write_episode_row(std::FILE* f, const EpisodeRow& r);
 
 // a CSV file that can be truncated back to a checkpoint's byte offset on resume
 class CsvFile {

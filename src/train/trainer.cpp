@@ -105,7 +105,6 @@ class Run {
                 "); a run stopped before its first checkpoint starts again with `caerl train ", dir_,
                 "/config.yaml --out ", dir_, "` (a finished run is never restarted that way)");
     const bool resuming = opts_.resume;
-    std::int64_t metrics_off = 0, episodes_off = 0;
     if (resuming) {
       // a truncated or corrupt checkpoint is refused like another config's: the run directory
       // keeps its state (a finished run stays finished)
@@ -116,7 +115,7 @@ class Run {
       CAERL_CHECK(c.step <= cfg_.train.total_steps, "checkpoint ", ckpt_path, " is at step ", c.step,
                   ", beyond train.total_steps (", cfg_.train.total_steps, "): raise train.total_steps to ",
                   "continue the run, or evaluate it with `caerl eval ", dir_, "`");
-      restore(c, metrics_off, episodes_off);
+      restore(c);
       log_->info("resumed from {} at step {}", ckpt_path, t_);
     }
     // the resolved config, also on resume: a resume may extend train.total_steps or change
@@ -124,8 +123,8 @@ class Run {
     // trained for (reports read it); temp file + rename, so a kill never leaves half a config
     // (after the CSV files are checked against the checkpoint, so that a refused resume leaves
     // config.yaml as it was)
-    metrics_ = std::make_unique<CsvFile>(dir_ + "/metrics.csv", kMetricsHeader, resuming, metrics_off);
-    episodes_ = std::make_unique<CsvFile>(dir_ + "/episodes.csv", kEpisodesHeader, resuming, episodes_off);
+    metrics_ = std::make_unique<CsvFile>(dir_ + "/metrics.csv", metrics_header(), resuming, metrics_off_);
+    episodes_ = std::make_unique<CsvFile>(dir_ + "/episodes.csv", episodes_header(), resuming, episodes_off_);
     write_file_atomically(dir_ + "/config.yaml", config::to_yaml(cfg_, true));
     const auto p = algo_->params();
     write_meta(dir_, {p.paper_rule, p.total});
@@ -264,8 +263,7 @@ class Run {
 
     if (r.terminated || r.truncated) {
       ++episode_;
-      std::fprintf(episodes_->get(), "%lld,%lld,%.10g,%d,%d\n", static_cast<long long>(t_),
-                   static_cast<long long>(episode_), ep_return_, ep_length_, r.terminated ? 1 : 0);
+      write_episode_row(episodes_->get(), {t_, episode_, ep_return_, ep_length_, r.terminated});
       acc_ep_return_ += ep_return_;
       ++acc_episodes_;
       last_ep_return_ = ep_return_;
@@ -337,19 +335,20 @@ class Run {
     time_eval_ += since(t0);
     last_eval_ = e.return_mean;
     last_eval_step_ = t_;
-    std::FILE* f = metrics_->get();
     const double nan = std::nan("");
-    std::fprintf(f, "%lld", static_cast<long long>(t_));
-    write_double(f, e.return_mean);
-    write_double(f, e.return_std);
-    write_double(f, e.length_mean);
-    std::fprintf(f, ",%lld", static_cast<long long>(episode_));
-    write_double(f, acc_episodes_ ? acc_ep_return_ / static_cast<double>(acc_episodes_) : nan);
-    write_double(f, acc_updates_ ? acc_critic_ / static_cast<double>(acc_updates_) : nan);
-    write_double(f, acc_actor_updates_ ? acc_actor_ / static_cast<double>(acc_actor_updates_) : nan);
-    write_double(f, acc_updates_ ? acc_q_ / static_cast<double>(acc_updates_) : nan);
-    std::fprintf(f, ",%lld\n", static_cast<long long>(algo_->updates()));
-    std::fflush(f);
+    MetricsRow row;
+    row.step = t_;
+    row.eval_return_mean = e.return_mean;
+    row.eval_return_std = e.return_std;
+    row.eval_length_mean = e.length_mean;
+    row.episodes = episode_;
+    row.episode_return_mean = acc_episodes_ ? acc_ep_return_ / static_cast<double>(acc_episodes_) : nan;
+    row.critic_loss = acc_updates_ ? acc_critic_ / static_cast<double>(acc_updates_) : nan;
+    row.actor_loss = acc_actor_updates_ ? acc_actor_ / static_cast<double>(acc_actor_updates_) : nan;
+    row.q_mean = acc_updates_ ? acc_q_ / static_cast<double>(acc_updates_) : nan;
+    row.updates = algo_->updates();
+    write_metrics_row(metrics_->get(), row);
+    std::fflush(metrics_->get());
     acc_ep_return_ = acc_critic_ = acc_actor_ = acc_q_ = 0.0;
     acc_episodes_ = acc_updates_ = acc_actor_updates_ = 0;
     log_->info("eval at step {}: return {:.2f} +- {:.2f} over {} episodes (length {:.0f})", t_, e.return_mean,
@@ -397,36 +396,77 @@ class Run {
     }
   }
 
+  // The trainer's own part of a checkpoint (section "trainer"): one list, in its byte order,
+  // that save_checkpoint writes and restore reads (StateWriter, StateReader below)
+  template <class V>
+  void visit_state(V& v) {
+    v(t_);
+    v(episode_);
+    v(ep_return_);
+    v(ep_length_);
+    v(last_eval_);
+    v(last_eval_step_);
+    v(last_ep_return_);
+    v(acc_ep_return_);
+    v(acc_critic_);
+    v(acc_actor_);
+    v(acc_q_);
+    v(acc_episodes_);
+    v(acc_updates_);
+    v(acc_actor_updates_);
+    v(explore_rng_);
+    v(random_rng_);
+    v(sample_rng_);
+    v(metrics_off_);  // the CSV files' lengths at the checkpoint
+    v(episodes_off_);
+    v(*hist_);
+    v(prev_action_);
+    v(prev_reward_);
+    v(*env_);
+  }
+
+  struct StateWriter {
+    BinaryWriter w;
+    template <class T>
+    void operator()(const T& x) {
+      w.put(x);
+    }
+    void operator()(const Rng& rng) { w.put(rng.state()); }
+    void operator()(const buffer::HistoryWindow& h) { w.put_string(h.save()); }
+    void operator()(const std::vector<float>& v) {
+      w.put_string(std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(float)));
+    }
+    void operator()(const envs::AgentEnv& e) { w.put_string(e.save_state()); }
+  };
+
+  struct StateReader {
+    BinaryReader r;
+    template <class T>
+    void operator()(T& x) {
+      x = r.get<T>();
+    }
+    void operator()(Rng& rng) { rng.set_state(r.get<Rng::State>()); }
+    void operator()(buffer::HistoryWindow& h) {
+      CAERL_CHECK(h.load(r.get_string()), "checkpoint: history window has another shape");
+    }
+    void operator()(std::vector<float>& v) {  // the previous action: its size is the env's
+      const std::string bytes = r.get_string();
+      CAERL_CHECK(bytes.size() == v.size() * sizeof(float), "checkpoint: action size differs");
+      std::memcpy(v.data(), bytes.data(), bytes.size());
+    }
+    void operator()(envs::AgentEnv& e) { e.load_state(r.get_string()); }
+  };
+
   void save_checkpoint(const std::string& path) {
     const auto t0 = Clock::now();
     Checkpoint c;
     c.config_hash = hash_;
     c.step = t_;
-    BinaryWriter w;
-    w.put(t_);
-    w.put(episode_);
-    w.put(ep_return_);
-    w.put(ep_length_);
-    w.put(last_eval_);
-    w.put(last_eval_step_);
-    w.put(last_ep_return_);
-    w.put(acc_ep_return_);
-    w.put(acc_critic_);
-    w.put(acc_actor_);
-    w.put(acc_q_);
-    w.put(acc_episodes_);
-    w.put(acc_updates_);
-    w.put(acc_actor_updates_);
-    w.put(explore_rng_.state());
-    w.put(random_rng_.state());
-    w.put(sample_rng_.state());
-    w.put(metrics_->flush_offset());
-    w.put(episodes_->flush_offset());
-    w.put_string(hist_->save());
-    w.put_string(std::string(reinterpret_cast<const char*>(prev_action_.data()), prev_action_.size() * sizeof(float)));
-    w.put(prev_reward_);
-    w.put_string(env_->save_state());
-    c.sections["trainer"] = w.take();
+    metrics_off_ = metrics_->flush_offset();
+    episodes_off_ = episodes_->flush_offset();
+    StateWriter w;
+    visit_state(w);
+    c.sections["trainer"] = w.w.take();
     std::ostringstream buf, algo;
     buffer_->save(buf);
     algo_->save(algo);
@@ -437,36 +477,13 @@ class Run {
     time_ckpt_ += since(t0);
   }
 
-  void restore(const Checkpoint& c, std::int64_t& metrics_off, std::int64_t& episodes_off) {
+  // sets metrics_off_ and episodes_off_: where the CSV files are cut back to
+  void restore(const Checkpoint& c) {
     for (const char* s : {"trainer", "buffer", "algo"}) {
       CAERL_CHECK(c.sections.count(s), "checkpoint: section '", s, "' missing");
     }
-    BinaryReader r(c.sections.at("trainer"), "checkpoint trainer state");
-    t_ = r.get<std::int64_t>();
-    episode_ = r.get<std::int64_t>();
-    ep_return_ = r.get<double>();
-    ep_length_ = r.get<int>();
-    last_eval_ = r.get<double>();
-    last_eval_step_ = r.get<std::int64_t>();
-    last_ep_return_ = r.get<double>();
-    acc_ep_return_ = r.get<double>();
-    acc_critic_ = r.get<double>();
-    acc_actor_ = r.get<double>();
-    acc_q_ = r.get<double>();
-    acc_episodes_ = r.get<std::int64_t>();
-    acc_updates_ = r.get<std::int64_t>();
-    acc_actor_updates_ = r.get<std::int64_t>();
-    explore_rng_.set_state(r.get<Rng::State>());
-    random_rng_.set_state(r.get<Rng::State>());
-    sample_rng_.set_state(r.get<Rng::State>());
-    metrics_off = r.get<std::int64_t>();
-    episodes_off = r.get<std::int64_t>();
-    CAERL_CHECK(hist_->load(r.get_string()), "checkpoint: history window has another shape");
-    const std::string pa = r.get_string();
-    CAERL_CHECK(pa.size() == prev_action_.size() * sizeof(float), "checkpoint: action size differs");
-    std::memcpy(prev_action_.data(), pa.data(), pa.size());
-    prev_reward_ = r.get<float>();
-    env_->load_state(r.get_string());
+    StateReader r{BinaryReader(c.sections.at("trainer"), "checkpoint trainer state")};
+    visit_state(r);
     std::istringstream buf(c.sections.at("buffer")), algo(c.sections.at("algo"));
     buffer_->load(buf);
     algo_->load(algo);
@@ -497,6 +514,7 @@ class Run {
   int ep_length_ = 0;
   double last_eval_ = std::nan(""), last_ep_return_ = std::nan("");
   std::int64_t last_eval_step_ = 0;
+  std::int64_t metrics_off_ = 0, episodes_off_ = 0;
   double acc_ep_return_ = 0, acc_critic_ = 0, acc_actor_ = 0, acc_q_ = 0;
   std::int64_t acc_episodes_ = 0, acc_updates_ = 0, acc_actor_updates_ = 0;
   double time_env_ = 0, time_act_ = 0, time_sample_ = 0, time_update_ = 0, time_eval_ = 0, time_ckpt_ = 0;
