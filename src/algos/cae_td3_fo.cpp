@@ -26,9 +26,9 @@ Descriptor cae_td3_fo_descriptor() {
     check_cae_encoder(c, out);
     const auto& cae = c.algo.cae;
     if (cae.variant != 0) {
-      out.push_back({"algo.cae.variant", "algo.name",
-                     "the appendix variants are cae_td3's; cae_td3_fo has variant 0, got " +
-                         std::to_string(cae.variant)});
+      out.push_back(
+          {"algo.cae.variant", "algo.name",
+           "the appendix variants are cae_td3's; cae_td3_fo has variant 0, got " + std::to_string(cae.variant)});
     }
     if (cae.action_history) {
       out.push_back({"algo.cae.action_history", "algo.name",

@@ -17,10 +17,17 @@ Descriptor lstm_td3_descriptor();    // algos/lstm_td3.cpp
 Descriptor rmf_descriptor();         // algos/rmf.cpp
 
 const std::vector<Descriptor>& descriptors() {
+  // one row per algorithm, in the order `caerl algos` lists them
+  // clang-format off
   static const std::vector<Descriptor> list = {
-      td3_descriptor(),        fw_td3_descriptor(),   cae_td3_descriptor(),
-      cae_td3_fo_descriptor(), lstm_td3_descriptor(), rmf_descriptor(),
+      td3_descriptor(),
+      fw_td3_descriptor(),
+      cae_td3_descriptor(),
+      cae_td3_fo_descriptor(),
+      lstm_td3_descriptor(),
+      rmf_descriptor(),
   };
+  // clang-format on
   return list;
 }
 
