@@ -1,6 +1,6 @@
 state: running
-step: 201000
+step: 223000
 total_steps: 1000000
-steps_per_s: 37.0005
-last_eval_return: 794.243
-last_eval_step: 200000
+steps_per_s: 2.73889
+last_eval_return: 710.208
+last_eval_step: 220000

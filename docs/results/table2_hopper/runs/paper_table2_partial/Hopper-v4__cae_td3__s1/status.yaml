@@ -1,6 +1,6 @@
 state: running
-step: 201000
+step: 223000
 total_steps: 1000000
-steps_per_s: 39.825
-last_eval_return: 345.312
-last_eval_step: 200000
+steps_per_s: 2.74679
+last_eval_return: 429.759
+last_eval_step: 220000
