@@ -33,8 +33,6 @@ class Ant final : public MujocoEnv {
   static constexpr double kHealthyReward = 1.0;
   static constexpr double kCtrlCostWeight = 0.5;
   static constexpr double kResetNoiseScale = 0.1;
-  static constexpr double kHealthyZMin = 0.2;
-  static constexpr double kHealthyZMax = 1.0;
 
   void add_reset_noise(Rng& rng, std::vector<double>& qpos, std::vector<double>& qvel) override {
     add_uniform_noise(rng, qpos, kResetNoiseScale);               // all 15, quaternion included
