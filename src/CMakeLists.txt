@@ -55,6 +55,7 @@ add_library(caerl_core STATIC
   nets/mlp.cpp
   nets/flat.cpp
   algos/param_block.cpp
+  algos/td3_learner.cpp
   algos/td3_core.cpp
   algos/td3.cpp
   algos/fw_td3.cpp

@@ -32,6 +32,7 @@
 
 #include "algos/descriptor.h"
 #include "algos/td3_core.h"
+#include "algos/td3_learner.h"
 #include "config/schema.h"
 #include "core/error.h"
 #include "nets/mlp.h"
@@ -65,42 +66,34 @@ nets::RmfOptions rmf_options(const config::RunConfig& cfg, const AlgoSpec& spec)
 class RmfAgent final : public Algorithm {
  public:
   RmfAgent(const nets::RmfOptions& net, const Td3Options& o, int seq_len, std::uint64_t seed)
-      : spec_{static_cast<int>(net.obs_dim), static_cast<int>(net.act_dim)}, o_(o), seq_len_(seq_len) {
-    torch::manual_seed(seed);
-    actor_ = nets::RmfActor(net);
-    actor_target_ = nets::RmfActor(net);
-    critic_ = nets::RmfCritic(net);
-    critic_target_ = nets::RmfCritic(net);
-    nets::polyak(*actor_target_, *actor_, 1.0);
-    nets::polyak(*critic_target_, *critic_, 1.0);
-    for (auto& p : actor_target_->parameters()) p.set_requires_grad(false);
-    for (auto& p : critic_target_->parameters()) p.set_requires_grad(false);
-    actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), torch::optim::AdamOptions(o.actor_lr));
-    critic_opt_ = std::make_unique<torch::optim::Adam>(critic_->parameters(), torch::optim::AdamOptions(o.critic_lr));
-    gen_ = at::make_generator<at::CPUGeneratorImpl>(seed ^ 0x5DEECE66DULL);
-    for (auto& s : state_) s = actor_->initial_state(1);
+      : spec_{static_cast<int>(net.obs_dim), static_cast<int>(net.act_dim)},
+        seq_len_(seq_len),
+        learner_(
+            "rmf", o, seed, [&net] { return nets::RmfActor(net).ptr(); },
+            [&net] { return nets::RmfCritic(net).ptr(); }) {
+    for (auto& st : state_) st = learner_.actor().initial_state(1);
   }
 
-  std::string name() const override { return "rmf"; }
+  std::string name() const override { return learner_.algo(); }
   int history() const override { return 0; }  // the acting window is the current observation
   int obs_dim() const override { return spec_.obs_dim; }
   int act_dim() const override { return spec_.act_dim; }
   int sequence_length() const override { return seq_len_; }
-  std::int64_t updates() const override { return updates_; }
+  std::int64_t updates() const override { return learner_.updates(); }
 
-  void begin_episode(ActContext ctx) override { state(ctx) = actor_->initial_state(1); }
+  void begin_episode(ActContext ctx) override { state(ctx) = learner_.actor().initial_state(1); }
 
   void act(const ActInput& in, float* action, ActContext ctx) override {
     torch::NoGradGuard no_grad;
     const auto [obs, prev_act, prev_reward] = step_input(in);
-    const Tensor a = actor_->step(obs, prev_act, prev_reward, state(ctx)).contiguous();  // [1, A]
+    const Tensor a = learner_.actor().step(obs, prev_act, prev_reward, state(ctx)).contiguous();  // [1, A]
     std::copy(a.data_ptr<float>(), a.data_ptr<float>() + spec_.act_dim, action);
   }
 
   void observe(const ActInput& in, const float* /*action_taken*/, ActContext ctx) override {
     torch::NoGradGuard no_grad;
     const auto [obs, prev_act, prev_reward] = step_input(in);
-    actor_->advance(obs, prev_act, prev_reward, state(ctx));
+    learner_.actor().advance(obs, prev_act, prev_reward, state(ctx));
   }
 
   UpdateStats update(const buffer::TrainingBatch& batch) override {
@@ -118,6 +111,9 @@ class RmfAgent final : public Algorithm {
     const Tensor done = view(b.done, {B, L, 1});
     const Tensor mask = view(b.mask, {B, L, 1});
     const Tensor valid = mask.sum().clamp_min(1.0);  // number of valid positions
+    const Td3Options& o = learner_.options();
+    nets::RmfActorImpl& actor = learner_.actor();
+    nets::RmfCriticImpl& critic = learner_.critic();
 
     // critic target, eq. (3), at every position k. As in pomdp-baselines (policy_rnn.py), the
     // target networks run once over the L + 1 steps o_0, o_1..o_L (the next observations) with
@@ -129,50 +125,44 @@ class RmfAgent final : public Algorithm {
       const Tensor obs_ext = at::cat({obs.slice(1, 0, 1), next_obs}, 1);        // [B, L+1, D]
       const Tensor act_ext = at::cat({prev_act.slice(1, 0, 1), act}, 1);        // [B, L+1, A]
       const Tensor rew_ext = at::cat({prev_reward.slice(1, 0, 1), reward}, 1);  // [B, L+1, 1]
-      const Tensor noise =
-          (at::randn({B, L, A}, gen_, at::kFloat) * o_.policy_noise).clamp(-o_.noise_clip, o_.noise_clip);
-      const Tensor a_next = (actor_target_->forward(obs_ext, act_ext, rew_ext, 1) + noise).clamp(-1.0, 1.0);
-      const auto [q1t, q2t] = critic_target_->forward(obs_ext, act_ext, rew_ext, a_next, 1);
-      y = reward + o_.gamma * (1.0 - done) * at::min(q1t, q2t);  // [B, L, 1]
+      const Tensor noise = (at::randn({B, L, A}, learner_.noise_generator(), at::kFloat) * o.policy_noise)
+                               .clamp(-o.noise_clip, o.noise_clip);
+      const Tensor a_next = (learner_.actor_target().forward(obs_ext, act_ext, rew_ext, 1) + noise).clamp(-1.0, 1.0);
+      const auto [q1t, q2t] = learner_.critic_target().forward(obs_ext, act_ext, rew_ext, a_next, 1);
+      y = reward + o.gamma * (1.0 - done) * at::min(q1t, q2t);  // [B, L, 1]
     }
 
     // critic loss: both heads' squared errors, summed over valid positions, / number of them
-    const auto [q1, q2] = critic_->forward(obs, prev_act, prev_reward, act);  // [B, L, 1]
+    const auto [q1, q2] = critic.forward(obs, prev_act, prev_reward, act);  // [B, L, 1]
     const Tensor critic_loss = ((q1 - y).square() * mask).sum() / valid + ((q2 - y).square() * mask).sum() / valid;
-    critic_opt_->zero_grad();
+    learner_.zero_critic_grad();
     critic_loss.backward();
     UpdateStats s;
     s.critic_loss = critic_loss.item<double>();
     s.q_mean = ((q1.detach() * mask).sum() / valid).item<double>();
     s.actor_loss = std::numeric_limits<double>::quiet_NaN();
-    // a non-finite loss takes no step: the networks stay those that gave it (the trainer stops
-    // the run and checkpoints them for inspection)
-    if (!std::isfinite(s.critic_loss)) return s;
-    critic_opt_->step();
-    ++updates_;
-    if (updates_ % o_.policy_delay == 0) {
+    if (!learner_.step_critic(s.critic_loss)) return s;  // not finite: no step
+    if (learner_.actor_due()) {
       // actor loss, eq. (4), with the critic just updated (pomdp-baselines' order). The critic's
       // RNN input is the stored history, so only its action shortcut sees pi(h_k): frozen_q
       // differentiates through that path alone (the same gradient, without the critic's)
-      const Tensor a_pi = actor_->forward(obs, prev_act, prev_reward);  // [B, L, A]
-      const Tensor q = critic_->frozen_q(obs, prev_act, prev_reward, a_pi, o_.actor_loss_min_q);
+      const Tensor a_pi = actor.forward(obs, prev_act, prev_reward);  // [B, L, A]
+      const Tensor q = critic.frozen_q(obs, prev_act, prev_reward, a_pi, o.actor_loss_min_q);
       const Tensor actor_loss = -(q * mask).sum() / valid;
-      actor_opt_->zero_grad();
+      learner_.zero_actor_grad();
       actor_loss.backward();
       s.actor_loss = actor_loss.item<double>();
       s.actor_updated = true;
       // the critic's targets follow the critic stepped above (the actor step does not touch it)
-      nets::polyak(*critic_target_, *critic_, o_.tau);
-      if (!std::isfinite(s.actor_loss)) return s;  // no actor step, as for the critic
-      actor_opt_->step();
-      nets::polyak(*actor_target_, *actor_, o_.tau);
+      learner_.polyak_critic();
+      learner_.step_actor(s.actor_loss);  // and its target; neither when not finite
     }
     return s;
   }
 
   void save(std::ostream& os) const override {
     torch::serialize::OutputArchive ar;
-    save_td3_state(ar, td3_state());
+    learner_.save(ar);
     // the acting hidden states (checkpoints happen mid-episode)
     for (int c = 0; c < 2; ++c) {
       ar.write(state_key(c, "h"), state_[c].h);
@@ -182,10 +172,10 @@ class RmfAgent final : public Algorithm {
   }
 
   void load(std::istream& is) override {
-    read_agent_archive(is, "rmf", [this](torch::serialize::InputArchive& ar) {
-      load_td3_state(ar, td3_state());
+    read_agent_archive(is, learner_.algo(), [this](torch::serialize::InputArchive& ar) {
+      learner_.load(ar);
       for (int c = 0; c < 2; ++c) {
-        nets::RnnState s = actor_->initial_state(1);
+        nets::RnnState s = learner_.actor().initial_state(1);
         ar.read(state_key(c, "h"), s.h);
         if (s.c.defined()) ar.read(state_key(c, "c"), s.c);
         state_[c] = s;
@@ -193,12 +183,7 @@ class RmfAgent final : public Algorithm {
     });
   }
 
-  ParamCount params() const override {
-    ParamCount c;
-    c.total = nets::count_params(*actor_) + nets::count_params(*critic_);
-    c.paper_rule = nets::count_params(*actor_) + critic_->single_critic_params();
-    return c;
-  }
+  ParamCount params() const override { return learner_.params(); }
 
  private:
   struct StepTensors {
@@ -217,28 +202,9 @@ class RmfAgent final : public Algorithm {
   static std::string state_key(int c, const char* part) {
     return std::string(c == 0 ? "state_train_" : "state_eval_") + part;
   }
-  Td3State td3_state() const {
-    // save_td3_state reads through these pointers; load_td3_state writes through them
-    auto* self = const_cast<RmfAgent*>(this);
-    return {"rmf",
-            self->actor_.ptr().get(),
-            self->actor_target_.ptr().get(),
-            self->critic_.ptr().get(),
-            self->critic_target_.ptr().get(),
-            self->actor_opt_.get(),
-            self->critic_opt_.get(),
-            &self->gen_,
-            &self->updates_};
-  }
-
   AlgoSpec spec_;
-  Td3Options o_;
   int seq_len_;
-  nets::RmfActor actor_{nullptr}, actor_target_{nullptr};
-  nets::RmfCritic critic_{nullptr}, critic_target_{nullptr};
-  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_;
-  at::Generator gen_;
-  std::int64_t updates_ = 0;
+  Td3Learner<nets::RmfActorImpl, nets::RmfCriticImpl> learner_;
   nets::RnnState state_[2];  // acting hidden state per context: train, eval
 };
 
