@@ -70,8 +70,8 @@ Td3LearnerCore::Td3LearnerCore(std::string algo, const Td3Options& o, std::uint6
   torch::manual_seed(seed);
 }
 
-void Td3LearnerCore::adopt_networks(torch::nn::Module& actor, torch::nn::Module& actor_target, torch::nn::Module& critic,
-                                    torch::nn::Module& critic_target) {
+void Td3LearnerCore::adopt_networks(torch::nn::Module& actor, torch::nn::Module& actor_target,
+                                    torch::nn::Module& critic, torch::nn::Module& critic_target) {
   nets::polyak(actor_target, actor, 1.0);
   nets::polyak(critic_target, critic, 1.0);
   for (auto& p : actor_target.parameters()) p.set_requires_grad(false);
