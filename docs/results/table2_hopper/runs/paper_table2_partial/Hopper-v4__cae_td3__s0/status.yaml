@@ -1,6 +1,6 @@
 state: running
-step: 223000
+step: 237000
 total_steps: 1000000
-steps_per_s: 2.73889
-last_eval_return: 710.208
-last_eval_step: 220000
+steps_per_s: 31.994
+last_eval_return: 751.309
+last_eval_step: 235000

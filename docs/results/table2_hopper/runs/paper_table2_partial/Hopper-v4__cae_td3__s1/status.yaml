@@ -1,6 +1,6 @@
 state: running
-step: 223000
+step: 237000
 total_steps: 1000000
-steps_per_s: 2.74679
-last_eval_return: 429.759
-last_eval_step: 220000
+steps_per_s: 35.3028
+last_eval_return: 575.401
+last_eval_step: 235000
