@@ -6,23 +6,14 @@
 # usage: hostile_input_test.sh CAERL_BIN WORKDIR
 set -euo pipefail
 caerl=$(realpath "$1")
+here=$(cd "$(dirname "$0")" && pwd)
 work=$2
 rm -rf "$work"
 mkdir -p "$work"
 cd "$work"
-fail() { echo "FAIL: $*" >&2; exit 1; }
-# runs a command that must fail with a message matching the regex on stderr (within 30 s)
-refuses() {
-  local regex=$1
-  shift
-  set +e
-  timeout 30 "$@" > out.txt 2> err.txt
-  local rc=$?
-  set -e
-  [[ $rc -ne 124 ]] || fail "hung: $*"
-  [[ $rc -ne 0 ]] || fail "should have failed: $*"
-  grep -Eq -- "$regex" err.txt || { cat err.txt; fail "expected /$regex/ from: $*"; }
-}
+REFUSE_TIMEOUT=30
+# shellcheck source=../support/cli_helpers.sh
+source "$here/../support/cli_helpers.sh"
 
 cat > base.yaml <<'YAML'
 experiment: hostile

@@ -6,22 +6,14 @@
 # usage: video_cli_test.sh CAERL_BIN WORKDIR
 set -euo pipefail
 caerl=$(realpath "$1")
+here=$(cd "$(dirname "$0")" && pwd)
 work=$2
 rm -rf "$work"
 mkdir -p "$work"
 cd "$work"
-fail() { echo "FAIL: $*" >&2; exit 1; }
-refuses() {
-  local regex=$1
-  shift
-  set +e
-  timeout 60 "$@" > out.txt 2> err.txt
-  local rc=$?
-  set -e
-  [[ $rc -ne 124 ]] || fail "hung: $*"
-  [[ $rc -ne 0 ]] || fail "should have failed: $*"
-  grep -Eq -- "$regex" err.txt || { cat err.txt; fail "expected /$regex/ from: $*"; }
-}
+REFUSE_TIMEOUT=60
+# shellcheck source=../support/cli_helpers.sh
+source "$here/../support/cli_helpers.sh"
 no_video_files() { ! compgen -G "*.mp4*" > /dev/null || { ls -la; fail "a video file was left behind ($*)"; }; }
 frames() { ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$1"; }
 rate() { ffprobe -v error -select_streams v:0 -show_entries stream=avg_frame_rate -of csv=p=0 "$1"; }
