@@ -1,6 +1,6 @@
 state: running
-step: 237000
+step: 253000
 total_steps: 1000000
-steps_per_s: 31.994
-last_eval_return: 751.309
-last_eval_step: 235000
+steps_per_s: 42.8888
+last_eval_return: 839.517
+last_eval_step: 250000

@@ -1,6 +1,6 @@
 state: running
-step: 237000
+step: 253000
 total_steps: 1000000
-steps_per_s: 35.3028
-last_eval_return: 575.401
-last_eval_step: 235000
+steps_per_s: 42.8194
+last_eval_return: 614.608
+last_eval_step: 250000
