@@ -1,6 +1,6 @@
 state: running
-step: 253000
+step: 266000
 total_steps: 1000000
-steps_per_s: 42.8888
-last_eval_return: 839.517
-last_eval_step: 250000
+steps_per_s: 41.6358
+last_eval_return: 690.707
+last_eval_step: 265000

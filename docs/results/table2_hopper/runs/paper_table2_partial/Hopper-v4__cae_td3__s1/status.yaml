@@ -1,6 +1,6 @@
 state: running
-step: 253000
+step: 266000
 total_steps: 1000000
-steps_per_s: 42.8194
-last_eval_return: 614.608
-last_eval_step: 250000
+steps_per_s: 40.7088
+last_eval_return: 682.921
+last_eval_step: 265000
