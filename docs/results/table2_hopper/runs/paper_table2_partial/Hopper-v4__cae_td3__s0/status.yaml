@@ -1,6 +1,6 @@
 state: running
-step: 266000
+step: 317000
 total_steps: 1000000
-steps_per_s: 41.6358
-last_eval_return: 690.707
-last_eval_step: 265000
+steps_per_s: 45.8682
+last_eval_return: 788.207
+last_eval_step: 315000

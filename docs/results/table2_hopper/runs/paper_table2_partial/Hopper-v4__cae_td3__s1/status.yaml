@@ -1,6 +1,6 @@
 state: running
-step: 266000
+step: 318000
 total_steps: 1000000
-steps_per_s: 40.7088
-last_eval_return: 682.921
-last_eval_step: 265000
+steps_per_s: 44.9424
+last_eval_return: 656.903
+last_eval_step: 315000
