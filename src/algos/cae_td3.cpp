@@ -3,6 +3,8 @@
 // buffer.episode_start: random_prefix, set by the algorithm's preset). make_cae_td3 also builds
 // cae_td3_fo (algos/cae_td3_fo.cpp).
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "algos/descriptor.h"
 #include "algos/td3_core.h"
@@ -64,22 +66,32 @@ PythonReference cae_python_reference() {
           }};
 }
 
-Descriptor cae_td3_descriptor() {
+// what cae_td3 and cae_td3_fo share: the encoder's networks and factory, the default history,
+// the preset (`cae_entry`: ", cae: {...}" inside its algo: map, or "") and the traits; each adds
+// its own checks beside check_cae_encoder
+Descriptor cae_family_descriptor(std::string id, std::string summary, const std::string& cae_entry) {
   constexpr int kHistory = 3;  // our default N (docs/algorithms/cae_td3.md: the paper's best on Ant-v4)
   Descriptor d;
-  d.traits.id = "cae_td3";
-  d.traits.summary = "TD3 with the convolution and attention history encoder (the CAE-TD3 paper, eqs. (1)-(4))";
+  d.traits.id = std::move(id);
+  d.traits.summary = std::move(summary);
   d.traits.default_history = kHistory;
   // the paper: N = 3, the first N steps of an episode random (Algorithm 1); TD3 hyperparameters
   // otherwise, plus rlkit's actor pre-activation penalty 1e-3: without it the actor's tanh
   // saturates for good (zero gradient) on most Pendulum-v1 seeds within ~1,500 actor updates at
   // TD3's rates (docs/algorithms/cae_td3.md, "A saturated actor")
-  d.traits.preset = "algo: {history: " + std::to_string(kHistory) +
-                    ", policy_pre_activation_weight: 0.001}\n"
-                    "buffer: {episode_start: random_prefix}\n";
+  d.traits.preset = "algo: {history: " + std::to_string(kHistory) + ", policy_pre_activation_weight: 0.001" +
+                    cae_entry + "}\nbuffer: {episode_start: random_prefix}\n";
   d.traits.cae_encoder = true;
   d.traits.independent_critics = true;
   d.traits.td3_core = true;
+  d.make = make_cae_td3;
+  d.python = cae_python_reference();
+  return d;
+}
+
+Descriptor cae_td3_descriptor() {
+  Descriptor d = cae_family_descriptor(
+      "cae_td3", "TD3 with the convolution and attention history encoder (the CAE-TD3 paper, eqs. (1)-(4))", "");
   d.traits.cross_checks = [](const config::RunConfig& c, std::vector<config::ConfigProblem>& out) {
     check_cae_encoder(c, out);
     const auto& cae = c.algo.cae;
@@ -89,8 +101,6 @@ Descriptor cae_td3_descriptor() {
                          " fixes the critic's action inputs itself), got false"});
     }
   };
-  d.make = make_cae_td3;
-  d.python = cae_python_reference();
   return d;
 }
 

@@ -5,23 +5,14 @@
 
 namespace caerl::algos {
 
-std::unique_ptr<Algorithm> make_cae_td3(const config::RunConfig& cfg, const AlgoSpec& spec, int history);
+Descriptor cae_family_descriptor(std::string id, std::string summary, const std::string& cae_entry);
 void check_cae_encoder(const config::RunConfig& c, std::vector<config::ConfigProblem>& out);
-PythonReference cae_python_reference();
 
 Descriptor cae_td3_fo_descriptor() {
-  constexpr int kHistory = 3;
-  Descriptor d;
-  d.traits.id = "cae_td3_fo";
-  d.traits.summary = "CAE-TD3 encoding the observations only, without the action history (CAE-TD3-FO)";
-  d.traits.default_history = kHistory;
-  // cae_td3's preset (algos/cae_td3.cpp), and what makes it -FO: no action history
-  d.traits.preset = "algo: {history: " + std::to_string(kHistory) +
-                    ", policy_pre_activation_weight: 0.001, cae: {action_history: false}}\n"
-                    "buffer: {episode_start: random_prefix}\n";
-  d.traits.cae_encoder = true;
-  d.traits.independent_critics = true;
-  d.traits.td3_core = true;
+  // cae_td3's preset, and what makes it -FO: no action history
+  Descriptor d = cae_family_descriptor(
+      "cae_td3_fo", "CAE-TD3 encoding the observations only, without the action history (CAE-TD3-FO)",
+      ", cae: {action_history: false}");
   d.traits.cross_checks = [](const config::RunConfig& c, std::vector<config::ConfigProblem>& out) {
     check_cae_encoder(c, out);
     const auto& cae = c.algo.cae;
@@ -36,8 +27,6 @@ Descriptor cae_td3_fo_descriptor() {
                      "true"});
     }
   };
-  d.make = make_cae_td3;
-  d.python = cae_python_reference();
   return d;
 }
 
