@@ -1,6 +1,6 @@
 state: running
-step: 317000
+step: 321000
 total_steps: 1000000
-steps_per_s: 45.8682
-last_eval_return: 788.207
-last_eval_step: 315000
+steps_per_s: 22.8707
+last_eval_return: 756.086
+last_eval_step: 320000

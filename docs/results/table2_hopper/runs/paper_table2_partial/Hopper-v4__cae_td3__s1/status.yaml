@@ -1,6 +1,6 @@
 state: running
-step: 318000
+step: 322000
 total_steps: 1000000
-steps_per_s: 44.9424
-last_eval_return: 656.903
-last_eval_step: 315000
+steps_per_s: 23.0946
+last_eval_return: 554.066
+last_eval_step: 320000
