@@ -57,6 +57,7 @@ add_library(caerl_core STATIC
   algos/param_block.cpp
   algos/td3_learner.cpp
   algos/td3_core.cpp
+  algos/twin_executor.cpp
   algos/td3.cpp
   algos/fw_td3.cpp
   nets/lstm_td3.cpp

@@ -4,23 +4,15 @@
 #include "algos/td3_core.h"
 
 #include <cmath>
-#include <condition_variable>
-#include <exception>
 #include <functional>
 #include <istream>
 #include <limits>
-#include <mutex>
 #include <ostream>
-#include <thread>
-#include <tuple>
 
 #include <ATen/CPUGeneratorImpl.h>
-#include <ATen/Parallel.h>
-#include <ATen/ThreadLocalState.h>
 #include <ATen/ops/cat.h>
 #include <ATen/ops/from_blob.h>
 #include <ATen/ops/min.h>
-#include <ATen/ops/mse_loss.h>
 #include <ATen/ops/randn.h>
 #include <torch/autograd.h>
 #include <torch/optim/adam.h>
@@ -29,6 +21,7 @@
 #include <torch/utils.h>
 
 #include "algos/td3_learner.h"
+#include "algos/twin_executor.h"
 #include "config/schema.h"
 #include "core/error.h"
 #include "nets/cae.h"
@@ -55,83 +48,6 @@ namespace {
 torch::Tensor view(const std::vector<float>& v, at::IntArrayRef shape) {
   return at::from_blob(const_cast<float*>(v.data()), shape, at::kFloat);
 }
-
-// A second thread for the twin critics: both(a, b) runs a on the calling thread and b on the
-// second one, and returns when both are done (rethrowing a's exception, else b's). b runs under
-// the caller's thread-local state (grad mode, profiler callbacks), with the caller's intra-op
-// thread count (at::get_num_threads() at the call; so both threads split their work alike). The
-// thread lives as long as the agent: its own memory pools (the CAE encoder's reused buffers are
-// per thread) stay warm from update to update.
-class SecondThread {
- public:
-  SecondThread() : thread_([this] { loop(); }) {}
-  SecondThread(const SecondThread&) = delete;
-  SecondThread& operator=(const SecondThread&) = delete;
-  ~SecondThread() {
-    {
-      std::lock_guard<std::mutex> lock(m_);
-      quit_ = true;
-    }
-    wake_.notify_all();
-    thread_.join();
-  }
-
-  void both(const std::function<void()>& a, const std::function<void()>& b) {
-    {
-      std::lock_guard<std::mutex> lock(m_);
-      job_ = &b;
-      state_ = at::ThreadLocalState();
-      num_threads_ = at::get_num_threads();
-      error_ = nullptr;
-    }
-    wake_.notify_all();
-    std::exception_ptr error_a;
-    try {
-      a();
-    } catch (...) {
-      error_a = std::current_exception();
-    }
-    std::unique_lock<std::mutex> lock(m_);
-    done_.wait(lock, [this] { return job_ == nullptr; });
-    if (error_a) std::rethrow_exception(error_a);
-    if (error_) std::rethrow_exception(error_);
-  }
-
- private:
-  void loop() {
-    at::init_num_threads();
-    std::unique_lock<std::mutex> lock(m_);
-    for (;;) {
-      wake_.wait(lock, [this] { return quit_ || job_ != nullptr; });
-      if (quit_) return;
-      const std::function<void()>* job = job_;
-      const at::ThreadLocalState state = state_;
-      const int num_threads = num_threads_;
-      lock.unlock();
-      std::exception_ptr error;
-      try {
-        if (at::get_num_threads() != num_threads) at::set_num_threads(num_threads);
-        at::ThreadLocalStateGuard guard(state);
-        (*job)();
-      } catch (...) {
-        error = std::current_exception();
-      }
-      lock.lock();
-      error_ = error;
-      job_ = nullptr;
-      done_.notify_all();
-    }
-  }
-
-  std::mutex m_;
-  std::condition_variable wake_, done_;
-  const std::function<void()>* job_ = nullptr;
-  at::ThreadLocalState state_;
-  int num_threads_ = 1;
-  std::exception_ptr error_;
-  bool quit_ = false;
-  std::thread thread_;  // last: started once the members it reads exist
-};
 
 class Td3Agent final : public Algorithm {
  public:
@@ -191,122 +107,65 @@ class Td3Agent final : public Algorithm {
     enc->record_attention(sink != nullptr ? &attention_weights_ : nullptr);
   }
 
+  // One update of eqs. (3)-(4) on a batch of windows (Fujimoto et al. 2018's TD3 on histories).
   UpdateStats update(const buffer::TrainingBatch& batch) override {
-    const std::string& name = learner_.algo();
     const Td3Options& o = learner_.options();
-    CAERL_CHECK(batch.windows != nullptr, name, ": trains on windows, not subsequences");
+    CAERL_CHECK(batch.windows != nullptr, learner_.algo(), ": trains on windows, not subsequences");
     const buffer::Batch& b = *batch.windows;
     const std::int64_t B = b.batch, W = b.window, D = b.obs_dim, A = b.act_dim;
-    CAERL_CHECK(W == history_ + 1 && D == spec_.obs_dim && A == spec_.act_dim, name,
+    CAERL_CHECK(W == history_ + 1 && D == spec_.obs_dim && A == spec_.act_dim, learner_.algo(),
                 ": batch shape does not match the algorithm (window ", W, ", obs ", D, ", act ", A, ")");
-    const auto obs = view(b.obs, {B, W, D});
-    const auto act = view(b.act, {B, W, A});
-    const auto mask = view(b.mask, {B, W});
-    const auto next_obs = view(b.next_obs, {B, W, D});
-    const auto next_mask = view(b.next_mask, {B, W});
-    const auto reward = view(b.reward, {B, 1});
-    const auto done = view(b.done, {B, 1});
-
-    // the target smoothing noise, then ā_t (the stored window; CAE-TD3 variant 2 has the actor
-    // generate its history part)
+    const auto obs = view(b.obs, {B, W, D}), act = view(b.act, {B, W, A}), mask = view(b.mask, {B, W});
+    const auto next_obs = view(b.next_obs, {B, W, D}), next_mask = view(b.next_mask, {B, W});
+    const auto reward = view(b.reward, {B, 1}), done = view(b.done, {B, 1});
     nets::ActorBase& actor = learner_.actor();
-    nets::ActorBase& actor_target = learner_.actor_target();
-    nets::TwinCriticBase& critic = learner_.critic();
-    nets::TwinCriticBase& critic_target = learner_.critic_target();
+    if (!executor_) executor_ = make_twin_executor(o.critic_threads);  // its thread, from the first update on
+
+    // eps = clip(N(0, sigma), -c, c), and the replayed window ā_t (the stored one; CAE-TD3
+    // variant 2 has the actor generate its history part)
     torch::Tensor noise, replay_act;
     {
       torch::NoGradGuard no_grad;
       noise = (at::randn({B, A}, learner_.noise_generator(), at::kFloat) * o.policy_noise)
                   .clamp(-o.noise_clip, o.noise_clip);
-      replay_act = actor.replay_window(obs, act, mask);  // [B, W, A]
+      replay_act = actor.replay_window(obs, act, mask);
     }
-    // critic target, eq. (3): next window's past actions are a_{t-N+1..t}, then
-    // [a_{t-N+1..t}, pi'(s̄_{t+1}) + eps]: [B, W, A]
-    const auto next_past = act.slice(1, 1, W);  // [B, W-1, A]
-    auto next_act = [&] {
-      torch::NoGradGuard no_grad;
-      return actor_target.policy_window(next_obs, next_past, next_mask, noise);
-    };
-    auto target = [&](const torch::Tensor& q1t, const torch::Tensor& q2t) {
-      torch::NoGradGuard no_grad;
-      return reward + o.gamma * (1.0 - done) * at::min(q1t, q2t);  // [B, 1]
-    };
-    if (o.critic_threads > 1 && !second_) second_ = std::make_unique<SecondThread>();  // first update
+    // the critics, eq. (3): y = r + gamma (1 - d) min_i Q'_i(s̄_{t+1}, ā_{t+1}) with ā_{t+1} =
+    // [a_{t-N+1..t}, pi'(s̄_{t+1}) + eps], and the loss sum_i (Q_i(s̄_t, ā_t) - y)^2
     learner_.zero_critic_grad();
-    torch::Tensor q1, q2, critic_loss;
-    if (!second_) {
-      const auto na = next_act();
-      torch::Tensor y;
-      {
-        torch::NoGradGuard no_grad;
-        const auto [q1t, q2t] = critic_target.forward(next_obs, na, next_mask);
-        y = target(q1t, q2t);
-      }
-      std::tie(q1, q2) = critic.forward(obs, replay_act, mask);
-      critic_loss = at::mse_loss(q1, y) + at::mse_loss(q2, y);
-      critic_loss.backward();
-    } else {
-      // the same arithmetic on two threads, in three balanced rounds: (pi' and Q1' | Q2),
-      // (Q1 | Q2'), then each critic's loss and backward. The loss is a sum of one term per
-      // critic and the critics share nothing, so each term's backward alone gives its critic's
-      // gradients, the same values as the sum's backward.
-      torch::Tensor na, q1t, q2t, l1, l2;
-      second_->both(
-          [&] {
-            na = next_act();
-            torch::NoGradGuard no_grad;
-            q1t = critic_target.q(0, next_obs, na, next_mask);
-          },
-          [&] { q2 = critic.q(1, obs, replay_act, mask); });
-      second_->both([&] { q1 = critic.q(0, obs, replay_act, mask); },
-                    [&] {
-                      torch::NoGradGuard no_grad;
-                      q2t = critic_target.q(1, next_obs, na, next_mask);
-                    });
-      const auto y = target(q1t, q2t);
-      second_->both(
-          [&] {
-            l1 = at::mse_loss(q1, y);
-            l1.backward();
-          },
-          [&] {
-            l2 = at::mse_loss(q2, y);
-            l2.backward();
-          });
-      torch::NoGradGuard no_grad;
-      critic_loss = l1 + l2;
-    }
+    const TwinCriticResult c = executor_->critic_step(
+        {learner_.critic(), learner_.critic_target(), obs, replay_act, mask, next_obs, next_mask,
+         [&] {
+           torch::NoGradGuard no_grad;
+           return learner_.actor_target().policy_window(next_obs, act.slice(1, 1, W), next_mask, noise);
+         },
+         [&](const torch::Tensor& q1t, const torch::Tensor& q2t) {
+           torch::NoGradGuard no_grad;
+           return reward + o.gamma * (1.0 - done) * at::min(q1t, q2t);
+         }});
     UpdateStats s;
-    s.critic_loss = critic_loss.item<double>();
-    s.q_mean = q1.mean().item<double>();
+    s.critic_loss = c.loss.item<double>();
+    s.q_mean = c.q1.mean().item<double>();
     s.actor_loss = std::numeric_limits<double>::quiet_NaN();
-    if (!learner_.step_critic(s.critic_loss)) return s;  // not finite: no step
-    if (learner_.actor_due()) {
-      torch::Tensor actor_loss;
-      auto actor_step = [&] {
-        // actor loss, eq. (4): the past actions stay, the current one comes from the policy
-        const auto past = act.slice(1, 0, W - 1);
-        const auto act_pi = actor.policy_window(obs, past, mask, torch::Tensor());  // [B, W, A]
-        const torch::Tensor q = critic.q1(obs, act_pi, mask);
-        actor_loss = -q.mean();
-        learner_.zero_actor_grad();
-        // gradients for the actor's parameters only: the critic's would be discarded (its next
-        // zero_grad), and parts of the critic that do not see pi(s̄_t) (an observation encoder)
-        // are then skipped by the backward altogether
-        actor_loss.backward({}, c10::nullopt, false, actor.parameters());
-        learner_.step_actor(actor_loss.item<double>());  // and its target; neither when not finite
-      };
-      // the critic's targets follow the critic updated above; the actor step only reads the critic
-      auto critic_polyak = [&] { learner_.polyak_critic(); };
-      if (second_) {
-        second_->both(actor_step, critic_polyak);
-      } else {
-        actor_step();
-        critic_polyak();
-      }
-      s.actor_loss = actor_loss.item<double>();
-      s.actor_updated = true;
-    }
+    // no step when the loss is not finite; the actor's turn every policy_delay-th update
+    if (!learner_.step_critic(s.critic_loss) || !learner_.actor_due()) return s;
+
+    // every policy_delay-th update, the actor, eq. (4): -Q1(s̄_t, [a_{t-N..t-1}, pi(s̄_t)]),
+    // gradients for the actor's parameters only (the critic's would be discarded, and parts of the
+    // critic that do not see pi(s̄_t) are skipped); the critics' targets follow the critics
+    // meanwhile (the actor step only reads the critic)
+    torch::Tensor actor_loss;
+    executor_->both(
+        [&] {
+          const auto act_pi = actor.policy_window(obs, act.slice(1, 0, W - 1), mask, torch::Tensor());
+          actor_loss = -learner_.critic().q1(obs, act_pi, mask).mean();
+          learner_.zero_actor_grad();
+          actor_loss.backward({}, c10::nullopt, false, actor.parameters());
+          learner_.step_actor(actor_loss.item<double>());  // and its target; neither when not finite
+        },
+        [&] { learner_.polyak_critic(); });
+    s.actor_loss = actor_loss.item<double>();
+    s.actor_updated = true;
     return s;
   }
 
@@ -326,7 +185,7 @@ class Td3Agent final : public Algorithm {
   int history_;
   AlgoSpec spec_;
   Td3Learner<nets::ActorBase, nets::TwinCriticBase> learner_;
-  std::unique_ptr<SecondThread> second_;          // train.critic_threads 2, from the first update on
+  std::unique_ptr<TwinExecutor> executor_;        // train.critic_threads, from the first update on
   std::vector<float>* attention_sink_ = nullptr;  // record_attention()
   std::vector<torch::Tensor> attention_weights_;
 };
