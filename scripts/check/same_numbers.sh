@@ -4,6 +4,7 @@
 # before and after a change that must not change any number, then compare the two folders.
 #   scripts/check/same_numbers.sh CAERL OUT_DIR [STEPS]      # STEPS per run, default 2400
 #   diff -r OUT_A OUT_B && echo identical
+# ONLY=REGEX runs only the runs whose name matches (e.g. ONLY='^cae_td3').
 # Each run: Hopper-v4 position-only, 1,000 random steps then updates, an evaluation every 200
 # steps (2 episodes) and a checkpoint halfway, resumed from it for the second half (the resume
 # path is part of what must stay exact).
@@ -30,6 +31,7 @@ half=$((steps / 2))
 echo "experiment: same_numbers" > "$work/base.yaml"
 for entry in "${runs[@]}"; do
   name=${entry%%:*}
+  if [[ -n ${ONLY:-} && ! $name =~ $ONLY ]]; then continue; fi
   sets=()
   for kv in ${entry#*:} env.id=Hopper-v4 env.obs=position train.start_steps=1000 train.total_steps=$half \
             train.checkpoint_every=$half eval.every=200 eval.episodes=2 train.log_every=200; do

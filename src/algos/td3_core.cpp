@@ -150,21 +150,27 @@ class Td3Agent final : public Algorithm {
     // no step when the loss is not finite; the actor's turn every policy_delay-th update
     if (!learner_.step_critic(s.critic_loss) || !learner_.actor_due()) return s;
 
-    // every policy_delay-th update, the actor, eq. (4): -Q1(s̄_t, [a_{t-N..t-1}, pi(s̄_t)]),
-    // gradients for the actor's parameters only (the critic's would be discarded, and parts of the
-    // critic that do not see pi(s̄_t) are skipped); the critics' targets follow the critics
-    // meanwhile (the actor step only reads the critic)
-    torch::Tensor actor_loss;
+    // every policy_delay-th update, the actor, eq. (4): -Q1(s̄_t, [a_{t-N..t-1}, pi(s̄_t)]), plus
+    // w * mean_b sum_k u_bk^2 over its tanh pre-activations u when algo.policy_pre_activation_weight
+    // w > 0 (nets/policy.h). Gradients for the actor's parameters only (the critic's would be
+    // discarded, and parts of the critic that do not see pi(s̄_t) are skipped); the critics'
+    // targets follow the critics meanwhile (the actor step only reads the critic). Logged: the
+    // Q term.
+    torch::Tensor q_term;
     executor_->both(
         [&] {
+          actor.record_pre_activations(true);
           const auto act_pi = actor.policy_window(obs, act.slice(1, 0, W - 1), mask, torch::Tensor());
-          actor_loss = -learner_.critic().q1(obs, act_pi, mask).mean();
+          actor.record_pre_activations(false);
+          q_term = -learner_.critic().q1(obs, act_pi, mask).mean();
+          const auto penalty = actor.take_pre_activation_penalty();
+          const auto actor_loss = penalty.defined() ? q_term + penalty : q_term;
           learner_.zero_actor_grad();
           actor_loss.backward({}, c10::nullopt, false, actor.parameters());
           learner_.step_actor(actor_loss.item<double>());  // and its target; neither when not finite
         },
         [&] { learner_.polyak_critic(); });
-    s.actor_loss = actor_loss.item<double>();
+    s.actor_loss = q_term.item<double>();
     s.actor_updated = true;
     return s;
   }

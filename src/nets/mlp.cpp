@@ -7,6 +7,8 @@
 #include <ATen/ops/cat.h>
 #include <ATen/ops/mm.h>
 #include <ATen/ops/relu.h>
+#include <ATen/ops/square.h>
+#include <ATen/ops/sum.h>
 #include <ATen/ops/tanh.h>
 #include <ATen/ops/threshold_backward.h>
 #include <torch/autograd.h>
@@ -124,30 +126,38 @@ std::vector<torch::Tensor> forward_mlps(const torch::Tensor& x, const std::vecto
 }
 
 namespace {
-// y = tanh(u); du = dy (1 - y^2) + 2 w u / B: the gradient of tanh plus that of w mean_b sum_k u^2
-struct PenalisedTanh : torch::autograd::Function<PenalisedTanh> {
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& u, double w) {
-    const auto y = at::tanh(u);
-    ctx->save_for_backward({u, y});
-    ctx->saved_data["w"] = w;
+// y = tanh(u) with the backward dy (1 - y^2) in three rounded steps (LibTorch's fused
+// tanh_backward rounds differently): the arithmetic cae_td3's runs have always had with the penalty
+struct StepwiseTanh : torch::autograd::Function<StepwiseTanh> {
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& u) {
+    auto y = at::tanh(u);
+    ctx->save_for_backward({y});
     return y;
   }
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
                                                  torch::autograd::variable_list grad) {
-    const auto saved = ctx->get_saved_variables();
-    const auto& u = saved[0];
-    const auto& y = saved[1];
-    const double w = ctx->saved_data["w"].toDouble();
-    const auto du = grad[0] * (1.0 - y * y) + u * (2.0 * w / static_cast<double>(u.size(0)));
-    return {du, torch::Tensor()};
+    const auto y = ctx->get_saved_variables()[0];
+    return {grad[0] * (1.0 - y * y)};
   }
 };
 }  // namespace
 
-torch::Tensor ActorBase::squash(const torch::Tensor& u) const {
+torch::Tensor ActorBase::squash(const torch::Tensor& u) {
   if (pre_activation_weight_ == 0.0) return at::tanh(u);
   TORCH_CHECK(u.dim() == 2, "ActorBase::squash: pre-activations [B, K] expected, got ", u.sizes());
-  return PenalisedTanh::apply(u, pre_activation_weight_);
+  if (recording_ && at::GradMode::is_enabled() && u.requires_grad()) recorded_.push_back(u);
+  return StepwiseTanh::apply(u);
+}
+
+torch::Tensor ActorBase::take_pre_activation_penalty() {
+  torch::Tensor penalty;
+  for (const auto& u : recorded_) {
+    // w * mean_b sum_k u_bk^2, as sum_bk u_bk^2 * (w / B): its gradient 2 u (w / B) rounds once
+    const auto term = (at::square(u) * (pre_activation_weight_ / static_cast<double>(u.size(0)))).sum();
+    penalty = penalty.defined() ? penalty + term : term;
+  }
+  recorded_.clear();
+  return penalty;
 }
 
 torch::Tensor ActorBase::policy_window(const torch::Tensor& obs, const torch::Tensor& past_act,

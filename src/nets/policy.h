@@ -7,6 +7,7 @@
 #pragma once
 
 #include <utility>
+#include <vector>
 
 #include <torch/nn/module.h>
 
@@ -22,9 +23,18 @@ class ActorBase : public torch::nn::Module {
   // algo.policy_pre_activation_weight w (rlkit's DDPG/TD3 option of that name): the actor loss
   // gains w * mean_b sum_k u_bk^2 over the tanh pre-activations u [B, K] of the actions, which
   // pulls a saturated tanh (whose float32 gradient is exactly 0) back where the critic's gradient
-  // reaches it (docs/algorithms/cae_td3.md, "A saturated actor"). 0: plain tanh.
+  // reaches it (docs/algorithms/cae_td3.md, "A saturated actor"). 0: no such term.
   void set_pre_activation_weight(double w) { pre_activation_weight_ = w; }
   double pre_activation_weight() const { return pre_activation_weight_; }
+  // while on (and w > 0), forwards under autograd keep their pre-activations for the penalty;
+  // turning it on forgets those kept before
+  void record_pre_activations(bool on) {
+    if (on) recorded_.clear();
+    recording_ = on;
+  }
+  // the penalty term sum over the kept forwards of w * mean_b sum_k u_bk^2 (a graph tensor), and
+  // forgets them; undefined when none was kept (w = 0, or no forward under autograd)
+  torch::Tensor take_pre_activation_penalty();
 
   // -> [B, act_dim] in [-1, 1]
   virtual torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act, const torch::Tensor& mask) = 0;
@@ -43,12 +53,13 @@ class ActorBase : public torch::nn::Module {
   }
 
  protected:
-  // tanh(u), u [B, K]; with a weight w > 0 its backward also carries the gradient 2 w u / B of
-  // the penalty w * mean_b sum_k u_bk^2, so every backward through the actor (its loss) adds it
-  torch::Tensor squash(const torch::Tensor& u) const;
+  // tanh(u), u [B, K]; keeps u for the penalty when recording
+  torch::Tensor squash(const torch::Tensor& u);
 
  private:
   double pre_activation_weight_ = 0.0;
+  bool recording_ = false;
+  std::vector<torch::Tensor> recorded_;
 };
 
 class TwinCriticBase : public torch::nn::Module {

@@ -303,7 +303,14 @@ TEST_CASE("the actor's pre-activation penalty adds the gradient of w mean_b sum_
     const auto obs = at::randn({5, 2, 1}) * 2.0, c = at::randn({5, 1});
     LinearActor a, ref;
     a.set_pre_activation_weight(w);
-    (-(a.forward(obs, {}, {}) * c).mean()).backward();
+    // the actor loss as the TD3 update forms it: the forward recorded, then its penalty term
+    a.record_pre_activations(true);
+    auto loss = -(a.forward(obs, {}, {}) * c).mean();
+    a.record_pre_activations(false);
+    const auto penalty = a.take_pre_activation_penalty();
+    CHECK(penalty.defined() == (w > 0.0));
+    if (penalty.defined()) loss = loss + penalty;
+    loss.backward();
     // autograd of tanh and of the penalty written out
     const auto u = ref.fc->forward(obs.reshape({5, -1}));
     (-(at::tanh(u) * c).mean() + w * u.pow(2).sum(1).mean()).backward();

@@ -4,10 +4,13 @@
 #include <string>
 #include <vector>
 
+#include <ATen/ops/allclose.h>
+#include <ATen/ops/atanh.h>
 #include <ATen/ops/cat.h>
 #include <ATen/ops/ones.h>
 #include <ATen/ops/randn.h>
 #include <ATen/ops/tanh.h>
+#include <ATen/ops/zeros.h>
 #include <catch2/catch.hpp>
 #include <torch/utils.h>
 
@@ -100,4 +103,74 @@ TEST_CASE("fw_td3 acts on its window of 3 observations, td3 on the current one",
       CHECK(act() == a);
     }
   }
+}
+
+TEST_CASE("the pre-activation penalty is w mean_b sum_k u^2 of the recorded forwards, its gradient added to the loss's",
+          "[unit][nets][flat]") {
+  torch::manual_seed(2);
+  nets::FlatOptions o;
+  o.obs_dim = 3;
+  o.act_dim = 2;
+  o.hidden = {8, 8};
+  nets::FlatActor actor(o);
+  const std::int64_t B = 6;
+  const auto obs = at::randn({B, 1, 3}), past = at::zeros({B, 0, 2}), mask = at::ones({B, 1});
+  const auto grads = [&] {
+    std::vector<torch::Tensor> g;
+    for (auto& p : actor.parameters()) g.push_back(p.grad().clone());
+    for (auto& p : actor.parameters()) p.mutable_grad().zero_();
+    return g;
+  };
+  const double w = 0.01;
+  // without a weight, or without recording, there is no term
+  actor.record_pre_activations(true);
+  (void)actor.forward(obs, past, mask);
+  CHECK_FALSE(actor.take_pre_activation_penalty().defined());
+  actor.set_pre_activation_weight(w);
+  actor.record_pre_activations(false);
+  (void)actor.forward(obs, past, mask);
+  CHECK_FALSE(actor.take_pre_activation_penalty().defined());
+  {
+    torch::NoGradGuard no_grad;  // nor for a forward without autograd
+    actor.record_pre_activations(true);
+    (void)actor.forward(obs, past, mask);
+    actor.record_pre_activations(false);
+    CHECK_FALSE(actor.take_pre_activation_penalty().defined());
+  }
+
+  // the loss's gradient alone, then the penalty's alone, then both
+  actor.forward(obs, past, mask).sum().backward();
+  const auto g_loss = grads();
+  actor.record_pre_activations(true);
+  const auto y = actor.forward(obs, past, mask);
+  actor.record_pre_activations(false);
+  const auto penalty = actor.take_pre_activation_penalty();
+  REQUIRE(penalty.defined());
+  CHECK_FALSE(actor.take_pre_activation_penalty().defined());  // taken once
+  torch::NoGradGuard no_grad_check;
+  {
+    const auto u = at::atanh(y.detach());  // the pre-activations
+    const double expected = w * (u * u).sum(1).mean().item<double>();
+    CHECK(penalty.item<double>() == Approx(expected).epsilon(1e-4));
+  }
+  {
+    at::AutoGradMode on(true);
+    penalty.backward();
+  }
+  const auto g_pen = grads();
+  {
+    at::AutoGradMode on(true);
+    actor.record_pre_activations(true);
+    const auto y2 = actor.forward(obs, past, mask);
+    actor.record_pre_activations(false);
+    (y2.sum() + actor.take_pre_activation_penalty()).backward();
+  }
+  const auto g_both = grads();
+  REQUIRE(g_both.size() == g_loss.size());
+  bool penalty_moves_something = false;
+  for (std::size_t i = 0; i < g_both.size(); ++i) {
+    CHECK(at::allclose(g_both[i], g_loss[i] + g_pen[i], 1e-5, 1e-7));
+    penalty_moves_something = penalty_moves_something || g_pen[i].abs().max().item<float>() > 0.0f;
+  }
+  CHECK(penalty_moves_something);
 }
