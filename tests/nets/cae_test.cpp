@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include <ATen/Parallel.h>
 #include <ATen/ops/allclose.h>
@@ -29,6 +30,7 @@
 
 #include "algos/algorithm.h"
 #include "config/yaml_reader.h"
+#include "nets/kernels/attention.h"
 #include "nets/stock_twins.h"
 
 using namespace caerl;
@@ -91,6 +93,13 @@ torch::Tensor plain_encoder(std::map<std::string, torch::Tensor>& p, const nets:
   return at::layer_norm(at::linear(pooled, p["project.weight"], p["project.bias"]), {o.out}, p["out_norm.weight"],
                         p["out_norm.bias"], 1e-5);
 }
+}  // namespace
+
+namespace {
+struct BaselineKernels {  // the attention kernels' baseline build for the scope of one loop pass
+  explicit BaselineKernels(bool on) { nets::kernels::force_baseline_attention_kernels(on); }
+  ~BaselineKernels() { nets::kernels::force_baseline_attention_kernels(false); }
+};
 }  // namespace
 
 TEST_CASE("CAE encoder shapes: [B, T, D] -> [B, F], tokens grid or time", "[unit][nets][cae]") {
@@ -188,85 +197,116 @@ TEST_CASE("the hand-written attention equals torch::nn::MultiheadAttention, grad
 
 TEST_CASE("the vectorised attention kernel equals a plain at:: implementation, gradients too", "[unit][nets][cae]") {
   torch::manual_seed(7);
-  struct Shape {
-    int64_t B, L, C, H;
-  };
-  // dh = 8 (the default, one vector), dh not a multiple of 8 (3, 10, 1), dh = 16 (two vectors);
-  // L = 1, L not a multiple of 8 or of the 4-row block, L = 20 and 12 (Hopper's tokens)
-  for (const Shape sh :
-       {Shape{3, 20, 32, 4}, Shape{2, 12, 32, 4}, Shape{4, 1, 32, 4}, Shape{2, 9, 12, 4}, Shape{2, 17, 20, 2},
-        Shape{2, 5, 48, 3}, Shape{1, 7, 6, 6}, Shape{2, 30, 16, 2}, Shape{1, 1, 3, 1}}) {
-    for (bool masked : {false, true}) {
-      const auto [B, L, C, H] = sh;
-      INFO("B " << B << " L " << L << " C " << C << " H " << H << (masked ? " masked" : ""));
-      torch::Tensor mask, pad;
-      if (masked) {
-        pad = at::rand({B, L}) < 0.3;
-        pad.select(1, L - 1).fill_(false);  // at least one key per row
-        mask = pad.to(at::kFloat) * -1e9;
+  for (const bool baseline : {false, true}) {  // the build the CPU picks, then the x86-64 baseline build
+    BaselineKernels guard(baseline);
+    INFO((baseline ? "baseline build" : "the CPU's build"));
+    struct Shape {
+      int64_t B, L, C, H;
+    };
+    // dh = 8 (the default, one vector), dh not a multiple of 8 (3, 10, 1), dh = 16 (two vectors);
+    // L = 1, L not a multiple of 8 or of the 4-row block, L = 20 and 12 (Hopper's tokens)
+    for (const Shape sh :
+         {Shape{3, 20, 32, 4}, Shape{2, 12, 32, 4}, Shape{4, 1, 32, 4}, Shape{2, 9, 12, 4}, Shape{2, 17, 20, 2},
+          Shape{2, 5, 48, 3}, Shape{1, 7, 6, 6}, Shape{2, 30, 16, 2}, Shape{1, 1, 3, 1}}) {
+      for (bool masked : {false, true}) {
+        const auto [B, L, C, H] = sh;
+        INFO("B " << B << " L " << L << " C " << C << " H " << H << (masked ? " masked" : ""));
+        torch::Tensor mask, pad;
+        if (masked) {
+          pad = at::rand({B, L}) < 0.3;
+          pad.select(1, L - 1).fill_(false);  // at least one key per row
+          mask = pad.to(at::kFloat) * -1e9;
+        }
+        const auto base = at::randn({B, L, 3 * C}) * 1.5;
+        auto x = base.clone().set_requires_grad(true);
+        auto xr = base.to(at::kDouble).set_requires_grad(true);  // the reference in double
+        const auto y = nets::packed_attention(x, mask, H);
+        const auto yr = plain_attention(xr, masked ? mask.to(at::kDouble) : mask, H);
+        REQUIRE(y.sizes() == at::IntArrayRef({B, L, C}));
+        CHECK(max_abs(y.to(at::kDouble), yr) < 1e-5);
+        {
+          torch::NoGradGuard g;  // the path without autograd node gives the same values
+          CHECK(at::equal(nets::packed_attention(base, mask, H), y.detach()));
+        }
+        const auto w = at::randn({B, L, C});
+        (y * w).sum().backward();
+        (yr * w.to(at::kDouble)).sum().backward();
+        CHECK(max_abs(x.grad().to(at::kDouble), xr.grad()) < 1e-5);
+        if (masked) {  // masked keys get weight exactly 0: no gradient reaches their k and v
+          const auto kv_grad = x.grad().slice(2, C, 3 * C);
+          CHECK((kv_grad.abs().sum(2) * pad.to(at::kFloat)).sum().item<double>() == 0.0);
+        }
+        // bit-identical when repeated
+        auto x2 = base.clone().set_requires_grad(true);
+        const auto y2 = nets::packed_attention(x2, mask, H);
+        (y2 * w).sum().backward();
+        CHECK(at::equal(y, y2));
+        CHECK(at::equal(x.grad(), x2.grad()));
       }
-      const auto base = at::randn({B, L, 3 * C}) * 1.5;
-      auto x = base.clone().set_requires_grad(true);
-      auto xr = base.to(at::kDouble).set_requires_grad(true);  // the reference in double
-      const auto y = nets::packed_attention(x, mask, H);
-      const auto yr = plain_attention(xr, masked ? mask.to(at::kDouble) : mask, H);
-      REQUIRE(y.sizes() == at::IntArrayRef({B, L, C}));
-      CHECK(max_abs(y.to(at::kDouble), yr) < 1e-5);
-      {
-        torch::NoGradGuard g;  // the path without autograd node gives the same values
-        CHECK(at::equal(nets::packed_attention(base, mask, H), y.detach()));
-      }
-      const auto w = at::randn({B, L, C});
-      (y * w).sum().backward();
-      (yr * w.to(at::kDouble)).sum().backward();
-      CHECK(max_abs(x.grad().to(at::kDouble), xr.grad()) < 1e-5);
-      if (masked) {  // masked keys get weight exactly 0: no gradient reaches their k and v
-        const auto kv_grad = x.grad().slice(2, C, 3 * C);
-        CHECK((kv_grad.abs().sum(2) * pad.to(at::kFloat)).sum().item<double>() == 0.0);
-      }
-      // bit-identical when repeated
-      auto x2 = base.clone().set_requires_grad(true);
-      const auto y2 = nets::packed_attention(x2, mask, H);
-      (y2 * w).sum().backward();
-      CHECK(at::equal(y, y2));
-      CHECK(at::equal(x.grad(), x2.grad()));
     }
   }
 }
 
 TEST_CASE("residual_layer_norm equals at::layer_norm(x + a), gradients too", "[unit][nets][cae]") {
   torch::manual_seed(8);
-  for (const int64_t C : {32, 13, 5, 8, 1}) {
-    for (const int64_t L : {20, 1}) {
-      INFO("C " << C << " L " << L);
-      const int64_t B = 3;
-      const auto x0 = at::randn({B, L, C}) * 2 + 0.5, a0 = at::randn({B, L, C});
-      const auto w0 = at::randn({C}), b0 = at::randn({C});
-      auto leaf = [](const torch::Tensor& t, bool dbl) {
-        return (dbl ? t.to(at::kDouble) : t.clone()).set_requires_grad(true);
-      };
-      auto x = leaf(x0, false), a = leaf(a0, false), w = leaf(w0, false), b = leaf(b0, false);
-      auto xr = leaf(x0, true), ar = leaf(a0, true), wr = leaf(w0, true), br = leaf(b0, true);
-      const auto y = nets::residual_layer_norm(x, a, w, b, 1e-5);
-      const auto yr = at::layer_norm(xr + ar, {C}, wr, br, 1e-5);
-      CHECK(max_abs(y.to(at::kDouble), yr) < 1e-5);
-      {
-        torch::NoGradGuard g;
-        CHECK(at::equal(nets::residual_layer_norm(x0, a0, w0, b0, 1e-5), y.detach()));
-      }
-      // an upstream gradient that is contiguous, and one that is a broadcast row (mean pooling)
-      for (bool expanded : {false, true}) {
-        const auto g = expanded ? at::randn({B, 1, C}).expand({B, L, C}) : at::randn({B, L, C});
-        for (auto* t : {&x, &a, &w, &b, &xr, &ar, &wr, &br}) t->mutable_grad() = torch::Tensor();
-        nets::residual_layer_norm(x, a, w, b, 1e-5).backward(g);
-        at::layer_norm(xr + ar, {C}, wr, br, 1e-5).backward(g.to(at::kDouble));
-        CHECK(max_abs(x.grad().to(at::kDouble), xr.grad()) < 1e-4);
-        CHECK(max_abs(a.grad().to(at::kDouble), ar.grad()) < 1e-4);
-        CHECK(max_abs(w.grad().to(at::kDouble), wr.grad()) < 1e-4);
-        CHECK(max_abs(b.grad().to(at::kDouble), br.grad()) < 1e-4);
+  for (const bool baseline : {false, true}) {  // the build the CPU picks, then the x86-64 baseline build
+    BaselineKernels guard(baseline);
+    INFO((baseline ? "baseline build" : "the CPU's build"));
+    for (const int64_t C : {32, 13, 5, 8, 1}) {
+      for (const int64_t L : {20, 1}) {
+        INFO("C " << C << " L " << L);
+        const int64_t B = 3;
+        const auto x0 = at::randn({B, L, C}) * 2 + 0.5, a0 = at::randn({B, L, C});
+        const auto w0 = at::randn({C}), b0 = at::randn({C});
+        auto leaf = [](const torch::Tensor& t, bool dbl) {
+          return (dbl ? t.to(at::kDouble) : t.clone()).set_requires_grad(true);
+        };
+        auto x = leaf(x0, false), a = leaf(a0, false), w = leaf(w0, false), b = leaf(b0, false);
+        auto xr = leaf(x0, true), ar = leaf(a0, true), wr = leaf(w0, true), br = leaf(b0, true);
+        const auto y = nets::residual_layer_norm(x, a, w, b, 1e-5);
+        const auto yr = at::layer_norm(xr + ar, {C}, wr, br, 1e-5);
+        CHECK(max_abs(y.to(at::kDouble), yr) < 1e-5);
+        {
+          torch::NoGradGuard g;
+          CHECK(at::equal(nets::residual_layer_norm(x0, a0, w0, b0, 1e-5), y.detach()));
+        }
+        // an upstream gradient that is contiguous, and one that is a broadcast row (mean pooling)
+        for (bool expanded : {false, true}) {
+          const auto g = expanded ? at::randn({B, 1, C}).expand({B, L, C}) : at::randn({B, L, C});
+          for (auto* t : {&x, &a, &w, &b, &xr, &ar, &wr, &br}) t->mutable_grad() = torch::Tensor();
+          nets::residual_layer_norm(x, a, w, b, 1e-5).backward(g);
+          at::layer_norm(xr + ar, {C}, wr, br, 1e-5).backward(g.to(at::kDouble));
+          CHECK(max_abs(x.grad().to(at::kDouble), xr.grad()) < 1e-4);
+          CHECK(max_abs(a.grad().to(at::kDouble), ar.grad()) < 1e-4);
+          CHECK(max_abs(w.grad().to(at::kDouble), wr.grad()) < 1e-4);
+          CHECK(max_abs(b.grad().to(at::kDouble), br.grad()) < 1e-4);
+        }
       }
     }
   }
+}
+
+TEST_CASE("forcing the attention kernels' baseline build switches the code that runs", "[unit][nets][cae]") {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (!__builtin_cpu_supports("avx2")) return;  // the baseline is what runs anyway
+#endif
+  torch::manual_seed(9);
+  const auto qkv = at::randn({4, 20, 96}) * 1.5;
+  const auto x = at::randn({4, 20, 32}), a = at::randn({4, 20, 32}), w = at::randn({32}), b = at::randn({32});
+  auto run = [&](bool baseline) {
+    BaselineKernels guard(baseline);
+    torch::NoGradGuard no_grad;
+    return std::make_pair(nets::packed_attention(qkv, torch::Tensor(), 4), nets::residual_layer_norm(x, a, w, b, 1e-5));
+  };
+  const auto best = run(false), baseline = run(true), again = run(false);
+  CHECK(at::equal(best.first, again.first));  // deterministic, and the switch is off again afterwards
+  CHECK(at::equal(best.second, again.second));
+#if defined(__OPTIMIZE__)  // an unoptimised build forms no fused multiply-adds
+  // fused multiply-adds (x86-64-v3, v4) round differently somewhere
+  CHECK_FALSE(at::equal(best.first, baseline.first));
+#endif
+  CHECK(max_abs(best.first, baseline.first) < 1e-5);
+  CHECK(max_abs(best.second, baseline.second) < 1e-5);
 }
 
 TEST_CASE("the CAE encoder equals a plain layer-by-layer implementation, gradients too", "[unit][nets][cae]") {

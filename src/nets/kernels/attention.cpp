@@ -5,6 +5,7 @@
 #include "nets/kernels/attention.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -320,9 +321,19 @@ void attention_forward_dh8(const float* QKV, const float* M, float* O, float* P,
   attention_forward_impl<8>(QKV, M, O, P, B, L, C, H);
 }
 
+void attention_forward_dh8_baseline(const float* QKV, const float* M, float* O, float* P, std::int64_t B,
+                                    std::int64_t L, std::int64_t C, std::int64_t H) {
+  attention_forward_impl<8>(QKV, M, O, P, B, L, C, H);
+}
+
 CAERL_CAE_CLONES
 void attention_forward_any(const float* QKV, const float* M, float* O, float* P, std::int64_t B, std::int64_t L,
                            std::int64_t C, std::int64_t H) {
+  attention_forward_impl<0>(QKV, M, O, P, B, L, C, H);
+}
+
+void attention_forward_any_baseline(const float* QKV, const float* M, float* O, float* P, std::int64_t B,
+                                    std::int64_t L, std::int64_t C, std::int64_t H) {
   attention_forward_impl<0>(QKV, M, O, P, B, L, C, H);
 }
 
@@ -453,21 +464,29 @@ void attention_backward_dh8(const float* QKV, const float* P, const float* G, fl
   attention_backward_impl<8>(QKV, P, G, D, B, L, C, H);
 }
 
+void attention_backward_dh8_baseline(const float* QKV, const float* P, const float* G, float* D, std::int64_t B,
+                                     std::int64_t L, std::int64_t C, std::int64_t H) {
+  attention_backward_impl<8>(QKV, P, G, D, B, L, C, H);
+}
+
 CAERL_CAE_CLONES
 void attention_backward_any(const float* QKV, const float* P, const float* G, float* D, std::int64_t B, std::int64_t L,
                             std::int64_t C, std::int64_t H) {
   attention_backward_impl<0>(QKV, P, G, D, B, L, C, H);
 }
 
-}  // namespace
+void attention_backward_any_baseline(const float* QKV, const float* P, const float* G, float* D, std::int64_t B,
+                                     std::int64_t L, std::int64_t C, std::int64_t H) {
+  attention_backward_impl<0>(QKV, P, G, D, B, L, C, H);
+}
 
 // ---- residual connection + LayerNorm over rows of C floats (8 at a time, then the tail) -------
 
 // row i: r = x + a; mean, var (two passes, biased); rstd = 1 / sqrt(var + eps);
 // y = (r - mean) rstd w + b; stats[i] = (mean, rstd)
-CAERL_CAE_CLONES
-void residual_norm_forward(const float* X, const float* A, const float* W, const float* Bi, float* R, float* Y,
-                           float* stats, std::int64_t N, std::int64_t C, float eps) {
+CAERL_SIMD_INLINE void residual_norm_forward_impl(const float* X, const float* A, const float* W, const float* Bi,
+                                                  float* R, float* Y, float* stats, std::int64_t N, std::int64_t C,
+                                                  float eps) {
   const std::int64_t C8 = C / kW * kW;
   const float inv_c = 1.0f / static_cast<float>(C);
   for (std::int64_t i = 0; i < N; ++i) {
@@ -511,10 +530,9 @@ void residual_norm_forward(const float* X, const float* A, const float* W, const
 
 // backward from dy (row b * L + l at DY + b * s0 + l * s1): with xh = (r - mean) rstd, g = dy w,
 // dr = rstd (g - mean_j g - xh mean_j (g xh)); dw += dy xh, db += dy (rows in order)
-CAERL_CAE_CLONES
-void residual_norm_backward(const float* R, const float* stats, const float* W, const float* DY, std::int64_t s0,
-                            std::int64_t s1, std::int64_t L, float* DR, float* DW, float* DB, std::int64_t N,
-                            std::int64_t C) {
+CAERL_SIMD_INLINE void residual_norm_backward_impl(const float* R, const float* stats, const float* W, const float* DY,
+                                                   std::int64_t s0, std::int64_t s1, std::int64_t L, float* DR,
+                                                   float* DW, float* DB, std::int64_t N, std::int64_t C) {
   const std::int64_t C8 = C / kW * kW;
   const float inv_c = 1.0f / static_cast<float>(C);
   std::fill(DW, DW + C, 0.0f);
@@ -560,14 +578,66 @@ void residual_norm_backward(const float* R, const float* stats, const float* W, 
   }
 }
 
+CAERL_CAE_CLONES
+void residual_norm_forward_best(const float* X, const float* A, const float* W, const float* Bi, float* R, float* Y,
+                                float* stats, std::int64_t N, std::int64_t C, float eps) {
+  residual_norm_forward_impl(X, A, W, Bi, R, Y, stats, N, C, eps);
+}
+void residual_norm_forward_baseline(const float* X, const float* A, const float* W, const float* Bi, float* R, float* Y,
+                                    float* stats, std::int64_t N, std::int64_t C, float eps) {
+  residual_norm_forward_impl(X, A, W, Bi, R, Y, stats, N, C, eps);
+}
+CAERL_CAE_CLONES
+void residual_norm_backward_best(const float* R, const float* stats, const float* W, const float* DY, std::int64_t s0,
+                                 std::int64_t s1, std::int64_t L, float* DR, float* DW, float* DB, std::int64_t N,
+                                 std::int64_t C) {
+  residual_norm_backward_impl(R, stats, W, DY, s0, s1, L, DR, DW, DB, N, C);
+}
+void residual_norm_backward_baseline(const float* R, const float* stats, const float* W, const float* DY,
+                                     std::int64_t s0, std::int64_t s1, std::int64_t L, float* DR, float* DW, float* DB,
+                                     std::int64_t N, std::int64_t C) {
+  residual_norm_backward_impl(R, stats, W, DY, s0, s1, L, DR, DW, DB, N, C);
+}
+
+// every entry point twice: the clones for x86-64-v4, v3 and the baseline, picked at load time
+// (*_best, *_dh8, *_any), and the baseline build alone (*_baseline), which tests force on
+std::atomic<bool> g_baseline_only{false};
+bool baseline_only() { return g_baseline_only.load(std::memory_order_relaxed); }
+
+}  // namespace
+
+void residual_norm_forward(const float* X, const float* A, const float* W, const float* Bi, float* R, float* Y,
+                           float* stats, std::int64_t N, std::int64_t C, float eps) {
+  (baseline_only() ? residual_norm_forward_baseline : residual_norm_forward_best)(X, A, W, Bi, R, Y, stats, N, C, eps);
+}
+
+void residual_norm_backward(const float* R, const float* stats, const float* W, const float* DY, std::int64_t s0,
+                            std::int64_t s1, std::int64_t L, float* DR, float* DW, float* DB, std::int64_t N,
+                            std::int64_t C) {
+  (baseline_only() ? residual_norm_backward_baseline : residual_norm_backward_best)(R, stats, W, DY, s0, s1, L, DR, DW,
+                                                                                    DB, N, C);
+}
+
 void attention_forward(const float* qkv, const float* mask, float* o, float* p, std::int64_t B, std::int64_t L,
                        std::int64_t C, std::int64_t H) {
-  (C / H == kW ? attention_forward_dh8 : attention_forward_any)(qkv, mask, o, p, B, L, C, H);
+  const bool dh8 = C / H == kW;
+  if (baseline_only()) {
+    (dh8 ? attention_forward_dh8_baseline : attention_forward_any_baseline)(qkv, mask, o, p, B, L, C, H);
+  } else {
+    (dh8 ? attention_forward_dh8 : attention_forward_any)(qkv, mask, o, p, B, L, C, H);
+  }
 }
 
 void attention_backward(const float* qkv, const float* p, const float* g, float* d, std::int64_t B, std::int64_t L,
                         std::int64_t C, std::int64_t H) {
-  (C / H == kW ? attention_backward_dh8 : attention_backward_any)(qkv, p, g, d, B, L, C, H);
+  const bool dh8 = C / H == kW;
+  if (baseline_only()) {
+    (dh8 ? attention_backward_dh8_baseline : attention_backward_any_baseline)(qkv, p, g, d, B, L, C, H);
+  } else {
+    (dh8 ? attention_backward_dh8 : attention_backward_any)(qkv, p, g, d, B, L, C, H);
+  }
 }
+
+void force_baseline_attention_kernels(bool on) { g_baseline_only.store(on, std::memory_order_relaxed); }
 
 }  // namespace caerl::nets::kernels

@@ -33,4 +33,8 @@ void residual_norm_backward(const float* R, const float* stats, const float* W, 
                             std::int64_t s1, std::int64_t L, float* DR, float* DW, float* DB, std::int64_t N,
                             std::int64_t C);
 
+// tests: on, every call runs the x86-64 baseline build of these kernels (what machines without AVX2
+// run); off, the fastest the CPU has (the default)
+void force_baseline_attention_kernels(bool on);
+
 }  // namespace caerl::nets::kernels

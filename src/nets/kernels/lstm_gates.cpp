@@ -2,6 +2,7 @@
 #include "nets/kernels/lstm_gates.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -96,17 +97,11 @@ CAERL_SIMD_INLINE void forward_lanes(float* z, const float* bias, const float* c
   }
 }
 
-}  // namespace
-
-// One LSTM step of one network for all rows. z [B, 4H]: z_t without b_hh in, the activated
-// gates out; bias = b_hh [4H]; c_prev, h_prev [B, H] (null at t = 0: zero); c, tc, h [B, H].
-// mask: the rows' mask values at this step, mask[b * mask_stride], or null (all rows step). A row
-// with mask 0 keeps its state (c = c_prev, h = h_prev) and leaves z and tc as they are (the
-// backward pass does not read them).
-CAERL_SIMD_CLONES
-void lstm_step_forward(float* __restrict z, const float* __restrict bias, const float* __restrict c_prev,
-                       const float* __restrict h_prev, float* __restrict c, float* __restrict tc, float* __restrict h,
-                       const float* __restrict mask, std::int64_t mask_stride, std::int64_t B, std::int64_t H) {
+// the forward step (lstm_gates.h), inlined into each entry point below
+CAERL_SIMD_INLINE void forward_step(float* __restrict z, const float* __restrict bias, const float* __restrict c_prev,
+                                    const float* __restrict h_prev, float* __restrict c, float* __restrict tc,
+                                    float* __restrict h, const float* __restrict mask, std::int64_t mask_stride,
+                                    std::int64_t B, std::int64_t H) {
   const auto row = static_cast<std::size_t>(H) * sizeof(float);
   for (std::int64_t b = 0; b < B; ++b) {
     float* zb = z + b * 4 * H;
@@ -172,15 +167,13 @@ CAERL_SIMD_INLINE void backward_lanes(const float* gates, const float* tc, const
   }
 }
 
-// The backward of lstm_step_forward. gates [B, 4H] (activated), tc, c_prev (null at t = 0),
-// dh = dL/dh_t, dc = dL/dc_t from later steps (null: zero) [B, H] -> dz [B, 4H] = dL/dz_t and,
-// unless t = 0 (dc_prev null), dc_prev = dL/dc_{t-1} and dh_base = dy_prev (null: zero) plus
-// what reaches h_{t-1} directly (rows with mask 0); the caller adds dz W_hh to dh_base.
-CAERL_SIMD_CLONES
-void lstm_step_backward(const float* __restrict gates, const float* __restrict tc, const float* __restrict c_prev,
-                        const float* __restrict dh, const float* __restrict dc, const float* __restrict dy_prev,
-                        const float* __restrict mask, std::int64_t mask_stride, float* __restrict dz,
-                        float* __restrict dc_prev, float* __restrict dh_base, std::int64_t B, std::int64_t H) {
+// the backward step (lstm_gates.h), inlined into each entry point below
+CAERL_SIMD_INLINE void backward_step(const float* __restrict gates, const float* __restrict tc,
+                                     const float* __restrict c_prev, const float* __restrict dh,
+                                     const float* __restrict dc, const float* __restrict dy_prev,
+                                     const float* __restrict mask, std::int64_t mask_stride, float* __restrict dz,
+                                     float* __restrict dc_prev, float* __restrict dh_base, std::int64_t B,
+                                     std::int64_t H) {
   const auto row = static_cast<std::size_t>(H) * sizeof(float);
   for (std::int64_t b = 0; b < B; ++b) {
     float* dzb = dz + b * 4 * H;
@@ -214,5 +207,52 @@ void lstm_step_backward(const float* __restrict gates, const float* __restrict t
     }
   }
 }
+
+// each step twice: the clones for AVX-512, AVX2 and the baseline, picked at load time, and the
+// baseline alone (what a machine without AVX2 runs), for tests to force on
+CAERL_SIMD_CLONES void forward_best(float* z, const float* bias, const float* c_prev, const float* h_prev, float* c,
+                                    float* tc, float* h, const float* mask, std::int64_t mask_stride, std::int64_t B,
+                                    std::int64_t H) {
+  forward_step(z, bias, c_prev, h_prev, c, tc, h, mask, mask_stride, B, H);
+}
+void forward_baseline(float* z, const float* bias, const float* c_prev, const float* h_prev, float* c, float* tc,
+                      float* h, const float* mask, std::int64_t mask_stride, std::int64_t B, std::int64_t H) {
+  forward_step(z, bias, c_prev, h_prev, c, tc, h, mask, mask_stride, B, H);
+}
+CAERL_SIMD_CLONES void backward_best(const float* gates, const float* tc, const float* c_prev, const float* dh,
+                                     const float* dc, const float* dy_prev, const float* mask, std::int64_t mask_stride,
+                                     float* dz, float* dc_prev, float* dh_base, std::int64_t B, std::int64_t H) {
+  backward_step(gates, tc, c_prev, dh, dc, dy_prev, mask, mask_stride, dz, dc_prev, dh_base, B, H);
+}
+void backward_baseline(const float* gates, const float* tc, const float* c_prev, const float* dh, const float* dc,
+                       const float* dy_prev, const float* mask, std::int64_t mask_stride, float* dz, float* dc_prev,
+                       float* dh_base, std::int64_t B, std::int64_t H) {
+  backward_step(gates, tc, c_prev, dh, dc, dy_prev, mask, mask_stride, dz, dc_prev, dh_base, B, H);
+}
+
+std::atomic<bool> g_baseline_only{false};
+
+}  // namespace
+
+void lstm_step_forward(float* z, const float* bias, const float* c_prev, const float* h_prev, float* c, float* tc,
+                       float* h, const float* mask, std::int64_t mask_stride, std::int64_t B, std::int64_t H) {
+  if (g_baseline_only.load(std::memory_order_relaxed)) {
+    forward_baseline(z, bias, c_prev, h_prev, c, tc, h, mask, mask_stride, B, H);
+  } else {
+    forward_best(z, bias, c_prev, h_prev, c, tc, h, mask, mask_stride, B, H);
+  }
+}
+
+void lstm_step_backward(const float* gates, const float* tc, const float* c_prev, const float* dh, const float* dc,
+                        const float* dy_prev, const float* mask, std::int64_t mask_stride, float* dz, float* dc_prev,
+                        float* dh_base, std::int64_t B, std::int64_t H) {
+  if (g_baseline_only.load(std::memory_order_relaxed)) {
+    backward_baseline(gates, tc, c_prev, dh, dc, dy_prev, mask, mask_stride, dz, dc_prev, dh_base, B, H);
+  } else {
+    backward_best(gates, tc, c_prev, dh, dc, dy_prev, mask, mask_stride, dz, dc_prev, dh_base, B, H);
+  }
+}
+
+void force_baseline_lstm_gates(bool on) { g_baseline_only.store(on, std::memory_order_relaxed); }
 
 }  // namespace caerl::nets::kernels

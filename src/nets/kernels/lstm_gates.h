@@ -25,4 +25,8 @@ void lstm_step_backward(const float* gates, const float* tc, const float* c_prev
                         const float* dy_prev, const float* mask, std::int64_t mask_stride, float* dz, float* dc_prev,
                         float* dh_base, std::int64_t B, std::int64_t H);
 
+// tests: on, every call runs the x86-64 baseline build of the kernels (what machines without AVX2
+// run); off, the fastest the CPU has (the default)
+void force_baseline_lstm_gates(bool on);
+
 }  // namespace caerl::nets::kernels

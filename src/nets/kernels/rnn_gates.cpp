@@ -88,7 +88,9 @@ inline void lstm_bwd_scalar(const LstmBwd& a, std::int64_t b, std::int64_t H, st
 
 CAERL_AVX2 inline __m256 set1(float v) { return _mm256_set1_ps(v); }
 
-// e^x for |x| <= 87.3 (clamped): Cephes' expf, range reduction by ln 2 and a degree-5 polynomial
+// e^x for |x| <= 87.3 (clamped): Cephes' expf as in simd.h (n = round(x / ln 2), r = x - n ln 2 in
+// two parts, 1 + r + r^2 P(r) with P of degree 5, times 2^n), in AVX2 intrinsics: n from a
+// rounded product and 1 + r added before the last FMA, so its last bits differ from simd.h's
 CAERL_AVX2 inline __m256 exp8(__m256 x) {
   x = _mm256_min_ps(_mm256_max_ps(x, set1(-87.3f)), set1(87.3f));
   const __m256 fx =

@@ -1,6 +1,6 @@
 // Vectorised float math shared by the hand-written kernels (nets/kernels/attention.cpp,
-// nets/lstm_td3.cpp): GCC vector extensions over any lane count, no ISA-specific code (the callers
-// compile clones per instruction set with target_clones). No torch.
+// nets/kernels/lstm_gates.cpp): GCC vector extensions over any lane count, no ISA-specific code
+// (the callers compile clones per instruction set with target_clones). No torch.
 #pragma once
 
 #include <cstring>
@@ -14,8 +14,11 @@
 namespace caerl::nets::simd {
 
 // x <- exp(x) lane by lane, for x in [-87, 88] (the caller clamps or masks outside): Cephes' expf,
-// range reduction by ln 2 in two parts and its degree-6 polynomial, ~1 ulp. V is a float vector
-// type, IV the int32 vector of the same lane count; by reference (no vector ABI involved).
+// n = round(x / ln 2), r = x - n ln 2 in two parts, e^r = 1 + r + r^2 P(r) with P of degree 5
+// (Cephes' six coefficients), times 2^n; ~1 ulp. V is a float vector type, IV the int32 vector of
+// the same lane count; by reference (no vector ABI involved). The attention and LSTM-TD3 kernels
+// use it; RMF's AVX2 gate kernels (rnn_gates.cpp) have their own copy of the same polynomial,
+// rounded differently (explicit FMA intrinsics), which keeps RMF's results as they are.
 template <class V, class IV>
 CAERL_SIMD_INLINE void cephes_exp(V& x) {
   // n = round(x / ln 2), by adding and removing 1.5 * 2^23
