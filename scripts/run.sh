@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job (README): set-up, release build, then the quickstart experiment: CAE-TD3 against
 # FW-TD3 on Pendulum-v1 with position-only observations, 2 seeds each, 20,000 steps per run,
-# two runs at a time (~13 minutes on 2 cores), then the report: the results table is printed and
+# two runs at a time (~7 minutes on 2 cores once built), then the report: the results table is printed and
 # the learning-curve plot written. Re-running skips finished runs and resumes interrupted ones.
 set -euo pipefail
 cd "$(dirname "$0")/.."
