@@ -8,6 +8,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
+# NDEBUG in every build type: Debian's LibTorch is built with it, and some of its classes change
+# layout without it (at::RecordFunction gains a member), so a Debug unit would read LibTorch's
+# objects at the wrong offsets. The project's own checks (CAERL_CHECK) do not depend on it.
+if(NOT CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
+  add_compile_definitions(NDEBUG)
+endif()
 
 option(CAERL_WERROR "Treat warnings as errors" OFF)
 option(CAERL_BUILD_TESTS "Build the Catch2 tests" ON)
