@@ -8,7 +8,8 @@ namespace caerl {
 // pattern (an update allocates and frees tens to hundreds of MB of activations; above the trim
 // threshold glibc hands freed heap back to the kernel and the next update faults every page in
 // again: run-to-run swings of 2x on small VMs, ~70 ms of a ~230 ms RMF update): keep freed memory in
-// the process. It changes where memory comes from, never what is computed. No-op without glibc.
-void keep_freed_memory();
+// the process. It changes where memory comes from, never what is computed. True when glibc took
+// every setting; false (and nothing done) without glibc.
+bool keep_freed_memory();
 
 }  // namespace caerl
