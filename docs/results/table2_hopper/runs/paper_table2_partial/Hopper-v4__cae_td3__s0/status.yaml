@@ -1,6 +1,6 @@
 state: running
-step: 321000
+step: 323000
 total_steps: 1000000
-steps_per_s: 22.8707
+steps_per_s: 44.2413
 last_eval_return: 756.086
 last_eval_step: 320000
