@@ -159,11 +159,16 @@ class Td3Agent final : public Algorithm {
     torch::Tensor q_term;
     executor_->both(
         [&] {
-          actor.record_pre_activations(true);
-          const auto act_pi = actor.policy_window(obs, act.slice(1, 0, W - 1), mask, torch::Tensor());
-          actor.record_pre_activations(false);
-          q_term = -learner_.critic().q1(obs, act_pi, mask).mean();
-          const auto penalty = actor.take_pre_activation_penalty();
+          torch::Tensor penalty;
+          {
+            const nets::PreActivationRecording recording(actor);
+            const auto act_pi = actor.policy_window(obs, act.slice(1, 0, W - 1), mask, torch::Tensor());
+            q_term = -learner_.critic().q1(obs, act_pi, mask).mean();
+            penalty = actor.take_pre_activation_penalty();
+          }
+          CAERL_CHECK(penalty.defined() || actor.pre_activation_weight() == 0.0, learner_.algo(),
+                      ": algo.policy_pre_activation_weight > 0, but the actor's forward recorded no tanh "
+                      "pre-activations (its actions must come from ActorBase::squash)");
           const auto actor_loss = penalty.defined() ? q_term + penalty : q_term;
           learner_.zero_actor_grad();
           actor_loss.backward({}, c10::nullopt, false, actor.parameters());

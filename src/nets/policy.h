@@ -35,6 +35,7 @@ class ActorBase : public torch::nn::Module {
   // the penalty term sum over the kept forwards of w * mean_b sum_k u_bk^2 (a graph tensor), and
   // forgets them; undefined when none was kept (w = 0, or no forward under autograd)
   torch::Tensor take_pre_activation_penalty();
+  void forget_pre_activations() { recorded_.clear(); }
 
   // -> [B, act_dim] in [-1, 1]
   virtual torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor& past_act, const torch::Tensor& mask) = 0;
@@ -60,6 +61,22 @@ class ActorBase : public torch::nn::Module {
   double pre_activation_weight_ = 0.0;
   bool recording_ = false;
   std::vector<torch::Tensor> recorded_;
+};
+
+// recording on for its lifetime (ActorBase::record_pre_activations); off, and whatever was kept
+// forgotten, at its end, also when an exception leaves the scope
+class PreActivationRecording {
+ public:
+  explicit PreActivationRecording(ActorBase& actor) : actor_(actor) { actor_.record_pre_activations(true); }
+  ~PreActivationRecording() {
+    actor_.record_pre_activations(false);
+    actor_.forget_pre_activations();
+  }
+  PreActivationRecording(const PreActivationRecording&) = delete;
+  PreActivationRecording& operator=(const PreActivationRecording&) = delete;
+
+ private:
+  ActorBase& actor_;
 };
 
 class TwinCriticBase : public torch::nn::Module {
