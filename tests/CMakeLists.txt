@@ -1,7 +1,7 @@
 # One Catch2 executable (the main is its own object library), registered with ctest per tag so
 # that `ctest -L <label>` selects: unit, parity, behaviour, smoke, slow.
 add_library(caerl_test_main OBJECT support/test_main.cpp)
-target_link_libraries(caerl_test_main PUBLIC Catch2::Catch2 caerl_core)
+target_link_libraries(caerl_test_main PUBLIC Catch2::Catch2 caerl_core PRIVATE caerl_sanitizers)
 
 add_executable(caerl_tests
   core/rng_test.cpp
@@ -42,7 +42,7 @@ add_executable(caerl_tests
   render/renderer_test.cpp
 )
 target_link_libraries(caerl_tests PRIVATE caerl_test_main caerl_gemm_interpose caerl_cli caerl_bench caerl_core mujoco::mujoco Catch2::Catch2
-  caerl_warnings)
+  caerl_warnings caerl_sanitizers)
 target_include_directories(caerl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(caerl_tests PRIVATE
   CAERL_DEFAULT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/../shared/reference"

@@ -112,7 +112,9 @@ TEST_CASE("lstm gate kernels: a step forward and backward against the formulas, 
 
 TEST_CASE("lstm gate kernels: forcing the baseline build switches the code that runs", "[unit][nets]") {
 #if defined(__x86_64__) && defined(__GNUC__)
-  if (!__builtin_cpu_supports("avx2")) return;  // the baseline is what runs anyway
+  // only the AVX-512 clone forms fused multiply-adds (GCC's "avx2" target has no FMA): elsewhere the
+  // builds compute the same operations
+  if (!__builtin_cpu_supports("avx512f")) return;
 #endif
   const std::int64_t B = 8, H = 32;
   const auto n = static_cast<std::size_t>(B * H);
@@ -128,7 +130,7 @@ TEST_CASE("lstm gate kernels: forcing the baseline build switches the code that 
   const auto best = run(false), baseline = run(true), again = run(false);
   CHECK(best == again);     // deterministic, and the switch is off again afterwards
 #if defined(__OPTIMIZE__)   // an unoptimised build forms no fused multiply-adds
-  CHECK(best != baseline);  // fused multiply-adds (AVX2, AVX-512) round differently somewhere
+  CHECK(best != baseline);  // fused multiply-adds (AVX-512 clone) round differently somewhere
 #endif
   CHECK(max_diff(best, baseline) < 1e-5);
 }
