@@ -1,6 +1,6 @@
 state: running
-step: 323000
+step: 338000
 total_steps: 1000000
-steps_per_s: 44.2413
-last_eval_return: 756.086
-last_eval_step: 320000
+steps_per_s: 20.6834
+last_eval_return: 932.577
+last_eval_step: 335000
