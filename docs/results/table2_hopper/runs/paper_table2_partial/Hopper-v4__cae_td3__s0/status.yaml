@@ -1,6 +1,6 @@
 state: running
-step: 338000
+step: 351000
 total_steps: 1000000
-steps_per_s: 20.6834
-last_eval_return: 932.577
-last_eval_step: 335000
+steps_per_s: 43.3991
+last_eval_return: 701.439
+last_eval_step: 350000
