@@ -639,3 +639,32 @@ TEST_CASE("critic_threads 2 is refused for critics that share parts", "[unit][al
   CHECK_THROWS_WITH(config::parse_run_config_string("", "t", {"train.critic_threads=3"}),
                     Catch::Matchers::Contains("train.critic_threads: expected an integer in [1, 2], got 3"));
 }
+
+TEST_CASE("a positive pre-activation weight with an actor that does not squash through ActorBase is an error",
+          "[unit][algos][td3]") {
+  // the actions from at::tanh directly: nothing is recorded, so the penalty would be missing
+  struct Unsquashed : LinearActor {
+    torch::Tensor forward(const torch::Tensor& obs, const torch::Tensor&, const torch::Tensor&) override {
+      return at::tanh(fc->forward(obs.reshape({obs.size(0), -1})));
+    }
+  };
+  for (const bool squashes : {true, false}) {
+    CAPTURE(squashes);
+    algos::Td3Options o;
+    o.policy_pre_activation_weight = 0.01;
+    auto agent = algos::make_td3_agent(
+        "test", 1, {1, 1},
+        [&]() -> std::shared_ptr<nets::ActorBase> {
+          if (squashes) return std::make_shared<LinearActor>();
+          return std::make_shared<Unsquashed>();
+        },
+        [] { return std::make_shared<LinearCritic>(); }, o, 1);
+    const auto b = hand_batch();
+    REQUIRE_NOTHROW(agent->update(b));  // critic only (policy delay 2)
+    if (squashes) {
+      CHECK(agent->update(b).actor_updated);
+    } else {
+      CHECK_THROWS_WITH(agent->update(b), Catch::Matchers::Contains("recorded no tanh pre-activations"));
+    }
+  }
+}
