@@ -1,6 +1,6 @@
 state: running
-step: 351000
+step: 377000
 total_steps: 1000000
-steps_per_s: 43.3991
-last_eval_return: 701.439
-last_eval_step: 350000
+steps_per_s: 44.4845
+last_eval_return: 668.408
+last_eval_step: 375000

@@ -1,6 +1,6 @@
 state: running
-step: 351000
+step: 378000
 total_steps: 1000000
-steps_per_s: 32.7742
-last_eval_return: 883.272
-last_eval_step: 350000
+steps_per_s: 44.0417
+last_eval_return: 667.408
+last_eval_step: 375000
