@@ -1,6 +1,6 @@
 state: running
-step: 378000
+step: 403000
 total_steps: 1000000
-steps_per_s: 44.0417
-last_eval_return: 667.408
-last_eval_step: 375000
+steps_per_s: 43.7959
+last_eval_return: 810.179
+last_eval_step: 400000
