@@ -17,9 +17,10 @@
 
 namespace caerl::algos {
 
-torch::Tensor critic_loss_term(const torch::Tensor& q, const torch::Tensor& y) { return at::mse_loss(q, y); }
-
 namespace {
+
+// one critic's term of the critic loss, the same in both executors
+torch::Tensor critic_loss_term(const torch::Tensor& q, const torch::Tensor& y) { return at::mse_loss(q, y); }
 
 // A second thread for the twin critics: both(a, b) runs a on the calling thread and b on the
 // second one, and returns when both are done (rethrowing a's exception, else b's). b runs under

@@ -32,14 +32,11 @@ struct TwinCriticResult {
   torch::Tensor loss;  // sum_i mse(Q_i, y), already back-propagated into the critics' gradients
 };
 
-// one critic's term of the critic loss
-torch::Tensor critic_loss_term(const torch::Tensor& q, const torch::Tensor& y);
-
 class TwinExecutor {
  public:
   virtual ~TwinExecutor() = default;
-  // y, both critics' values on the replayed window, the loss sum_i critic_loss_term(Q_i, y) and its
-  // backward (the critics' gradients must be zero before)
+  // y, both critics' values on the replayed window, the loss sum_i mse(Q_i, y) and its backward
+  // (the critics' gradients must be zero before)
   virtual TwinCriticResult critic_step(const TwinCriticInputs& in) = 0;
   // a() and b(), which touch disjoint state: one after the other, or at the same time
   virtual void both(const std::function<void()>& a, const std::function<void()>& b) = 0;

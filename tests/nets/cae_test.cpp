@@ -32,6 +32,7 @@
 #include "config/yaml_reader.h"
 #include "nets/kernels/attention.h"
 #include "nets/stock_twins.h"
+#include "support/kernel_checks.h"
 
 using namespace caerl;
 
@@ -93,13 +94,6 @@ torch::Tensor plain_encoder(std::map<std::string, torch::Tensor>& p, const nets:
   return at::layer_norm(at::linear(pooled, p["project.weight"], p["project.bias"]), {o.out}, p["out_norm.weight"],
                         p["out_norm.bias"], 1e-5);
 }
-}  // namespace
-
-namespace {
-struct BaselineKernels {  // the attention kernels' baseline build for the scope of one loop pass
-  explicit BaselineKernels(bool on) { nets::kernels::force_baseline_attention_kernels(on); }
-  ~BaselineKernels() { nets::kernels::force_baseline_attention_kernels(false); }
-};
 }  // namespace
 
 TEST_CASE("CAE encoder shapes: [B, T, D] -> [B, F], tokens grid or time", "[unit][nets][cae]") {
@@ -198,7 +192,7 @@ TEST_CASE("the hand-written attention equals torch::nn::MultiheadAttention, grad
 TEST_CASE("the vectorised attention kernel equals a plain at:: implementation, gradients too", "[unit][nets][cae]") {
   torch::manual_seed(7);
   for (const bool baseline : {false, true}) {  // the build the CPU picks, then the x86-64 baseline build
-    BaselineKernels guard(baseline);
+    caerl::test::ForcedPath guard(nets::kernels::force_baseline_attention_kernels, baseline);
     INFO((baseline ? "baseline build" : "the CPU's build"));
     struct Shape {
       int64_t B, L, C, H;
@@ -250,7 +244,7 @@ TEST_CASE("the vectorised attention kernel equals a plain at:: implementation, g
 TEST_CASE("residual_layer_norm equals at::layer_norm(x + a), gradients too", "[unit][nets][cae]") {
   torch::manual_seed(8);
   for (const bool baseline : {false, true}) {  // the build the CPU picks, then the x86-64 baseline build
-    BaselineKernels guard(baseline);
+    caerl::test::ForcedPath guard(nets::kernels::force_baseline_attention_kernels, baseline);
     INFO((baseline ? "baseline build" : "the CPU's build"));
     for (const int64_t C : {32, 13, 5, 8, 1}) {
       for (const int64_t L : {20, 1}) {
@@ -294,7 +288,7 @@ TEST_CASE("forcing the attention kernels' baseline build switches the code that 
   const auto qkv = at::randn({4, 20, 96}) * 1.5;
   const auto x = at::randn({4, 20, 32}), a = at::randn({4, 20, 32}), w = at::randn({32}), b = at::randn({32});
   auto run = [&](bool baseline) {
-    BaselineKernels guard(baseline);
+    caerl::test::ForcedPath guard(nets::kernels::force_baseline_attention_kernels, baseline);
     torch::NoGradGuard no_grad;
     return std::make_pair(nets::packed_attention(qkv, torch::Tensor(), 4), nets::residual_layer_norm(x, a, w, b, 1e-5));
   };

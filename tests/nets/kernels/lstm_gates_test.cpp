@@ -10,30 +10,13 @@
 
 #include <catch2/catch.hpp>
 
+#include "support/kernel_checks.h"
+
 using namespace caerl::nets::kernels;
 
-namespace {
-
-std::vector<float> randv(std::size_t n, std::mt19937& g, float scale = 2.0f) {
-  std::uniform_real_distribution<float> u(-scale, scale);
-  std::vector<float> v(n);
-  for (auto& x : v) x = u(g);
-  return v;
-}
-double sig(double x) { return 1.0 / (1.0 + std::exp(-x)); }
-template <class A, class B>
-double max_diff(const A& a, const B& b) {
-  double m = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(double(a[i]) - double(b[i])));
-  return m;
-}
-
-struct BaselineOnly {  // the baseline build for the scope of one section
-  explicit BaselineOnly(bool on) { force_baseline_lstm_gates(on); }
-  ~BaselineOnly() { force_baseline_lstm_gates(false); }
-};
-
-}  // namespace
+using caerl::test::max_diff;
+using caerl::test::randv;
+using caerl::test::sig;
 
 TEST_CASE("lstm gate kernels: a step forward and backward against the formulas, both builds", "[unit][nets]") {
   const std::int64_t B = 3, H = 20;
@@ -45,7 +28,7 @@ TEST_CASE("lstm gate kernels: a step forward and backward against the formulas, 
   for (const bool first : {false, true}) {             // first: t = 0, no c_{t-1}
     for (const bool baseline : {false, true}) {
       CAPTURE(first, baseline);
-      BaselineOnly guard(baseline);
+      caerl::test::ForcedPath guard(force_baseline_lstm_gates, baseline);
       // forward
       std::vector<float> z = z0, c(n, -7.0f), tc(n, -7.0f), h(n, -7.0f);
       lstm_step_forward(z.data(), bias.data(), first ? nullptr : cp.data(), first ? nullptr : hp.data(), c.data(),
@@ -122,7 +105,7 @@ TEST_CASE("lstm gate kernels: forcing the baseline build switches the code that 
   const auto z0 = randv(4 * n, g), bias = randv(4 * static_cast<std::size_t>(H), g), cp = randv(n, g),
              hp = randv(n, g, 1.0f);
   auto run = [&](bool baseline) {
-    BaselineOnly guard(baseline);
+    caerl::test::ForcedPath guard(force_baseline_lstm_gates, baseline);
     std::vector<float> z = z0, c(n), tc(n), h(n);
     lstm_step_forward(z.data(), bias.data(), cp.data(), hp.data(), c.data(), tc.data(), h.data(), nullptr, 0, B, H);
     return h;

@@ -9,29 +9,13 @@
 
 #include <catch2/catch.hpp>
 
+#include "support/kernel_checks.h"
+
 using namespace caerl::nets::kernels;
 
-namespace {
-
-std::vector<float> randv(std::size_t n, std::mt19937& g, float scale = 2.0f) {
-  std::uniform_real_distribution<float> u(-scale, scale);
-  std::vector<float> v(n);
-  for (auto& x : v) x = u(g);
-  return v;
-}
-double sig(double x) { return 1.0 / (1.0 + std::exp(-x)); }
-double max_diff(const std::vector<float>& a, const std::vector<double>& b) {
-  double m = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
-  return m;
-}
-
-struct ScalarOnly {  // the scalar path for the scope of one section
-  explicit ScalarOnly(bool on) { force_scalar_rnn_gates(on); }
-  ~ScalarOnly() { force_scalar_rnn_gates(false); }
-};
-
-}  // namespace
+using caerl::test::max_diff;
+using caerl::test::randv;
+using caerl::test::sig;
 
 TEST_CASE("rnn gate kernels: GRU step forward and backward against the formulas, both paths", "[unit][nets]") {
   const std::int64_t B = 3, H = 13;
@@ -63,7 +47,7 @@ TEST_CASE("rnn gate kernels: GRU step forward and backward against the formulas,
   }
   for (const bool scalar : {false, true}) {
     SECTION(scalar ? "scalar path" : "fastest path") {
-      ScalarOnly guard(scalar);
+      caerl::test::ForcedPath guard(force_scalar_rnn_gates, scalar);
       std::vector<float> rz(2 * n), on(n), oghn(n), oh(n);
       gru_fwd({gi.data(), gh.data(), bhh.data(), hp.data(), rz.data(), on.data(), oghn.data(), oh.data()}, B, H);
       std::vector<double> rz_ref(2 * n);
@@ -115,7 +99,7 @@ TEST_CASE("rnn gate kernels: LSTM step forward and backward against the formulas
   }
   for (const bool scalar : {false, true}) {
     SECTION(scalar ? "scalar path" : "fastest path") {
-      ScalarOnly guard(scalar);
+      caerl::test::ForcedPath guard(force_scalar_rnn_gates, scalar);
       auto gates = pre;
       std::vector<float> oc(n), otc(n), oh(n);
       lstm_fwd({gates.data(), cp.data(), oc.data(), otc.data(), oh.data()}, B, H);
@@ -143,7 +127,7 @@ TEST_CASE("rnn gate kernels: forcing the scalar path switches the code that runs
   const auto gi = randv(3 * n, g), gh = randv(3 * n, g), bhh = randv(3 * static_cast<std::size_t>(H), g),
              hp = randv(n, g, 1.0f);
   auto run = [&](bool scalar) {
-    ScalarOnly guard(scalar);
+    caerl::test::ForcedPath guard(force_scalar_rnn_gates, scalar);
     std::vector<float> rz(2 * n), on(n), oghn(n), oh(n);
     gru_fwd({gi.data(), gh.data(), bhh.data(), hp.data(), rz.data(), on.data(), oghn.data(), oh.data()}, B, H);
     return oh;
