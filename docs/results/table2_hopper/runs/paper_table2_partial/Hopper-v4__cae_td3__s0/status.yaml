@@ -1,6 +1,6 @@
 state: running
-step: 403000
+step: 412000
 total_steps: 1000000
-steps_per_s: 44.5824
-last_eval_return: 233.146
-last_eval_step: 400000
+steps_per_s: 18.8992
+last_eval_return: 640.461
+last_eval_step: 410000

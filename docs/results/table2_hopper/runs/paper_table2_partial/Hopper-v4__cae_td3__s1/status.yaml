@@ -1,6 +1,6 @@
 state: running
-step: 403000
+step: 412000
 total_steps: 1000000
-steps_per_s: 43.7959
-last_eval_return: 810.179
-last_eval_step: 400000
+steps_per_s: 18.6033
+last_eval_return: 901.771
+last_eval_step: 410000
