@@ -30,6 +30,7 @@ add_executable(caerl_tests
   nets/cae_test.cpp
   nets/flat_test.cpp
   nets/mlp_test.cpp
+  nets/kernels/attention_test.cpp
   nets/kernels/lstm_gates_test.cpp
   nets/kernels/rnn_gates_test.cpp
   algos/param_block_test.cpp

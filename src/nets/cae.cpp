@@ -1,5 +1,6 @@
 #include "nets/cae.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -61,50 +62,68 @@ torch::Tensor reusable(at::IntArrayRef sizes, const at::TensorOptions& options) 
   return fresh;
 }
 
-// o [B, L, C] and, when keep_p (for the backward), the attention weights p [B, H, L, L]; p is
-// undefined otherwise (nothing allocated: a 1.6 MB p per call, even untouched, made glibc shrink
-// and regrow its heap, ~1000 extra page faults per update). Both kernels run inside a named
-// RecordFunction with qkv as input, so that profilers and the FLOP counter of `caerl bench update`
-// (src/bench/update_bench.cpp) see them: "caerl::attention_forward" / "caerl::attention_backward".
-constexpr std::int64_t kSamplesPerTask = 32;  // the attention kernels' grain over the batch
+// o [B, L, C] and the attention weights p: none (nothing allocated: a 1.6 MB p per call, even
+// untouched, made glibc shrink and regrow its heap, ~1000 extra page faults per update), p
+// [B, H, L, L] (kept for a figure) or lane-major (for the backward; nets/kernels/attention.h). The
+// lane-major kernels run for every batch but the smallest (acting), where a 16-sample tile would be
+// mostly empty; both give the same bits. Both kernels run inside a named RecordFunction with qkv as
+// input, so that profilers and the FLOP counter of `caerl bench update` (src/bench/update_bench.cpp)
+// see them: "caerl::attention_forward" / "caerl::attention_backward".
+enum class Weights { none, rows, lanes };
+constexpr std::int64_t kTilesPerTask = 2;  // the lane-major kernels' grain over the batch (32 samples)
 
 std::pair<torch::Tensor, torch::Tensor> attention_forward(const torch::Tensor& qkv_in, const torch::Tensor& mask_in,
-                                                          std::int64_t heads, bool keep_p) {
+                                                          std::int64_t heads, Weights keep) {
   CAERL_CHECK(qkv_in.dim() == 3 && qkv_in.size(2) % (3 * heads) == 0 && qkv_in.scalar_type() == at::kFloat,
               "attention: expected float qkv [B, L, 3 * heads * dh], got ", qkv_in.sizes());
   const auto qkv = qkv_in.contiguous();
   RECORD_FUNCTION("caerl::attention_forward", std::vector<c10::IValue>({qkv}));
   const auto B = qkv.size(0), L = qkv.size(1), C = qkv.size(2) / 3;
+  constexpr auto T = kernels::kLaneTile;
+  const auto tiles = (B + T - 1) / T;
+  const bool lanes = keep == Weights::lanes || (keep == Weights::none && B >= T / 2);
   auto o = torch::empty({B, L, C}, qkv.options());
-  const auto p = keep_p ? torch::empty({B, heads, L, L}, qkv.options()) : torch::Tensor();
+  torch::Tensor p;
+  if (keep == Weights::rows) p = torch::empty({B, heads, L, L}, qkv.options());
+  if (keep == Weights::lanes) p = torch::empty({tiles, heads, L, L, T}, qkv.options());
   CAERL_CHECK(!mask_in.defined() || (mask_in.sizes() == at::IntArrayRef({B, L}) && mask_in.scalar_type() == at::kFloat),
               "attention: expected a float key mask [", B, ", ", L, "], got ", mask_in.sizes());
   const torch::Tensor mask = mask_in.defined() ? mask_in.contiguous() : mask_in;
   const float* M = mask.defined() ? mask.data_ptr<float>() : nullptr;
-  float* P = keep_p ? p.data_ptr<float>() : nullptr;
+  float* P = p.defined() ? p.data_ptr<float>() : nullptr;
   const float* Q = qkv.data_ptr<float>();
   float* O = o.data_ptr<float>();
   // samples are independent: split over torch's intra-op threads (one with train.threads = 1);
   // each sample's arithmetic is the same whatever the split, so results do not depend on it
-  at::parallel_for(0, B, kSamplesPerTask, [&](std::int64_t b0, std::int64_t b1) {
-    kernels::attention_forward(Q + b0 * L * 3 * C, M != nullptr ? M + b0 * L : nullptr, O + b0 * L * C,
-                               P != nullptr ? P + b0 * heads * L * L : nullptr, b1 - b0, L, C, heads);
-  });
+  if (lanes) {
+    at::parallel_for(0, tiles, kTilesPerTask, [&](std::int64_t t0, std::int64_t t1) {
+      const auto b0 = t0 * T, b1 = std::min(B, t1 * T);
+      kernels::attention_forward_lanes(Q + b0 * L * 3 * C, M != nullptr ? M + b0 * L : nullptr, O + b0 * L * C,
+                                       P != nullptr ? P + t0 * heads * L * L * T : nullptr, b1 - b0, L, C, heads);
+    });
+  } else {
+    at::parallel_for(0, B, kTilesPerTask * T, [&](std::int64_t b0, std::int64_t b1) {
+      kernels::attention_forward(Q + b0 * L * 3 * C, M != nullptr ? M + b0 * L : nullptr, O + b0 * L * C,
+                                 P != nullptr ? P + b0 * heads * L * L : nullptr, b1 - b0, L, C, heads);
+    });
+  }
   return {o, p};
 }
 
-// dL/dqkv [B, L, 3C] (in reused memory) from qkv, the weights p and go = dL/do [B, L, C]
+// dL/dqkv [B, L, 3C] (in reused memory) from qkv, the lane-major weights p and go = dL/do [B, L, C]
 torch::Tensor attention_backward(const torch::Tensor& qkv, const torch::Tensor& p, const torch::Tensor& go_in,
                                  std::int64_t heads) {
   RECORD_FUNCTION("caerl::attention_backward", std::vector<c10::IValue>({qkv}));
   const auto go = go_in.contiguous();
   const auto B = qkv.size(0), L = qkv.size(1), C = qkv.size(2) / 3;
+  constexpr auto T = kernels::kLaneTile;
   auto d = reusable(qkv.sizes(), qkv.options());  // every element written
   const float *Q = qkv.data_ptr<float>(), *P = p.data_ptr<float>(), *G = go.data_ptr<float>();
   float* D = d.data_ptr<float>();
-  at::parallel_for(0, B, kSamplesPerTask, [&](std::int64_t b0, std::int64_t b1) {
-    kernels::attention_backward(Q + b0 * L * 3 * C, P + b0 * heads * L * L, G + b0 * L * C, D + b0 * L * 3 * C, b1 - b0,
-                                L, C, heads);
+  at::parallel_for(0, (B + T - 1) / T, kTilesPerTask, [&](std::int64_t t0, std::int64_t t1) {
+    const auto b0 = t0 * T, b1 = std::min(B, t1 * T);
+    kernels::attention_backward_lanes(Q + b0 * L * 3 * C, P + t0 * heads * L * L * T, G + b0 * L * C,
+                                      D + b0 * L * 3 * C, b1 - b0, L, C, heads);
   });
   return d;
 }
@@ -122,7 +141,7 @@ struct AttentionFn : public torch::autograd::Function<AttentionFn> {
   static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& qkv_in,
                                const c10::optional<torch::Tensor>& mask_in, std::int64_t heads) {
     const auto qkv = qkv_in.contiguous();
-    auto [o, p] = attention_forward(qkv, mask_or_none(mask_in), heads, true);
+    auto [o, p] = attention_forward(qkv, mask_or_none(mask_in), heads, Weights::lanes);
     ctx->save_for_backward({qkv, p});
     ctx->saved_data["heads"] = heads;
     return o;
@@ -153,7 +172,7 @@ struct ProjectedAttentionFn : public torch::autograd::Function<ProjectedAttentio
                                std::int64_t heads) {
     const auto x = x_in.contiguous();
     const auto qkv = in_projection(x, w, b);
-    auto [o, p] = attention_forward(qkv, mask_or_none(mask_in), heads, true);
+    auto [o, p] = attention_forward(qkv, mask_or_none(mask_in), heads, Weights::lanes);
     ctx->save_for_backward({x, w, qkv, p});
     ctx->saved_data["heads"] = heads;
     return o;
@@ -233,7 +252,8 @@ torch::Tensor residual_layer_norm(const torch::Tensor& x, const torch::Tensor& a
 
 torch::Tensor packed_attention(const torch::Tensor& qkv, const torch::Tensor& key_mask, std::int64_t heads) {
   // without a gradient to compute, the kernel alone (no autograd node, P not written)
-  if (!(at::GradMode::is_enabled() && qkv.requires_grad())) return attention_forward(qkv, key_mask, heads, false).first;
+  if (!(at::GradMode::is_enabled() && qkv.requires_grad()))
+    return attention_forward(qkv, key_mask, heads, Weights::none).first;
   return AttentionFn::apply(qkv, optional_mask(key_mask), heads);
 }
 
@@ -246,7 +266,7 @@ torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& x, const torch::Te
   if (sink_ != nullptr) {  // the weights are wanted: the same kernel, keeping them (no gradient)
     torch::NoGradGuard no_grad;
     auto [out, p] =
-        attention_forward(in_projection(x.contiguous(), in_proj_weight, in_proj_bias), key_mask, heads_, true);
+        attention_forward(in_projection(x.contiguous(), in_proj_weight, in_proj_bias), key_mask, heads_, Weights::rows);
     sink_->push_back(p);
     return at::linear(out, out_proj_weight, out_proj_bias);
   }
@@ -254,7 +274,8 @@ torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& x, const torch::Te
       (x.requires_grad() || in_proj_weight.requires_grad() || in_proj_bias.requires_grad())) {
     o = ProjectedAttentionFn::apply(x, in_proj_weight, in_proj_bias, optional_mask(key_mask), heads_);
   } else {
-    o = attention_forward(in_projection(x.contiguous(), in_proj_weight, in_proj_bias), key_mask, heads_, false).first;
+    o = attention_forward(in_projection(x.contiguous(), in_proj_weight, in_proj_bias), key_mask, heads_, Weights::none)
+            .first;
   }
   return at::linear(o, out_proj_weight, out_proj_bias);
 }

@@ -8,8 +8,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <new>
 #include <vector>
 
 #include "nets/kernels/simd.h"
@@ -131,11 +133,12 @@ CAERL_SIMD_INLINE void transpose_head(float* dst, std::int64_t Lp, const float* 
 // x <- exp(x) for the softmax's x = s - max s <= 0: Cephes' expf (range reduction by ln 2 in two
 // parts, its polynomial; ~1 ulp); x < -87 (masked keys at -1e9, padding keys at -inf) gives
 // exactly 0 (expf's value there is below 2e-38, and 0 from -104 on)
-CAERL_SIMD_INLINE void softmax_exp(Vec& x) {
-  const IVec under = x < -87.0f;
-  x = under ? Vec{} - 87.0f : x;
-  simd::cephes_exp<Vec, IVec>(x);
-  x = under ? Vec{} : x;
+template <class V = Vec, class IV = IVec>
+CAERL_SIMD_INLINE void softmax_exp(V& x) {
+  const IV under = x < -87.0f;
+  x = under ? V{} - 87.0f : x;
+  simd::cephes_exp<V, IV>(x);
+  x = under ? V{} : x;
 }
 
 // Shapes of one call. A head row (q_i, k_j, v_j, o_i, dO_i and their gradients) is dh floats;
@@ -480,6 +483,324 @@ void attention_backward_any_baseline(const float* QKV, const float* P, const flo
   attention_backward_impl<0>(QKV, P, G, D, B, L, C, H);
 }
 
+// ---- the same attention with the batch in the lanes --------------------------------------------
+//
+// For a batch, 16 samples at a time (a tile) share every vector: lane s holds sample b0 + s, so
+// each score, exponential and product is one vertical vector operation over 16 samples, with no
+// key padding, no horizontal reduction and no broadcast. Each lane performs, in the same order,
+// exactly the operations the row kernels above perform for its sample: the same FMA chains over
+// the head size, the same even/odd key accumulators, the softmax sums in the row kernels' order
+// (lane l of 8 takes keys l, l + 8, l + 16, ..., then hsum_all's three-step tree) and the same
+// expf. The results are therefore bit-identical to the row kernels' (the tests compare bits), for
+// any batch, split or tile. A tile's q, k, v (and dO) rows of one head are transposed into
+// lane-major scratch with the 8 x 8 in-register transpose and the results transposed back; the
+// attention weights stay lane-major between the forward and the backward: [tile][h][i][j][16].
+
+constexpr std::int64_t kT = kLaneTile;  // lanes of a tile vector: samples per tile
+typedef float TVec __attribute__((vector_size(kT * sizeof(float))));
+typedef std::int32_t TIVec __attribute__((vector_size(kT * sizeof(std::int32_t))));
+template <int R>
+using TVecs = TVec[static_cast<std::size_t>(R)];  // one per query row of a block
+
+// dst[(l * n + e) * 16 + s] = src[s * bs + l * ls + e] for s < ns, l < L, e < n; lanes ns .. 15
+// become 0
+CAERL_SIMD_INLINE void to_lanes(TVec* dst, const float* src, std::int64_t bs, std::int64_t ls, std::int64_t L,
+                                std::int64_t n, std::int64_t ns) {
+  float* d = reinterpret_cast<float*>(dst);
+  for (std::int64_t l = 0; l < L; ++l) {
+    std::int64_t e0 = 0;
+    for (; e0 + kW <= n; e0 += kW) {
+      for (std::int64_t half = 0; half < kT; half += kW) {
+        float* out = d + (l * n + e0) * kT + half;
+        const std::int64_t cnt = std::min(kW, ns - half);
+        if (cnt > 0) {
+          transpose8(out, kT, src + half * bs + l * ls + e0, bs, cnt);
+        } else {
+          for (std::int64_t e = 0; e < kW; ++e) store(out + e * kT, Vec{});
+        }
+      }
+    }
+    for (; e0 < n; ++e0) {
+      float* out = d + (l * n + e0) * kT;
+      for (std::int64_t s = 0; s < kT; ++s) out[s] = s < ns ? src[s * bs + l * ls + e0] : 0.0f;
+    }
+  }
+}
+
+// dst[s * bs + l * ls + e] = src[(l * n + e) * 16 + s] for s < ns, l < L, e < n
+CAERL_SIMD_INLINE void from_lanes(float* dst, const TVec* src, std::int64_t bs, std::int64_t ls, std::int64_t L,
+                                  std::int64_t n, std::int64_t ns) {
+  const float* sp = reinterpret_cast<const float*>(src);
+  for (std::int64_t l = 0; l < L; ++l) {
+    std::int64_t e0 = 0;
+    for (; e0 + kW <= n; e0 += kW) {
+      for (std::int64_t half = 0; half < kT && half < ns; half += kW) {
+        const float* in = sp + (l * n + e0) * kT + half;
+        float* out = dst + half * bs + l * ls + e0;
+        if (ns - half >= kW) {
+          transpose8(out, bs, in, kT, kW);
+        } else {
+          for (std::int64_t s = 0; s < ns - half; ++s) {
+            for (std::int64_t e = 0; e < kW; ++e) out[s * bs + e] = in[e * kT + s];
+          }
+        }
+      }
+    }
+    for (; e0 < n; ++e0) {
+      for (std::int64_t s = 0; s < ns; ++s) dst[s * bs + l * ls + e0] = sp[(l * n + e0) * kT + s];
+    }
+  }
+}
+
+CAERL_SIMD_INLINE void tvmax(TVec& a, const TVec& b) { a = b > a ? b : a; }
+// the attention weights cross from the forward to the backward in memory of any alignment
+CAERL_SIMD_INLINE void tload(TVec& v, const float* p) { std::memcpy(&v, p, sizeof v); }
+CAERL_SIMD_INLINE void tstore(float* p, const TVec& v) { std::memcpy(p, &v, sizeof v); }
+
+// sum_j x[r * L + j] (* y[r * L + j] when Y) for j < L, in the row kernels' order: 8 partial sums,
+// partial l taking j = l, l + 8, ... in turn (from 0), then ((0 + 4) + (2 + 6)) + ((1 + 5) + (3 + 7))
+template <bool Y>
+CAERL_SIMD_INLINE void row_sum(TVec& sum, const TVec* x, const TVec* y, std::int64_t L) {
+  TVec t[kW];
+  CAERL_CAE_UNROLL for (int l = 0; l < kW; ++l) t[l] = TVec{};
+  auto add = [&](std::int64_t j, int l) {
+    if (Y) {
+      t[l] += x[j] * y[j];
+    } else {
+      t[l] += x[j];
+    }
+  };
+  std::int64_t c = 0;
+  for (; c + kW <= L; c += kW) {
+    CAERL_CAE_UNROLL for (int l = 0; l < kW; ++l) add(c + l, l);
+  }
+  for (int l = 0; c + l < L; ++l) add(c + l, l);
+  sum = ((t[0] + t[4]) + (t[2] + t[6])) + ((t[1] + t[5]) + (t[3] + t[7]));
+}
+
+// one (tile, head), lane-major: q, k, v [L][dh], mask m [L]
+struct LaneHead {
+  const TVec *q, *k, *v, *m;
+  std::int64_t L, dh;
+  float scale;
+};
+
+// forward rows i0 .. i0 + R - 1: o [L][dh]; P [L][L][16] floats (or null); e: scratch [R][L]
+template <int R, std::int64_t DH>  // DH: the head size known at compile time (8), or 0 (any)
+CAERL_SIMD_INLINE void lanes_forward_rows(const LaneHead& a, std::int64_t i0, TVec* o, float* P, TVec* e) {
+  const std::int64_t L = a.L, dh = DH > 0 ? DH : a.dh;
+  const TVec* q = a.q + i0 * dh;
+  TVecs<R> mx;
+  CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) mx[r] = TVec{} - std::numeric_limits<float>::infinity();
+  for (std::int64_t j = 0; j < L; ++j) {
+    TVecs<R> acc;
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] = TVec{};
+    const TVec* kj = a.k + j * dh;
+    for (std::int64_t x = 0; x < dh; ++x) {
+      CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] += q[r * dh + x] * kj[x];
+    }
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) {
+      acc[r] = acc[r] * a.scale + a.m[j];
+      e[r * L + j] = acc[r];
+      tvmax(mx[r], acc[r]);
+    }
+  }
+  TVecs<R> inv;
+  CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) {
+    for (std::int64_t j = 0; j < L; ++j) {
+      TVec x = e[r * L + j];
+      x -= mx[r];
+      softmax_exp<TVec, TIVec>(x);
+      e[r * L + j] = x;
+    }
+    row_sum<false>(inv[r], e + r * L, nullptr, L);
+    inv[r] = 1.0f / inv[r];
+  }
+  if (P != nullptr) {
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) {
+      for (std::int64_t j = 0; j < L; ++j) tstore(P + ((i0 + r) * L + j) * kT, e[r * L + j] * inv[r]);
+    }
+  }
+  for (std::int64_t x = 0; x < dh; ++x) {
+    TVecs<R> acc, acc2;
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] = TVec{}, acc2[r] = TVec{};
+    std::int64_t j = 0;
+    for (; j + 2 <= L; j += 2) {
+      const TVec v = a.v[j * dh + x], v2 = a.v[(j + 1) * dh + x];
+      CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) {
+        acc[r] += e[r * L + j] * v;
+        acc2[r] += e[r * L + j + 1] * v2;
+      }
+    }
+    if (j < L) {
+      const TVec v = a.v[j * dh + x];
+      CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] += e[r * L + j] * v;
+    }
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) o[(i0 + r) * dh + x] = (acc[r] + acc2[r]) * inv[r];
+  }
+}
+
+// scratch of one thread: n vectors, aligned to a vector (std::vector does not align beyond 16
+// bytes here), reused from call to call
+TVec* lane_scratch(std::size_t n) {
+  struct Buffer {
+    TVec* data = nullptr;
+    std::size_t size = 0;
+    ~Buffer() { std::free(data); }
+  };
+  thread_local Buffer buf;
+  if (buf.size < n) {
+    std::free(buf.data);
+    buf.data = static_cast<TVec*>(std::aligned_alloc(sizeof(TVec), n * sizeof(TVec)));
+    if (buf.data == nullptr) throw std::bad_alloc();
+    buf.size = n;
+  }
+  return buf.data;
+}
+
+template <std::int64_t DH>
+CAERL_SIMD_INLINE void attention_forward_lanes_impl(const float* QKV, const float* M, float* O, float* P,
+                                                    std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H) {
+  const std::int64_t dh = C / H, S = 3 * C, hs = L * dh;
+  TVec* q = lane_scratch(static_cast<std::size_t>(4 * hs + L + kRows * L));
+  TVec *k = q + hs, *v = k + hs, *o = v + hs, *m = o + hs, *e = m + L;
+  const LaneHead a{q, k, v, m, L, dh, 1.0f / std::sqrt(static_cast<float>(dh))};
+  for (std::int64_t b0 = 0; b0 < B; b0 += kT) {
+    const std::int64_t ns = std::min(kT, B - b0);
+    for (std::int64_t j = 0; j < L; ++j) {
+      for (std::int64_t s = 0; s < kT; ++s) m[j][s] = M != nullptr && s < ns ? M[(b0 + s) * L + j] : 0.0f;
+    }
+    for (std::int64_t h = 0; h < H; ++h) {
+      const float* src = QKV + b0 * L * S + h * dh;
+      to_lanes(q, src, L * S, S, L, dh, ns);
+      to_lanes(k, src + C, L * S, S, L, dh, ns);
+      to_lanes(v, src + 2 * C, L * S, S, L, dh, ns);
+      float* p = P != nullptr ? P + ((b0 / kT) * H + h) * L * L * kT : nullptr;
+      std::int64_t i = 0;
+      for (; i + kRows <= L; i += kRows) lanes_forward_rows<kRows, DH>(a, i, o, p, e);
+      for (; i < L; ++i) lanes_forward_rows<1, DH>(a, i, o, p, e);
+      from_lanes(O + b0 * L * C + h * dh, o, L * C, C, L, dh, ns);
+    }
+  }
+}
+
+// backward rows i0 .. i0 + R - 1 from P [L][L][16] floats and g = dL/do [L][dh]: dq rows; dk, dv
+// accumulate; p, ds: scratch [R][L]
+template <int R, std::int64_t DH>
+CAERL_SIMD_INLINE void lanes_backward_rows(const LaneHead& a, const TVec* g, const float* P, std::int64_t i0, TVec* dq,
+                                           TVec* dk, TVec* dv, TVec* p, TVec* ds) {
+  const std::int64_t L = a.L, dh = DH > 0 ? DH : a.dh;
+  const TVec *q = a.q + i0 * dh, *gi = g + i0 * dh;
+  for (std::int64_t x = 0; x < R * L; ++x) tload(p[x], P + (i0 * L + x) * kT);
+  // dp_ij = g_i . v_j (into ds), then ds_ij = p_ij (dp_ij - sum_j' p_ij' dp_ij') scale
+  for (std::int64_t j = 0; j < L; ++j) {
+    TVecs<R> acc;
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] = TVec{};
+    const TVec* vj = a.v + j * dh;
+    for (std::int64_t x = 0; x < dh; ++x) {
+      CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] += gi[r * dh + x] * vj[x];
+    }
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) ds[r * L + j] = acc[r];
+  }
+  CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) {
+    TVec rs;
+    row_sum<true>(rs, p + r * L, ds + r * L, L);
+    for (std::int64_t j = 0; j < L; ++j) ds[r * L + j] = p[r * L + j] * (ds[r * L + j] - rs) * a.scale;
+  }
+  for (std::int64_t j = 0; j < L; ++j) {
+    for (std::int64_t x = 0; x < dh; ++x) {
+      TVec dvx = dv[j * dh + x], dkx = dk[j * dh + x];
+      CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) {
+        dvx += p[r * L + j] * gi[r * dh + x];
+        dkx += ds[r * L + j] * q[r * dh + x];
+      }
+      dv[j * dh + x] = dvx;
+      dk[j * dh + x] = dkx;
+    }
+  }
+  for (std::int64_t x = 0; x < dh; ++x) {
+    TVecs<R> acc, acc2;
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] = TVec{}, acc2[r] = TVec{};
+    std::int64_t j = 0;
+    for (; j + 2 <= L; j += 2) {
+      const TVec kx = a.k[j * dh + x], kx2 = a.k[(j + 1) * dh + x];
+      CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) {
+        acc[r] += ds[r * L + j] * kx;
+        acc2[r] += ds[r * L + j + 1] * kx2;
+      }
+    }
+    if (j < L) {
+      const TVec kx = a.k[j * dh + x];
+      CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] += ds[r * L + j] * kx;
+    }
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) dq[(i0 + r) * dh + x] = acc[r] + acc2[r];
+  }
+}
+
+template <std::int64_t DH>
+CAERL_SIMD_INLINE void attention_backward_lanes_impl(const float* QKV, const float* P, const float* G, float* D,
+                                                     std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H) {
+  const std::int64_t dh = C / H, S = 3 * C, hs = L * dh;
+  TVec* q = lane_scratch(static_cast<std::size_t>(7 * hs + 2 * kRows * L));
+  TVec *k = q + hs, *v = k + hs, *g = v + hs, *dq = g + hs, *dk = dq + hs, *dv = dk + hs, *ds = dv + hs;
+  TVec* ps = ds + kRows * L;
+  const LaneHead a{q, k, v, nullptr, L, dh, 1.0f / std::sqrt(static_cast<float>(dh))};
+  for (std::int64_t b0 = 0; b0 < B; b0 += kT) {
+    const std::int64_t ns = std::min(kT, B - b0);
+    for (std::int64_t h = 0; h < H; ++h) {
+      const float* src = QKV + b0 * L * S + h * dh;
+      to_lanes(q, src, L * S, S, L, dh, ns);
+      to_lanes(k, src + C, L * S, S, L, dh, ns);
+      to_lanes(v, src + 2 * C, L * S, S, L, dh, ns);
+      to_lanes(g, G + b0 * L * C + h * dh, L * C, C, L, dh, ns);
+      std::fill(dk, dk + 2 * hs, TVec{});  // dk, dv
+      const float* p = P + ((b0 / kT) * H + h) * L * L * kT;
+      std::int64_t i = 0;
+      for (; i + kRows <= L; i += kRows) lanes_backward_rows<kRows, DH>(a, g, p, i, dq, dk, dv, ps, ds);
+      for (; i < L; ++i) lanes_backward_rows<1, DH>(a, g, p, i, dq, dk, dv, ps, ds);
+      float* dst = D + b0 * L * S + h * dh;
+      from_lanes(dst, dq, L * S, S, L, dh, ns);
+      from_lanes(dst + C, dk, L * S, S, L, dh, ns);
+      from_lanes(dst + 2 * C, dv, L * S, S, L, dh, ns);
+    }
+  }
+}
+
+CAERL_CAE_CLONES
+void attention_forward_lanes_best(const float* QKV, const float* M, float* O, float* P, std::int64_t B, std::int64_t L,
+                                  std::int64_t C, std::int64_t H) {
+  if (C / H == kW) {
+    attention_forward_lanes_impl<kW>(QKV, M, O, P, B, L, C, H);
+  } else {
+    attention_forward_lanes_impl<0>(QKV, M, O, P, B, L, C, H);
+  }
+}
+void attention_forward_lanes_baseline(const float* QKV, const float* M, float* O, float* P, std::int64_t B,
+                                      std::int64_t L, std::int64_t C, std::int64_t H) {
+  if (C / H == kW) {
+    attention_forward_lanes_impl<kW>(QKV, M, O, P, B, L, C, H);
+  } else {
+    attention_forward_lanes_impl<0>(QKV, M, O, P, B, L, C, H);
+  }
+}
+CAERL_CAE_CLONES
+void attention_backward_lanes_best(const float* QKV, const float* P, const float* G, float* D, std::int64_t B,
+                                   std::int64_t L, std::int64_t C, std::int64_t H) {
+  if (C / H == kW) {
+    attention_backward_lanes_impl<kW>(QKV, P, G, D, B, L, C, H);
+  } else {
+    attention_backward_lanes_impl<0>(QKV, P, G, D, B, L, C, H);
+  }
+}
+void attention_backward_lanes_baseline(const float* QKV, const float* P, const float* G, float* D, std::int64_t B,
+                                       std::int64_t L, std::int64_t C, std::int64_t H) {
+  if (C / H == kW) {
+    attention_backward_lanes_impl<kW>(QKV, P, G, D, B, L, C, H);
+  } else {
+    attention_backward_lanes_impl<0>(QKV, P, G, D, B, L, C, H);
+  }
+}
+
 // ---- residual connection + LayerNorm over rows of C floats (8 at a time, then the tail) -------
 
 // row i: r = x + a; mean, var (two passes, biased); rstd = 1 / sqrt(var + eps);
@@ -636,6 +957,16 @@ void attention_backward(const float* qkv, const float* p, const float* g, float*
   } else {
     (dh8 ? attention_backward_dh8 : attention_backward_any)(qkv, p, g, d, B, L, C, H);
   }
+}
+
+void attention_forward_lanes(const float* qkv, const float* mask, float* o, float* p, std::int64_t B, std::int64_t L,
+                             std::int64_t C, std::int64_t H) {
+  (baseline_only() ? attention_forward_lanes_baseline : attention_forward_lanes_best)(qkv, mask, o, p, B, L, C, H);
+}
+
+void attention_backward_lanes(const float* qkv, const float* p, const float* g, float* d, std::int64_t B,
+                              std::int64_t L, std::int64_t C, std::int64_t H) {
+  (baseline_only() ? attention_backward_lanes_baseline : attention_backward_lanes_best)(qkv, p, g, d, B, L, C, H);
 }
 
 void force_baseline_attention_kernels(bool on) { g_baseline_only.store(on, std::memory_order_relaxed); }

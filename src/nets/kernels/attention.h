@@ -21,6 +21,17 @@ void attention_forward(const float* qkv, const float* mask, float* o, float* p, 
 void attention_backward(const float* qkv, const float* p, const float* g, float* d, std::int64_t B, std::int64_t L,
                         std::int64_t C, std::int64_t H);
 
+// The same two kernels with the batch in the vector lanes, kLaneTile samples at a time: bit for bit
+// what attention_forward and attention_backward compute for each sample (attention.cpp says why),
+// about twice as fast at the CAE encoder's sizes. Their attention weights are lane-major,
+// p [ceil(B / kLaneTile)][H][L][L][kLaneTile] (lanes past B hold what zero inputs give), which only
+// attention_backward_lanes reads.
+constexpr std::int64_t kLaneTile = 16;
+void attention_forward_lanes(const float* qkv, const float* mask, float* o, float* p, std::int64_t B, std::int64_t L,
+                             std::int64_t C, std::int64_t H);
+void attention_backward_lanes(const float* qkv, const float* p, const float* g, float* d, std::int64_t B,
+                              std::int64_t L, std::int64_t C, std::int64_t H);
+
 // y = LayerNorm(x + a) over rows of C floats, N rows: r = x + a (kept for the backward), per row
 // mean and biased variance, y = (r - mean) rstd w + b with rstd = 1 / sqrt(var + eps);
 // stats [N, 2] = (mean, rstd)
