@@ -1,6 +1,6 @@
 state: running
-step: 412000
+step: 441000
 total_steps: 1000000
-steps_per_s: 18.8992
-last_eval_return: 640.461
-last_eval_step: 410000
+steps_per_s: 50.8065
+last_eval_return: 845.537
+last_eval_step: 440000

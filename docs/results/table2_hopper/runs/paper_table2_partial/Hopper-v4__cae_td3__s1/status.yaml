@@ -1,6 +1,6 @@
 state: running
-step: 412000
+step: 441000
 total_steps: 1000000
-steps_per_s: 18.6033
-last_eval_return: 901.771
-last_eval_step: 410000
+steps_per_s: 51.2993
+last_eval_return: 697.93
+last_eval_step: 440000
