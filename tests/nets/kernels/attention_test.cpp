@@ -33,9 +33,9 @@ TEST_CASE("the lane-major attention kernels give the row kernels' bits", "[unit]
   std::mt19937 gen(5);
   for (const bool baseline : {false, true}) {
     caerl::test::ForcedPath guard(force_baseline_attention_kernels, baseline);
-    for (const Shape sh : {Shape{256, 20, 32, 4}, Shape{40, 12, 32, 4}, Shape{17, 20, 32, 4}, Shape{1, 20, 32, 4},
-                           Shape{9, 9, 12, 4}, Shape{16, 17, 32, 2}, Shape{5, 5, 48, 3}, Shape{3, 1, 32, 4},
-                           Shape{20, 30, 16, 2}}) {
+    for (const Shape sh :
+         {Shape{256, 20, 32, 4}, Shape{40, 12, 32, 4}, Shape{17, 20, 32, 4}, Shape{1, 20, 32, 4}, Shape{9, 9, 12, 4},
+          Shape{16, 17, 32, 2}, Shape{5, 5, 48, 3}, Shape{3, 1, 32, 4}, Shape{20, 30, 16, 2}}) {
       for (const bool masked : {false, true}) {
         for (const float scale : {1.5f, 6.0f}) {  // 6: peaked softmaxes, weights near 0 and 1
           const auto [B, L, C, H] = sh;
@@ -49,7 +49,8 @@ TEST_CASE("the lane-major attention kernels give the row kernels' bits", "[unit]
             std::bernoulli_distribution pad(0.3);
             mask.assign(static_cast<std::size_t>(B * L), 0.0f);
             for (std::int64_t b = 0; b < B; ++b) {
-              for (std::int64_t j = 0; j + 1 < L; ++j) mask[static_cast<std::size_t>(b * L + j)] = pad(gen) ? -1e9f : 0.0f;
+              for (std::int64_t j = 0; j + 1 < L; ++j)
+                mask[static_cast<std::size_t>(b * L + j)] = pad(gen) ? -1e9f : 0.0f;
             }
           }
           const float* m = masked ? mask.data() : nullptr;
