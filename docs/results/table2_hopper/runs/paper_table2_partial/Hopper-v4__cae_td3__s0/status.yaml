@@ -1,6 +1,6 @@
 state: running
-step: 441000
+step: 477000
 total_steps: 1000000
-steps_per_s: 50.8065
-last_eval_return: 845.537
-last_eval_step: 440000
+steps_per_s: 34.6976
+last_eval_return: 862.5
+last_eval_step: 475000

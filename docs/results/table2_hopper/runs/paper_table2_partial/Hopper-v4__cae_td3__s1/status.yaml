@@ -1,6 +1,6 @@
 state: running
-step: 441000
+step: 477000
 total_steps: 1000000
-steps_per_s: 51.2993
-last_eval_return: 697.93
-last_eval_step: 440000
+steps_per_s: 39.363
+last_eval_return: 818.826
+last_eval_step: 475000
