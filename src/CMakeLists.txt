@@ -4,8 +4,18 @@ file(READ report/paper_reference.yaml CAERL_PAPER_REFERENCE_YAML)
 configure_file(report/paper_reference.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/paper_reference.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS report/paper_reference.yaml)
 
+# The source commit, caerl::build_commit() (core/version.h): regenerated at every build, rewritten
+# only when the commit (or the tree's dirty state) changes.
+set(CAERL_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
+add_custom_target(caerl_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CAERL_VERSION_CPP} -P ${PROJECT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${CAERL_VERSION_CPP}
+  COMMENT "caerl: the source commit"
+  VERBATIM)
+
 # caerl_core: everything but the CLI, compiled once, linked by `caerl` and the tests.
 add_library(caerl_core STATIC
+  ${CAERL_VERSION_CPP}
   core/strings.cpp
   core/read_file.cpp
   core/gemm.cpp
@@ -70,6 +80,7 @@ add_library(caerl_core STATIC
   algos/registry.cpp
   algos/torch_runtime.cpp
 )
+add_dependencies(caerl_core caerl_version)
 target_include_directories(caerl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(caerl_core PRIVATE
   CAERL_SOURCE_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/envs/assets")

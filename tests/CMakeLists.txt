@@ -9,6 +9,7 @@ add_executable(caerl_tests
   core/read_file_test.cpp
   core/gemm_test.cpp
   core/process_setup_test.cpp
+  core/version_test.cpp
   core/stop_signal_test.cpp
   envs/env_spec_test.cpp
   envs/hopper_test.cpp

@@ -25,6 +25,7 @@
 #include "core/error.h"
 #include "core/gemm.h"
 #include "core/strings.h"
+#include "core/version.h"
 #include "envs/registry.h"
 
 namespace caerl::cli {
@@ -199,6 +200,7 @@ void run_update_bench(const bench::UpdateBenchOptions& o, bool fingerprint) {
     std::printf("\n");
     return;
   }
+  std::printf("caerl build: %s\n", build_commit());
   std::printf("BLAS: %s\n", algos::blas_library().c_str());
   std::printf("GEMM: %s\n", r.gemm.c_str());
   std::printf("%s on %s (%s): obs %d, act %d, history N = %d, batch %d, %d rounds of %d updates, 1 thread%s\n",

@@ -13,6 +13,7 @@
 #include "core/gemm.h"
 #include "core/process_setup.h"
 #include "core/strings.h"
+#include "core/version.h"
 
 int main(int argc, char** argv) {
   caerl::keep_freed_memory();
@@ -20,6 +21,8 @@ int main(int argc, char** argv) {
   CLI::App app{"caerl: reinforcement learning under partial observability (CAE-TD3 and baselines)"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every subcommand");
+  app.set_version_flag("--version", std::string("caerl ") + caerl::build_commit(),
+                       "Print the source commit this binary was built from and exit");
   app.footer(
       "Environment:\n"
       "  CAERL_GEMM=onednn|blas  the library behind every float matrix product (default onednn,\n"

@@ -29,6 +29,7 @@
 #include "core/gemm.h"
 #include "core/rng.h"
 #include "core/strings.h"
+#include "core/version.h"
 #include "envs/agent_env.h"
 #include "envs/registry.h"
 #include "train/checkpoint.h"
@@ -139,9 +140,9 @@ class Run {
       const char* v = std::getenv(name);
       return v != nullptr ? std::string(v) : std::string("(unset)");
     };
-    log_->info("GEMM {}; BLAS {}, OPENBLAS_CORETYPE={}, OPENBLAS_L2_SIZE={}, {} torch thread(s)", gemm::describe(),
-               algos::blas_library(), env_var("OPENBLAS_CORETYPE"), env_var("OPENBLAS_L2_SIZE"),
-               algos::torch_threads());
+    log_->info("caerl {}; GEMM {}; BLAS {}, OPENBLAS_CORETYPE={}, OPENBLAS_L2_SIZE={}, {} torch thread(s)",
+               build_commit(), gemm::describe(), algos::blas_library(), env_var("OPENBLAS_CORETYPE"),
+               env_var("OPENBLAS_L2_SIZE"), algos::torch_threads());
     // legal, and handy for a quick look, but degenerate: say so where the user will look
     if (cfg_.eval.every > cfg_.train.total_steps) {
       log_->warn(

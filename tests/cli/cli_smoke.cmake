@@ -19,6 +19,10 @@ function(expect_match text regex)
   endif()
 endfunction()
 
+# --version: the source commit the binary was built from
+run(TRUE ${CAERL} --version)
+expect_match("${out}" "^caerl ([0-9a-f]+(-dirty)?|unknown)\n$")
+
 # a misspelled command and a usage error: one "caerl: error:" line each, exit status 2 for usage
 execute_process(COMMAND ${CAERL} trian RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
 if(NOT rc EQUAL 2)
