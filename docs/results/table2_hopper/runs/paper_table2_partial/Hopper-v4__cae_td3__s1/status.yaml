@@ -1,6 +1,6 @@
 state: running
-step: 477000
+step: 506000
 total_steps: 1000000
-steps_per_s: 39.363
-last_eval_return: 818.826
-last_eval_step: 475000
+steps_per_s: 47.5711
+last_eval_return: 867.121
+last_eval_step: 505000
