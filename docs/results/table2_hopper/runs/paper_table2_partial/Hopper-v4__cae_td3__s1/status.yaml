@@ -1,6 +1,6 @@
-state: running
-step: 506000
+state: interrupted
+step: 683313
 total_steps: 1000000
-steps_per_s: 47.5711
-last_eval_return: 867.121
-last_eval_step: 505000
+steps_per_s: 45.7342
+last_eval_return: 2461.83
+last_eval_step: 680000
