@@ -578,6 +578,29 @@ CAERL_SIMD_INLINE void row_sum(TVec& sum, const TVec* x, const TVec* y, std::int
   sum = ((t[0] + t[4]) + (t[2] + t[6])) + ((t[1] + t[5]) + (t[3] + t[7]));
 }
 
+// out_r = sum_j w[r * L + j] y[j * dh + x] over the keys j < L, for column x of the head rows y;
+// even and odd keys in separate accumulators, as weighted_rows: p V in the forward, ds K in the
+// backward
+template <int R>
+CAERL_SIMD_INLINE void lanes_weighted_rows(const TVec* w, const TVec* y, std::int64_t L, std::int64_t dh,
+                                           std::int64_t x, TVecs<R>& out) {
+  TVecs<R> acc, acc2;
+  CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] = TVec{}, acc2[r] = TVec{};
+  std::int64_t j = 0;
+  for (; j + 2 <= L; j += 2) {
+    const TVec v = y[j * dh + x], v2 = y[(j + 1) * dh + x];
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) {
+      acc[r] += w[r * L + j] * v;
+      acc2[r] += w[r * L + j + 1] * v2;
+    }
+  }
+  if (j < L) {
+    const TVec v = y[j * dh + x];
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] += w[r * L + j] * v;
+  }
+  CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) out[r] = acc[r] + acc2[r];
+}
+
 // one (tile, head), lane-major: q, k, v [L][dh], mask m [L]
 struct LaneHead {
   const TVec *q, *k, *v, *m;
@@ -622,21 +645,9 @@ CAERL_SIMD_INLINE void lanes_forward_rows(const LaneHead& a, std::int64_t i0, TV
     }
   }
   for (std::int64_t x = 0; x < dh; ++x) {
-    TVecs<R> acc, acc2;
-    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] = TVec{}, acc2[r] = TVec{};
-    std::int64_t j = 0;
-    for (; j + 2 <= L; j += 2) {
-      const TVec v = a.v[j * dh + x], v2 = a.v[(j + 1) * dh + x];
-      CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) {
-        acc[r] += e[r * L + j] * v;
-        acc2[r] += e[r * L + j + 1] * v2;
-      }
-    }
-    if (j < L) {
-      const TVec v = a.v[j * dh + x];
-      CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] += e[r * L + j] * v;
-    }
-    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) o[(i0 + r) * dh + x] = (acc[r] + acc2[r]) * inv[r];
+    TVecs<R> acc;
+    lanes_weighted_rows<R>(e, a.v, L, dh, x, acc);
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) o[(i0 + r) * dh + x] = acc[r] * inv[r];
   }
 }
 
@@ -659,12 +670,12 @@ TVec* lane_scratch(std::size_t n) {
 }
 
 template <std::int64_t DH>
-CAERL_SIMD_INLINE void attention_forward_lanes_impl(const float* QKV, const float* M, float* O, float* P,
-                                                    std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H) {
+CAERL_SIMD_INLINE void attention_forward_lanes_dh(const float* QKV, const float* M, float* O, float* P, std::int64_t B,
+                                                  std::int64_t L, std::int64_t C, std::int64_t H) {
   const std::int64_t dh = C / H, S = 3 * C, hs = L * dh;
   TVec* q = lane_scratch(static_cast<std::size_t>(4 * hs + L + kRows * L));
   TVec *k = q + hs, *v = k + hs, *o = v + hs, *m = o + hs, *e = m + L;
-  const LaneHead a{q, k, v, m, L, dh, 1.0f / std::sqrt(static_cast<float>(dh))};
+  const LaneHead a{q, k, v, m, L, dh, dims_of(L, dh).scale};
   for (std::int64_t b0 = 0; b0 < B; b0 += kT) {
     const std::int64_t ns = std::min(kT, B - b0);
     for (std::int64_t j = 0; j < L; ++j) {
@@ -719,32 +730,20 @@ CAERL_SIMD_INLINE void lanes_backward_rows(const LaneHead& a, const TVec* g, con
     }
   }
   for (std::int64_t x = 0; x < dh; ++x) {
-    TVecs<R> acc, acc2;
-    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] = TVec{}, acc2[r] = TVec{};
-    std::int64_t j = 0;
-    for (; j + 2 <= L; j += 2) {
-      const TVec kx = a.k[j * dh + x], kx2 = a.k[(j + 1) * dh + x];
-      CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) {
-        acc[r] += ds[r * L + j] * kx;
-        acc2[r] += ds[r * L + j + 1] * kx2;
-      }
-    }
-    if (j < L) {
-      const TVec kx = a.k[j * dh + x];
-      CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) acc[r] += ds[r * L + j] * kx;
-    }
-    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) dq[(i0 + r) * dh + x] = acc[r] + acc2[r];
+    TVecs<R> acc;
+    lanes_weighted_rows<R>(ds, a.k, L, dh, x, acc);
+    CAERL_CAE_UNROLL for (int r = 0; r < R; ++r) dq[(i0 + r) * dh + x] = acc[r];
   }
 }
 
 template <std::int64_t DH>
-CAERL_SIMD_INLINE void attention_backward_lanes_impl(const float* QKV, const float* P, const float* G, float* D,
-                                                     std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H) {
+CAERL_SIMD_INLINE void attention_backward_lanes_dh(const float* QKV, const float* P, const float* G, float* D,
+                                                   std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H) {
   const std::int64_t dh = C / H, S = 3 * C, hs = L * dh;
   TVec* q = lane_scratch(static_cast<std::size_t>(7 * hs + 2 * kRows * L));
   TVec *k = q + hs, *v = k + hs, *g = v + hs, *dq = g + hs, *dk = dq + hs, *dv = dk + hs, *ds = dv + hs;
   TVec* ps = ds + kRows * L;
-  const LaneHead a{q, k, v, nullptr, L, dh, 1.0f / std::sqrt(static_cast<float>(dh))};
+  const LaneHead a{q, k, v, nullptr, L, dh, dims_of(L, dh).scale};
   for (std::int64_t b0 = 0; b0 < B; b0 += kT) {
     const std::int64_t ns = std::min(kT, B - b0);
     for (std::int64_t h = 0; h < H; ++h) {
@@ -766,39 +765,41 @@ CAERL_SIMD_INLINE void attention_backward_lanes_impl(const float* QKV, const flo
   }
 }
 
+// the head size 8 compiled as a constant (the CAE default), any other at run time
+CAERL_SIMD_INLINE void attention_forward_lanes_impl(const float* QKV, const float* M, float* O, float* P,
+                                                    std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H) {
+  if (C / H == kW) {
+    attention_forward_lanes_dh<kW>(QKV, M, O, P, B, L, C, H);
+  } else {
+    attention_forward_lanes_dh<0>(QKV, M, O, P, B, L, C, H);
+  }
+}
+CAERL_SIMD_INLINE void attention_backward_lanes_impl(const float* QKV, const float* P, const float* G, float* D,
+                                                     std::int64_t B, std::int64_t L, std::int64_t C, std::int64_t H) {
+  if (C / H == kW) {
+    attention_backward_lanes_dh<kW>(QKV, P, G, D, B, L, C, H);
+  } else {
+    attention_backward_lanes_dh<0>(QKV, P, G, D, B, L, C, H);
+  }
+}
+
 CAERL_CAE_CLONES
 void attention_forward_lanes_best(const float* QKV, const float* M, float* O, float* P, std::int64_t B, std::int64_t L,
                                   std::int64_t C, std::int64_t H) {
-  if (C / H == kW) {
-    attention_forward_lanes_impl<kW>(QKV, M, O, P, B, L, C, H);
-  } else {
-    attention_forward_lanes_impl<0>(QKV, M, O, P, B, L, C, H);
-  }
+  attention_forward_lanes_impl(QKV, M, O, P, B, L, C, H);
 }
 void attention_forward_lanes_baseline(const float* QKV, const float* M, float* O, float* P, std::int64_t B,
                                       std::int64_t L, std::int64_t C, std::int64_t H) {
-  if (C / H == kW) {
-    attention_forward_lanes_impl<kW>(QKV, M, O, P, B, L, C, H);
-  } else {
-    attention_forward_lanes_impl<0>(QKV, M, O, P, B, L, C, H);
-  }
+  attention_forward_lanes_impl(QKV, M, O, P, B, L, C, H);
 }
 CAERL_CAE_CLONES
 void attention_backward_lanes_best(const float* QKV, const float* P, const float* G, float* D, std::int64_t B,
                                    std::int64_t L, std::int64_t C, std::int64_t H) {
-  if (C / H == kW) {
-    attention_backward_lanes_impl<kW>(QKV, P, G, D, B, L, C, H);
-  } else {
-    attention_backward_lanes_impl<0>(QKV, P, G, D, B, L, C, H);
-  }
+  attention_backward_lanes_impl(QKV, P, G, D, B, L, C, H);
 }
 void attention_backward_lanes_baseline(const float* QKV, const float* P, const float* G, float* D, std::int64_t B,
                                        std::int64_t L, std::int64_t C, std::int64_t H) {
-  if (C / H == kW) {
-    attention_backward_lanes_impl<kW>(QKV, P, G, D, B, L, C, H);
-  } else {
-    attention_backward_lanes_impl<0>(QKV, P, G, D, B, L, C, H);
-  }
+  attention_backward_lanes_impl(QKV, P, G, D, B, L, C, H);
 }
 
 // ---- residual connection + LayerNorm over rows of C floats (8 at a time, then the tail) -------
